@@ -63,10 +63,8 @@ Fixture Make(const thrustlut::TableData& data, thrustlut::Layout layout, double 
   Fixture f;
   f.view = thrustlut::TableView::Create(data);
   f.layout = layout;
-  thrustlut::RowMatrix P(2 * data.thrusters, 3), V2(2 * data.thrusters, data.null_dim);
-  std::memcpy(P.data(), data.P, sizeof(double) * P.size());
-  std::memcpy(V2.data(), data.V2, sizeof(double) * V2.size());
-  f.model = std::make_unique<thrustlut::AllocationModel>(layout, P, V2);
+  // The optimal T~ is unique: the online solvers need no table's V2, a fresh model serves.
+  f.model = std::make_unique<thrustlut::AllocationModel>(layout);
   f.amplitude = amplitude;
   return f;
 }
@@ -114,9 +112,15 @@ void BM_clock_overhead(benchmark::State& state) {
 }
 
 // The runtime's table call or its pseudoinverse call on the fixture's tau path.
-using RuntimeCall = thrustlut::AllocStatus (thrustlut::Allocator::*)(const double*, thrustlut::ThrusterCommand*);
-constexpr RuntimeCall kLut = &thrustlut::Allocator::Allocate;
-constexpr RuntimeCall kPinv = &thrustlut::Allocator::AllocatePinv;
+using RuntimeCall = thrustlut::AllocStatus (*)(thrustlut::Allocator&, const double*, thrustlut::ThrusterCommand*);
+thrustlut::AllocStatus CallLut(thrustlut::Allocator& a, const double* tau, thrustlut::ThrusterCommand* cmd) {
+  return a.Allocate(tau, cmd);
+}
+thrustlut::AllocStatus CallPinv(thrustlut::Allocator& a, const double* tau, thrustlut::ThrusterCommand* cmd) {
+  return a.AllocatePinv(tau, cmd);
+}
+constexpr RuntimeCall kLut = &CallLut;
+constexpr RuntimeCall kPinv = &CallPinv;
 
 // Throughput: Google Benchmark's mean time per call, no per-call clock (the ratios use these).
 void RuntimeThroughput(benchmark::State& state, const Fixture& f, RuntimeCall call) {
@@ -125,7 +129,7 @@ void RuntimeThroughput(benchmark::State& state, const Fixture& f, RuntimeCall ca
   thrustlut::ThrusterCommand cmd[thrustlut::kMaxThrusters];
   long k = 0;
   for (auto _ : state) {
-    (a.*call)(path.at(k++), cmd);
+    call(a, path.at(k++), cmd);
     benchmark::DoNotOptimize(cmd);
     benchmark::ClobberMemory();
   }
@@ -136,7 +140,7 @@ void RuntimeLatency(benchmark::State& state, const Fixture& f, RuntimeCall call)
   const Trajectory path(f.amplitude);
   thrustlut::ThrusterCommand cmd[thrustlut::kMaxThrusters];
   Latency(state, Calls(1000000), [&](long k) {
-    (a.*call)(path.at(k), cmd);
+    call(a, path.at(k), cmd);
     benchmark::DoNotOptimize(cmd);
   });
 }
@@ -144,25 +148,25 @@ void RuntimeLatency(benchmark::State& state, const Fixture& f, RuntimeCall call)
 // Exact online QP by the generator's own active-set code, warm-started from the previous call's
 // active set, then the same command conversion.
 void ActiveSetBench(benchmark::State& state, const Fixture& f) {
-  thrustlut::NodeSolver solver(*f.model, thrustlut::SolverKind::kActiveSet);
+  thrustlut::NodeSolver solver(*f.model, thrustlut::SolverKind::kActiveSet, f.layout.saturation);
   thrustlut::Allocator a(f.view);
   const Trajectory path(f.amplitude);
   thrustlut::ThrusterCommand cmd[thrustlut::kMaxThrusters];
-  thrustlut::qp::ActiveSet active = 0;
+  thrustlut::qp::ActiveSet active;
   Latency(state, Calls(1000000), [&](long k) {
     const double* tau = path.at(k);
     const Eigen::Vector3d tv(tau[0], tau[1], tau[2]);
     const thrustlut::NodeSolution s = solver.SolveWarm(tv, &active, 1);
     active = s.active;
     double t[2 * thrustlut::kMaxThrusters];
-    Eigen::Map<Eigen::VectorXd>(t, 2 * f.view.thrusters()) = f.model->Thrust(tv, Eigen::VectorXd(s.c));
+    Eigen::Map<Eigen::VectorXd>(t, 2 * f.view.thrusters()) = f.model->Thrust(s.target, Eigen::VectorXd(s.c));
     a.ConvertThrust(t, true, cmd);
     benchmark::DoNotOptimize(cmd);
   });
 }
 
 void SolverBench(benchmark::State& state, const Fixture& f, thrustlut::SolverKind kind, long calls) {
-  thrustlut::NodeSolver solver(*f.model, kind);
+  thrustlut::NodeSolver solver(*f.model, kind, f.layout.saturation);
   thrustlut::Allocator a(f.view);
   const Trajectory path(f.amplitude);
   thrustlut::ThrusterCommand cmd[thrustlut::kMaxThrusters];
@@ -171,7 +175,7 @@ void SolverBench(benchmark::State& state, const Fixture& f, thrustlut::SolverKin
     const Eigen::Vector3d tv(tau[0], tau[1], tau[2]);
     const thrustlut::NodeSolution s = solver.Solve(tv);
     double t[2 * thrustlut::kMaxThrusters];
-    Eigen::Map<Eigen::VectorXd>(t, 2 * f.view.thrusters()) = f.model->Thrust(tv, Eigen::VectorXd(s.c));
+    Eigen::Map<Eigen::VectorXd>(t, 2 * f.view.thrusters()) = f.model->Thrust(s.target, Eigen::VectorXd(s.c));
     a.ConvertThrust(t, true, cmd);
     benchmark::DoNotOptimize(cmd);
   });
@@ -223,7 +227,7 @@ void BM_generate_paper_33_continuation(benchmark::State& state) {
     thrustlut::BuildStats stats;
     const thrustlut::Table table = thrustlut::BuildTable(layout, options, &stats);
     nodes += stats.nodes;
-    benchmark::DoNotOptimize(table.c.data());
+    benchmark::DoNotOptimize(table.T.data());
   }
   state.SetItemsProcessed(nodes);
 }

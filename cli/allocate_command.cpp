@@ -71,7 +71,7 @@ int RunAllocate(const AllocateOptions& o) {
   std::unique_ptr<NodeSolver> solver;
   if (o.method == "qp") {
     model = std::make_unique<AllocationModel>(table.layout, table.P, table.V2);
-    solver = std::make_unique<NodeSolver>(*model, SolverKind::kIpopt);
+    solver = std::make_unique<NodeSolver>(*model, SolverKind::kIpopt, table.layout.saturation);
   }
   const int n = table.thrusters();
 
@@ -85,7 +85,7 @@ int RunAllocate(const AllocateOptions& o) {
     const std::string s = std::to_string(i);
     out << ",T" << s << "x,T" << s << "y,thrust" << s << ",angle" << s << ",speed" << s;
   }
-  out << "\n";
+  out << ",X_out,Y_out,N_out\n";
   std::cout << out.str();
   ThrusterCommand cmd[kMaxThrusters];
   while (std::getline(std::cin, line)) {
@@ -111,26 +111,31 @@ int RunAllocate(const AllocateOptions& o) {
       continue;
     }
     AllocStatus status;
+    double produced[3] = {0.0, 0.0, 0.0};
     if (o.method == "lut") {
-      status = allocator.Allocate(tau, cmd);
+      status = allocator.Allocate(tau, cmd, produced);
     } else if (o.method == "pinv") {
       status = allocator.AllocatePinv(tau, cmd);
     } else if (!(std::isfinite(tau[0]) && std::isfinite(tau[1]) && std::isfinite(tau[2]))) {
       status = allocator.Allocate(tau, cmd);  // invalid: zero thrust, angles held, as lut
     } else {
       const Eigen::Vector3d tv(tau[0], tau[1], tau[2]);
+      // The same limited problem and saturation policy as the table, solved online (the reference).
       const NodeSolution s = solver->Solve(tv);
-      const Eigen::VectorXd t = model->Thrust(tv, Eigen::VectorXd(s.c));
-      allocator.ConvertThrust(t.data(), /*sector=*/true, cmd);
-      status = s.status == NodeStatus::kOptimal ? AllocStatus::kOk : AllocStatus::kInfeasible;
+      const Eigen::VectorXd t = model->Thrust(s.target, Eigen::VectorXd(s.c));
+      const bool zeroed = allocator.ConvertThrust(t.data(), /*sector=*/true, cmd);
+      status = s.status == NodeStatus::kOptimal    ? (zeroed ? AllocStatus::kDeadband : AllocStatus::kOk)
+               : s.status == NodeStatus::kSaturated ? AllocStatus::kSaturated
+                                                    : AllocStatus::kInfeasible;
     }
+    if (o.method != "lut") allocator.Produced(cmd, produced);
     std::ostringstream r;
     r << Num(tau[0]) << "," << Num(tau[1]) << "," << Num(tau[2]) << "," << ToString(status);
     for (int i = 0; i < n; ++i) {
       r << "," << Num(cmd[i].tx) << "," << Num(cmd[i].ty) << "," << Num(cmd[i].thrust) << "," << Num(cmd[i].theta)
         << "," << Num(cmd[i].speed);
     }
-    r << "\n";
+    r << "," << Num(produced[0]) << "," << Num(produced[1]) << "," << Num(produced[2]) << "\n";
     std::cout << r.str();
   }
   if (!header_seen) throw InputError("stdin: empty input: expected a header line X,Y,N");

@@ -414,7 +414,7 @@ std::string ExpectedHeader(int n) {
     const std::string s = std::to_string(i);
     h += ",T" + s + "x,T" + s + "y,thrust" + s + ",angle" + s + ",speed" + s;
   }
-  return h;
+  return h + ",X_out,Y_out,N_out";
 }
 
 /// The tau sequence of the allocate tests: inside the box, outside it, tau = 0, non-finite.
@@ -449,13 +449,18 @@ void CompareAllocateOutput(const std::string& out, const std::vector<std::array<
   const std::vector<std::string> lines = test::SplitLines(out);
   ASSERT_EQ(lines.size(), inputs.size() + 1) << out;
   EXPECT_EQ(lines[0], ExpectedHeader(n));
-  int seen[4] = {0, 0, 0, 0};
+  int seen[6] = {0, 0, 0, 0, 0, 0};
   for (size_t k = 0; k < inputs.size(); ++k) {
     const std::vector<std::string> f = Split(lines[k + 1]);
-    ASSERT_EQ(f.size(), static_cast<size_t>(4 + 5 * n)) << lines[k + 1];
+    ASSERT_EQ(f.size(), static_cast<size_t>(7 + 5 * n)) << lines[k + 1];
     ThrusterCommand cmd[kMaxThrusters];
-    const AllocStatus status =
-        pinv ? allocator.AllocatePinv(inputs[k].data(), cmd) : allocator.Allocate(inputs[k].data(), cmd);
+    double produced[3] = {0.0, 0.0, 0.0};
+    const AllocStatus status = pinv ? allocator.AllocatePinv(inputs[k].data(), cmd)
+                                    : allocator.Allocate(inputs[k].data(), cmd, produced);
+    if (pinv) allocator.Produced(cmd, produced);
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_TRUE(SameBits(Parse(f[static_cast<size_t>(4 + 5 * n + a)]), produced[a])) << "produced, " << lines[k + 1];
+    }
     ++seen[static_cast<int>(status)];
     for (int a = 0; a < 3; ++a) {
       const double v = Parse(f[static_cast<size_t>(a)]);
@@ -510,7 +515,7 @@ TEST(GenCliAllocate, QpAgreesWithTheExactOptimum) {
   EXPECT_EQ(lines[0], ExpectedHeader(3));
   for (size_t k = 0; k < inputs.size(); ++k) {
     const std::vector<std::string> f = Split(lines[k + 1]);
-    ASSERT_EQ(f.size(), 19u);
+    ASSERT_EQ(f.size(), 22u);
     EXPECT_EQ(f[3], "ok") << lines[k + 1];
     const Eigen::Vector3d tau(inputs[k][0], inputs[k][1], inputs[k][2]);
     const test::OracleAnswer o = test::BruteForce(A, G, tau);

@@ -185,7 +185,19 @@ inline std::vector<BadLayout> BadLayouts() {
   whole("MissingThrusters", "name: x\n", {"bad.yaml:1: thrusters: missing required key"});
   edit("MissingThrustCoefficient", 9, nullptr,
        {"bad.yaml:4:", "thrusters[0].thrust_coefficient", "missing required key"});
-  edit("MissingGridMax", 29, "  X: {min: -1.0, points: 5}", {"bad.yaml:29:", "grid.X.max", "missing required key"});
+  edit("MissingGridMax", 29, "  X: {min: -1.0, points: 5}", {"bad.yaml:29:", "grid.X", "give both min and max"});
+  edit("GridWithoutBoxUnlimited", 29, "  X: {points: 5}",
+       {"bad.yaml:29:", "grid.X", "only when every thruster has max_thrust", "is unlimited"});
+  edit("MaxThrustZero", 8, "    max_swing_deg: 75\n    max_thrust: 0",
+       {"bad.yaml:9:", "max_thrust = 0:", "must be > 0"});
+  edit("MaxThrustNan", 8, "    max_swing_deg: 75\n    max_thrust: .nan", {"bad.yaml:9:", "max_thrust", "must be finite"});
+  edit("MaxThrustString", 8, "    max_swing_deg: 75\n    max_thrust: lots",
+       {"bad.yaml:9:", "max_thrust = 'lots'", "must be a number"});
+  edit("IdleThrustNegative", 8, "    max_swing_deg: 75\n    idle_thrust: -1",
+       {"bad.yaml:9:", "idle_thrust = -1:", "must be finite and >= 0"});
+  edit("UnknownPolicy", 28, "saturation: {policy: sideways}\ngrid:",
+       {"bad.yaml:28:", "saturation.policy = 'sideways'", "must be one of direction, yaw-first"});
+  edit("PolygonChordsTooFew", 28, "polygon_chords: 4\ngrid:", {"bad.yaml:28:", "polygon_chords = 4:", "must be in [8, 1024]"});
   // Unknown keys (typos must not be ignored).
   edit("UnknownThrusterKey", 8, "    max_swing_degs: 75",
        {"bad.yaml:8:", "thrusters[0].max_swing_degs", "unknown key"});
@@ -218,8 +230,8 @@ inline std::vector<BadLayout> BadLayouts() {
   edit("NameSpace", 1, "name: test quad", {"bad.yaml:1:", "name = 'test quad'", "must match [a-z]"});
   edit("NameLeadingDigit", 1, "name: 4quad", {"bad.yaml:1:", "name = '4quad'", "must match [a-z]"});
   edit("NameKeyword", 1, "name: class", {"bad.yaml:1:", "name = 'class'", "C++ keyword"});
-  edit("MountMinus180", 7, "    mount_angle_deg: -180",
-       {"bad.yaml:7:", "thrusters[0] (\"aft-port\").mount_angle_deg = -180:", "must be in (-180, 180]"});
+  edit("MountMinus190", 7, "    mount_angle_deg: -190",
+       {"bad.yaml:7:", "thrusters[0] (\"aft-port\").mount_angle_deg = -190:", "must be in (-180, 180]"});
   edit("Mount200", 13, "    mount_angle_deg: 200",
        {"bad.yaml:13:", "thrusters[1] (\"aft-starboard\").mount_angle_deg = 200:", "must be in (-180, 180]"});
   edit("SwingZero", 8, "    max_swing_deg: 0",

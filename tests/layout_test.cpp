@@ -172,20 +172,38 @@ TEST(GenLayout, HashIsSha256OfTheDocumentedCanonicalBytes) {
   // The canonical form of table.hpp: "thrustlut-layout-v1\0", u32 n, per thruster u32 length +
   // name, x, y, mount_angle, max_swing, thrust_coefficient as f64, little-endian. Hashed here by
   // coreutils' sha256sum, not by the library the generator uses.
-  const Layout l = test::ParseFixture(test::kPaper);
-  std::string bytes("thrustlut-layout-v1", 19);
-  bytes.push_back('\0');
-  PutU32(&bytes, static_cast<std::uint32_t>(l.thrusters.size()));
-  for (const Thruster& t : l.thrusters) {
-    PutU32(&bytes, static_cast<std::uint32_t>(t.name.size()));
-    bytes += t.name;
-    for (double v : {t.x, t.y, t.mount_angle, t.max_swing, t.thrust_coefficient}) PutF64(&bytes, v);
+  // Format v2 adds max_thrust and idle_thrust per thruster, then u32 polygon_chords and u32
+  // saturation policy, under the domain string "thrustlut-layout-v2".
+  for (int version : {1, 2}) {
+    Layout l = test::ParseFixture(test::kPaper);
+    l.thrusters[1].max_thrust = 0.75;
+    l.thrusters[2].idle_thrust = 0.01;
+    l.saturation = SaturationPolicy::kYawFirst;
+    std::string bytes(version == 1 ? "thrustlut-layout-v1" : "thrustlut-layout-v2", 19);
+    bytes.push_back('\0');
+    PutU32(&bytes, static_cast<std::uint32_t>(l.thrusters.size()));
+    for (const Thruster& t : l.thrusters) {
+      PutU32(&bytes, static_cast<std::uint32_t>(t.name.size()));
+      bytes += t.name;
+      for (double v : {t.x, t.y, t.mount_angle, t.max_swing, t.thrust_coefficient}) PutF64(&bytes, v);
+      if (version == 2) {
+        PutF64(&bytes, t.max_thrust);
+        PutF64(&bytes, t.idle_thrust);
+      }
+    }
+    if (version == 2) {
+      PutU32(&bytes, static_cast<std::uint32_t>(l.polygon_chords));
+      PutU32(&bytes, 1u);
+    }
+    test::TempDir dir;
+    test::WriteFile(dir / "canonical.bin", bytes);
+    const test::CommandResult r = test::Run("sha256sum " + test::Q(dir / "canonical.bin"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.out.substr(0, 64), version == 1 ? LayoutSha256V1(l) : LayoutSha256(l)) << "version " << version;
   }
-  test::TempDir dir;
-  test::WriteFile(dir / "canonical.bin", bytes);
-  const test::CommandResult r = test::Run("sha256sum " + test::Q(dir / "canonical.bin"));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(r.out.substr(0, 64), LayoutSha256(l));
+  // A v1 hash never matches a v2 layout, even without limits.
+  const Layout plain = test::ParseFixture(test::kPaper);
+  EXPECT_NE(LayoutSha256V1(plain), LayoutSha256(plain));
 }
 
 }  // namespace

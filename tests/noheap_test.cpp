@@ -53,17 +53,18 @@ TEST(NoHeap, AllocatorCallsDoNotAllocate) {
   const TableView view = TableView::Create(tables::kajiwara2009::kTable, &check);
   Allocator allocator(view);
   ThrusterCommand cmd[kMaxThrusters];
-  double c[kMaxNullDim];
+  double t[2 * kMaxThrusters];
+  double produced[3];
   for (long k = 0; k < kCalls; ++k) {
     double tau[3];
     Tau(k, tau);
-    allocator.Allocate(tau, cmd);
-    sink += cmd[0].theta;
+    allocator.Allocate(tau, cmd, produced);
+    sink += cmd[0].theta + produced[1];
     allocator.AllocatePinv(tau, cmd);
     sink += cmd[1].speed;
     if (std::isfinite(tau[0]) && std::isfinite(tau[1]) && std::isfinite(tau[2])) {
-      allocator.Coefficients(tau, c);
-      sink += c[0];
+      allocator.Forces(tau, t);
+      sink += t[0];
     }
   }
   const long counted = test::AllocationCounter::End();
@@ -83,8 +84,9 @@ TEST(NoHeap, CApiDoesNotAllocate) {
   for (long k = 0; k < kCalls; ++k) {
     double tau[3];
     Tau(k, tau);
-    thrustlut_allocate(&alloc, tau, cmd);
-    sink += cmd[2].thrust;
+    double produced[3];
+    thrustlut_allocate(&alloc, tau, cmd, produced);
+    sink += cmd[2].thrust + produced[2];
     thrustlut_allocate_pinv(&alloc, tau, cmd);
     sink += cmd[0].azimuth;
   }

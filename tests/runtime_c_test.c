@@ -60,9 +60,11 @@ int main(void) {
   for (k = 0; k < 2000; ++k) {
     const double s = (k % 7 == 0) ? 50.0 : 1.0;
     const double tau[3] = {s * sin(0.3 * k), s * cos(0.7 * k), s * sin(1.1 * k + 0.2)};
-    const thrustlut_status st = thrustlut_allocate(&alloc, tau, cmd);
+    double produced[3];
+    const thrustlut_status st = thrustlut_allocate(&alloc, tau, cmd, produced);
     CHECK(st == (s > 1.0 ? THRUSTLUT_SCALED : THRUSTLUT_OK), "status %s at k = %d", thrustlut_status_name(st), k);
     check_force(&table, tau, cmd);
+    check_force(&table, produced, cmd);
     for (i = 0; i < 3; ++i) {
       CHECK(fabs(cmd[i].theta) <= table.max_swing[i] + 1e-12, "thruster %d theta %g outside", i, cmd[i].theta);
       CHECK(fabs(cmd[i].thrust - hypot(cmd[i].tx, cmd[i].ty)) <= 1e-15 * (1.0 + cmd[i].thrust), "thrust");
@@ -77,16 +79,19 @@ int main(void) {
   }
   {
     const double tau[3] = {NAN, 0.0, 0.0};
-    CHECK(thrustlut_allocate(&alloc, tau, cmd) == THRUSTLUT_INVALID, "NaN must be invalid");
+    CHECK(thrustlut_allocate(&alloc, tau, cmd, NULL) == THRUSTLUT_INVALID, "NaN must be invalid");
     for (i = 0; i < 3; ++i) CHECK(cmd[i].thrust == 0.0 && cmd[i].held == 1, "invalid: zero thrust, held");
   }
   CHECK(strcmp(thrustlut_status_name(THRUSTLUT_SCALED), "scaled") == 0, "status name");
   CHECK(strcmp(thrustlut_status_name(THRUSTLUT_INFEASIBLE), "infeasible") == 0, "status name");
+  CHECK(strcmp(thrustlut_status_name(THRUSTLUT_SATURATED), "saturated") == 0, "status name");
+  CHECK(thrustlut_set_idle_thrust(&alloc, -1.0) != 0, "negative idle thrust accepted");
+  CHECK(thrustlut_set_idle_thrust(&alloc, 0.0) == 0, "zero idle thrust refused");
   {
     thrustlut_table bad = table;
-    bad.null_dim = 2;
-    CHECK(thrustlut_table_validate(&bad, &field, &rule, &index) != 0, "bad null_dim accepted");
-    CHECK(strcmp(field, "allocation/V2") == 0, "field %s", field);
+    bad.saturation = 7;
+    CHECK(thrustlut_table_validate(&bad, &field, &rule, &index) != 0, "bad saturation code accepted");
+    CHECK(strcmp(field, "saturation_policy") == 0, "field %s", field);
     CHECK(thrustlut_allocator_init(&alloc, &bad, -1.0, &why) != 0, "bad table accepted");
     CHECK(thrustlut_thrusters(&alloc) == 0, "failed init must leave no table");
   }

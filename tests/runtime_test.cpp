@@ -125,15 +125,15 @@ TEST_P(RuntimeProperty, OutsideTheBoxScaledForceIsExactAndSectorsHold) {
 TEST_P(RuntimeProperty, AtGridNodesTheStoredOptimumIsReturned) {
   const Allocator allocator(view_);
   const TableData& d = view_.data();
-  const int m = d.null_dim;
-  double c[kMaxNullDim];
+  const int w = 2 * d.thrusters;
+  double t[2 * kMaxThrusters];
   long k = 0;
   for (int ix = 0; ix < d.size_x; ++ix) {
     for (int iy = 0; iy < d.size_y; ++iy) {
       for (int in = 0; in < d.size_n; ++in, ++k) {
         const double tau[3] = {d.axis_x[ix], d.axis_y[iy], d.axis_n[in]};
-        ASSERT_EQ(allocator.Coefficients(tau, c), AllocStatus::kOk);
-        ASSERT_EQ(std::memcmp(c, d.c + k * m, sizeof(double) * m), 0) << "node " << ix << "," << iy << "," << in;
+        ASSERT_EQ(allocator.Forces(tau, t), AllocStatus::kOk);
+        ASSERT_EQ(std::memcmp(t, d.T + k * w, sizeof(double) * w), 0) << "node " << ix << "," << iy << "," << in;
       }
     }
   }
@@ -310,32 +310,31 @@ TEST(RuntimeTableView, GeneratedTablesAreValidUniformAndComplete) {
     const TableView v = TableView::Create(f.data, &check);
     ASSERT_TRUE(check.ok()) << f.name;
     for (int a = 0; a < 3; ++a) EXPECT_TRUE(v.uniform(a)) << f.name << " axis " << a;
-    EXPECT_FALSE(v.has_infeasible());
+    EXPECT_FALSE(v.has_nonoptimal());
   }
 }
 
 TEST(RuntimeTableView, LocateMatchesBruteForceOnUniformAndNonUniformAxes) {
   const double uniform[] = {-1.0, -0.5, 0.0, 0.5, 1.0};
   const double skewed[] = {-3.0, -0.25, 0.0, 0.125, 0.5, 4.0};
-  const double c[5 * 6 * 2 * 1] = {};
+  const double T[5 * 6 * 2 * 4] = {};
+  const double A[3 * 4] = {};
   const double P[4 * 3] = {};
-  const double V2[4 * 1] = {};
   const double mount[2] = {0.0, 0.0};
   const double swing[2] = {1.0, 1.0};
   const double k[2] = {1.0, 1.0};
   const double two[] = {-1.0, 1.0};
   TableData d;
   d.thrusters = 2;
-  d.null_dim = 1;
   d.size_x = 5;
   d.size_y = 6;
   d.size_n = 2;
   d.axis_x = uniform;
   d.axis_y = skewed;
   d.axis_n = two;
-  d.c = c;
+  d.T = T;
+  d.A = A;
   d.P = P;
-  d.V2 = V2;
   d.mount_angle = mount;
   d.max_swing = swing;
   d.thrust_coefficient = k;
@@ -378,9 +377,6 @@ TEST(RuntimeTableView, EveryRuleIsReportedWithItsArray) {
   d.thrusters = 17;
   expect(d, TableError::kThrusterCount, "layout");
   d = good;
-  d.null_dim = 4;
-  expect(d, TableError::kNullDim, "allocation/V2");
-  d = good;
   d.size_y = 1;
   expect(d, TableError::kAxisTooShort, "grid/Y");
   std::vector<double> axis(tables::kajiwara2009::kAxisX, tables::kajiwara2009::kAxisX + 33);
@@ -393,13 +389,13 @@ TEST(RuntimeTableView, EveryRuleIsReportedWithItsArray) {
   d = good;
   d.axis_n = positive.data();
   expect(d, TableError::kAxisExcludesZero, "grid/N");
-  std::vector<double> c(tables::kajiwara2009::kC, tables::kajiwara2009::kC + 33 * 33 * 33 * 3);
-  c[12345] = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> forces(tables::kajiwara2009::kT, tables::kajiwara2009::kT + 33 * 33 * 33 * 6);
+  forces[12345] = std::numeric_limits<double>::quiet_NaN();
   d = good;
-  d.c = c.data();
+  d.T = forces.data();
   TableCheck check = TableView::Validate(d);
   EXPECT_EQ(check.error, TableError::kNotFinite);
-  EXPECT_EQ(std::string(check.field), "table/c");
+  EXPECT_EQ(std::string(check.field), "table/T");
   EXPECT_EQ(check.index, 12345);
   const double swing[3] = {1.0, 2.0, 1.0};
   d = good;
@@ -414,9 +410,24 @@ TEST(RuntimeTableView, EveryRuleIsReportedWithItsArray) {
   d = good;
   d.status = status.data();
   expect(d, TableError::kStatusCode, "table/status");
+  status[7] = 2;  // saturated, but no thruster is limited
   d = good;
-  d.V2 = nullptr;
-  expect(d, TableError::kNullPointer, "allocation/V2");
+  d.status = status.data();
+  expect(d, TableError::kSaturatedUnlimited, "table/status");
+  const double bad_limit[3] = {1.0, std::numeric_limits<double>::quiet_NaN(), 1.0};
+  d = good;
+  d.max_thrust = bad_limit;
+  expect(d, TableError::kMaxThrust, "layout/max_thrust");
+  const double bad_idle[3] = {0.0, -1.0, 0.0};
+  d = good;
+  d.idle_thrust = bad_idle;
+  expect(d, TableError::kIdleThrust, "layout/idle_thrust");
+  d = good;
+  d.saturation = 3;
+  expect(d, TableError::kSaturationPolicy, "saturation_policy");
+  d = good;
+  d.A = nullptr;
+  expect(d, TableError::kNullPointer, "allocation/A");
 }
 
 TEST(RuntimeTableView, InfeasibleNodesAreReportedWhenUsed) {
@@ -428,7 +439,7 @@ TEST(RuntimeTableView, InfeasibleNodesAreReportedWhenUsed) {
   d.status = status.data();
   const TableView v = TableView::Create(d);
   ASSERT_TRUE(v.valid());
-  EXPECT_TRUE(v.has_infeasible());
+  EXPECT_TRUE(v.has_nonoptimal());
   Allocator allocator(v);
   ThrusterCommand cmd[kMaxThrusters];
   const double on[3] = {0.0, 0.0, 0.25};

@@ -74,7 +74,7 @@ std::string Text(const Eigen::Vector3d& tau) {
 std::vector<int> ActiveGRows(const AllocationModel& model, qp::ActiveSet active) {
   std::vector<int> rows;
   for (int r = 0; r < model.rows(); ++r) {
-    if ((active >> r) & 1u) rows.push_back(model.g_row(r));
+    if (active.Has(r)) rows.push_back(model.g_row(r));
   }
   return rows;
 }
@@ -96,8 +96,8 @@ void ExpectCertifiedOptimum(const Layout& layout, const AllocationModel& model, 
   EXPECT_LE(cert.force_error, kPrimal * scale) << Text(tau);
   EXPECT_LE(cert.max_violation, kPrimal * scale) << Text(tau);
   EXPECT_LE(cert.complementarity, kPrimal * scale) << Text(tau);
-  EXPECT_LE(cert.stationarity, kStationarity * scale) << Text(tau) << " active 0x" << std::hex << s.active;
-  EXPECT_GE(cert.min_multiplier, -kMultiplier * scale) << Text(tau) << " active 0x" << std::hex << s.active;
+  EXPECT_LE(cert.stationarity, kStationarity * scale) << Text(tau) << " active " << s.active;
+  EXPECT_GE(cert.min_multiplier, -kMultiplier * scale) << Text(tau) << " active " << s.active;
   // The record stored with the node.
   EXPECT_NEAR(s.objective, Vector(s.c).squaredNorm(), kRecomputed * std::fmax(1.0, s.objective)) << Text(tau);
   EXPECT_LE(s.max_violation, kPrimal * scale) << Text(tau);
@@ -174,7 +174,7 @@ TEST_P(GenNodeSolve, ContinuationFromANeighbourAgreesWithASolveFromScratch) {
 TEST_P(GenNodeSolve, WarmStartWithUselessGuessesStillGivesTheOptimum) {
   const AllocationModel model(layout_);
   NodeSolver solver(model, GetParam().solver);
-  const qp::ActiveSet guesses[3] = {~qp::ActiveSet{0}, 0x5u, 0};
+  const qp::ActiveSet guesses[3] = {qp::ActiveSet::FromMask(~0ull), qp::ActiveSet::FromMask(0x5u), qp::ActiveSet()};
   for (const Eigen::Vector3d& tau : {Eigen::Vector3d(0.9, -0.3, 0.4), Eigen::Vector3d(-1.7, 0.2, -0.6),
                                      Eigen::Vector3d(0.0, 0.0, 0.0), Eigen::Vector3d(0.0, 1.0, 0.0)}) {
     ExpectCertifiedOptimum(layout_, model, tau, solver.SolveWarm(tau, guesses, 3));
@@ -285,10 +285,10 @@ TEST(GenNodeSolveNearNinety, AtTheSmallestAllowedGapTheSymmetricOptimumIsFound) 
     NodeSolver solver(model, k);
     const Vector T = ThrustOf(model, tau, solver.Solve(tau));
     EXPECT_LE(asymmetry(T), kAgreement) << ToString(k) << " T~ = " << T.transpose();
-    for (qp::ActiveSet guess : {qp::ActiveSet{0x18}, qp::ActiveSet{0x21}}) {
+    for (qp::ActiveSet guess : {qp::ActiveSet::FromMask(0x18), qp::ActiveSet::FromMask(0x21)}) {
       const Vector W = ThrustOf(model, tau, solver.SolveWarm(tau, &guess, 1));
       EXPECT_LE(asymmetry(W), kAgreement)
-          << ToString(k) << " warm from 0x" << std::hex << guess << ": " << W.transpose();
+          << ToString(k) << " warm from " << guess << ": " << W.transpose();
     }
   }
 }
@@ -328,7 +328,7 @@ TEST_P(GenNodeSolveInfeasible, StatusMatchesTheConeTestAndTheOracle) {
     }
     ++infeasible;
     ASSERT_EQ(s.status, NodeStatus::kInfeasible) << Text(tau);
-    EXPECT_EQ(s.active, 0u);
+    EXPECT_TRUE(s.active.empty());
     ASSERT_EQ(s.c.size(), model.null_dim());
     EXPECT_TRUE(Vector(s.c).allFinite());
     const Vector T = ThrustOf(model, tau, s);
@@ -391,8 +391,8 @@ TEST(GenPolish, CertifyRejectsWrongPoints) {
   ASSERT_EQ(exact.outcome, qp::Outcome::kOptimal);
   ASSERT_TRUE(qp::Certify(p, exact.c, exact.active).ok);
   // c = 0 is the unconstrained minimum; if any row is active it violates (or is not stationary).
-  if (exact.active != 0) {
-    EXPECT_FALSE(qp::Certify(p, qp::VarVector::Zero(p.vars()), 0).ok);
+  if (!exact.active.empty()) {
+    EXPECT_FALSE(qp::Certify(p, qp::VarVector::Zero(p.vars()), qp::ActiveSet()).ok);
   }
   // A point moved off the optimum along the null space by 1e-9 fails stationarity or feasibility.
   qp::VarVector moved = exact.c;
@@ -400,8 +400,10 @@ TEST(GenPolish, CertifyRejectsWrongPoints) {
   EXPECT_FALSE(qp::Certify(p, moved, exact.active).ok);
   // Dropping a row with a positive multiplier makes the point non-stationary for the smaller set.
   for (int r = 0; r < p.rows(); ++r) {
-    if ((exact.active >> r) & 1u) {
-      EXPECT_FALSE(qp::Certify(p, exact.c, exact.active & ~(1u << r)).ok) << "row " << r;
+    if (exact.active.Has(r)) {
+      qp::ActiveSet smaller = exact.active;
+      smaller.Remove(r);
+      EXPECT_FALSE(qp::Certify(p, exact.c, smaller).ok) << "row " << r;
     }
   }
 }

@@ -251,7 +251,7 @@ TEST(GenTableIo, LoadingAndRewritingTheBuildTableReproducesItsBytes) {
 }
 
 // Raw HDF5 view of the file: the names, types, attributes and filters issue 2 §4 fixes.
-TEST(GenTableIo, FileFollowsFormatVersion1) {
+TEST(GenTableIo, FileFollowsFormatVersion2) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const hid_t f = H5Fopen(KAJIWARA_H5, H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0);
@@ -278,6 +278,13 @@ TEST(GenTableIo, FileFollowsFormatVersion1) {
   EXPECT_EQ(string_attr(f, "layout_name"), "kajiwara2009");
   EXPECT_EQ(string_attr(f, "generator"), "thrustlut 0.1.0");
   EXPECT_EQ(string_attr(f, "solver"), "ipopt");
+  EXPECT_EQ(string_attr(f, "saturation_policy"), "direction");
+  EXPECT_EQ(string_attr(f, "objective"), "quadratic");
+  {
+    const hid_t g = H5Gopen2(f, "/grid", H5P_DEFAULT);
+    EXPECT_EQ(string_attr(g, "kind"), "box");
+    H5Gclose(g);
+  }
   const Table t = LoadTable(KAJIWARA_H5);
   EXPECT_EQ(string_attr(f, "layout_sha256"), LayoutSha256(t.layout));
   {
@@ -286,7 +293,7 @@ TEST(GenTableIo, FileFollowsFormatVersion1) {
     EXPECT_EQ(H5Tget_class(type), H5T_INTEGER);
     int v = 0;
     H5Aread(a, H5T_NATIVE_INT, &v);
-    EXPECT_EQ(v, 1);
+    EXPECT_EQ(v, 2);
     H5Tclose(type);
     H5Aclose(a);
   }
@@ -305,15 +312,21 @@ TEST(GenTableIo, FileFollowsFormatVersion1) {
       {"/layout/mount_angle", H5T_FLOAT, 8, {n}, "rad"},
       {"/layout/max_swing", H5T_FLOAT, 8, {n}, "rad"},
       {"/layout/thrust_coefficient", H5T_FLOAT, 8, {n}, "N/(rev/s)^2"},
+      {"/layout/max_thrust", H5T_FLOAT, 8, {n}, "N"},
+      {"/layout/idle_thrust", H5T_FLOAT, 8, {n}, "N"},
+      {"/layout/chords", H5T_INTEGER, 4, {n}, nullptr},
       {"/allocation/A", H5T_FLOAT, 8, {3, 2 * n}, nullptr},
       {"/allocation/P", H5T_FLOAT, 8, {2 * n, 3}, nullptr},
       {"/allocation/V2", H5T_FLOAT, 8, {2 * n, m}, nullptr},
       {"/allocation/G", H5T_FLOAT, 8, {2 * n, 2 * n}, nullptr},
+      {"/allocation/h", H5T_FLOAT, 8, {2 * n}, "N"},
       {"/grid/X", H5T_FLOAT, 8, {k}, "N"},
       {"/grid/Y", H5T_FLOAT, 8, {k}, "N"},
       {"/grid/N", H5T_FLOAT, 8, {k}, "N m"},
-      {"/table/c", H5T_FLOAT, 8, {k, k, k, m}, "N"},
+      {"/table/T", H5T_FLOAT, 8, {k, k, k, 2 * n}, "N"},
       {"/table/status", H5T_INTEGER, 1, {k, k, k}, nullptr},
+      {"/table/scale", H5T_FLOAT, 8, {k, k, k}, nullptr},
+      {"/table/target", H5T_FLOAT, 8, {k, k, k, 3}, "N, N, N m"},
       {"/table/max_violation", H5T_FLOAT, 8, {k, k, k}, "N"},
       {"/table/kkt_residual", H5T_FLOAT, 8, {k, k, k}, "N"},
       {"/table/iterations", H5T_INTEGER, 4, {k, k, k}, nullptr},
@@ -387,9 +400,11 @@ void ExpectNames(const char* const (&names)[N], const Table& t) {
 // the header's own array types.
 #define EXPECT_HEADER_MATCHES_TABLE(H, t)                                                                   \
   do {                                                                                                      \
-    ExpectHeaderArray(H::kC, (t).c.data(), (t).c.size(), "kC");                                             \
+    ExpectHeaderArray(H::kT, (t).T.data(), (t).T.size(), "kT");                                             \
     ExpectHeaderArray(H::kP, (t).P.data(), static_cast<size_t>((t).P.size()), "kP");                        \
-    ExpectHeaderArray(H::kV2, (t).V2.data(), static_cast<size_t>((t).V2.size()), "kV2");                    \
+    ExpectHeaderArray(H::kA, (t).A.data(), static_cast<size_t>((t).A.size()), "kA");                        \
+    ExpectHeaderArray(H::kMaxThrust, (t).max_thrust.data(), (t).max_thrust.size(), "kMaxThrust");           \
+    ExpectHeaderArray(H::kIdleThrust, (t).idle_thrust.data(), (t).idle_thrust.size(), "kIdleThrust");       \
     ExpectHeaderArray(H::kAxisX, (t).axis_x.data(), (t).axis_x.size(), "kAxisX");                           \
     ExpectHeaderArray(H::kAxisY, (t).axis_y.data(), (t).axis_y.size(), "kAxisY");                           \
     ExpectHeaderArray(H::kAxisN, (t).axis_n.data(), (t).axis_n.size(), "kAxisN");                           \
@@ -406,19 +421,18 @@ void ExpectNames(const char* const (&names)[N], const Table& t) {
 TEST(GenHeader, CompiledKajiwaraHeaderIsBitEqualToItsHdf5File) {
   namespace h = thrustlut::tables::kajiwara2009;
   const Table t = LoadTable(KAJIWARA_H5);
-  EXPECT_EQ(h::kFormatVersion, 1);
+  EXPECT_EQ(h::kFormatVersion, 2);
   EXPECT_STREQ(h::kLayoutName, "kajiwara2009");
   EXPECT_EQ(std::string(h::kLayoutSha256), t.layout_sha256);
   EXPECT_EQ(h::kThrusters, t.thrusters());
-  EXPECT_EQ(h::kNullDim, t.null_dim());
   EXPECT_EQ(static_cast<size_t>(h::kSizeX), t.axis_x.size());
   EXPECT_EQ(static_cast<size_t>(h::kSizeY), t.axis_y.size());
   EXPECT_EQ(static_cast<size_t>(h::kSizeN), t.axis_n.size());
   EXPECT_HEADER_MATCHES_TABLE(h, t);
   // kTable points at those arrays.
-  EXPECT_EQ(h::kTable.c, h::kC);
+  EXPECT_EQ(h::kTable.T, h::kT);
   EXPECT_EQ(h::kTable.P, h::kP);
-  EXPECT_EQ(h::kTable.V2, h::kV2);
+  EXPECT_EQ(h::kTable.A, h::kA);
   EXPECT_EQ(h::kTable.status, h::kStatus);
   EXPECT_EQ(h::kTable.thrusters, 3);
   EXPECT_EQ(h::kTable.size_x, 33);
@@ -432,7 +446,6 @@ TEST(GenHeader, CompiledQuadHeaderIsBitEqualToItsHdf5File) {
   EXPECT_STREQ(h::kLayoutName, "quad-azimuth");
   EXPECT_EQ(std::string(h::kLayoutSha256), t.layout_sha256);
   EXPECT_EQ(h::kThrusters, 4);
-  EXPECT_EQ(h::kNullDim, 5);
   EXPECT_HEADER_MATCHES_TABLE(h, t);
 }
 
@@ -471,8 +484,8 @@ std::vector<Breakage> Breakages() {
                [](const std::string& p) { H5File(p).SetStringAttribute("format", "some-other-table"); },
                {"attribute 'format'", "some-other-table", "must be 'thrustlut-table'"}});
   v.push_back({"WrongFormatVersion",
-               [](const std::string& p) { H5File(p).SetIntAttribute("format_version", 2); },
-               {"attribute 'format_version'", "is 2", "version 1"}});
+               [](const std::string& p) { H5File(p).SetIntAttribute("format_version", 3); },
+               {"attribute 'format_version'", "is 3", "versions 1 and 2"}});
   v.push_back({"MissingFormatVersion",
                [](const std::string& p) { H5File(p).DeleteAttribute("format_version"); },
                {"attribute 'format_version'", "missing"}});
@@ -494,20 +507,39 @@ std::vector<Breakage> Breakages() {
                  H5File(p).Replace("/allocation/P", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {8, 2}, m.data());
                },
                {"/allocation/P", "shape [8][2] must be [8][3]"}});
-  v.push_back({"WrongTypeC",
+  v.push_back({"WrongTypeT",
                [](const std::string& p) {
-                 const std::vector<float> c(17 * 17 * 17 * 5, 0.0f);
-                 H5File(p).Replace("/table/c", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {17, 17, 17, 5}, c.data());
+                 const std::vector<float> c(17 * 17 * 17 * 8, 0.0f);
+                 H5File(p).Replace("/table/T", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {17, 17, 17, 8}, c.data());
                },
-               {"/table/c", "must be float64"}});
-  v.push_back({"NanInC",
+               {"/table/T", "must be float64"}});
+  v.push_back({"NanInT",
                [](const std::string& p) {
                  H5File f(p);
-                 std::vector<double> c = f.Read<double>("/table/c", H5T_NATIVE_DOUBLE);
+                 std::vector<double> c = f.Read<double>("/table/T", H5T_NATIVE_DOUBLE);
                  c[1234] = std::nan("");
-                 f.Write("/table/c", H5T_NATIVE_DOUBLE, c);
+                 f.Write("/table/T", H5T_NATIVE_DOUBLE, c);
                },
-               {"/table/c", "element 1234", "nan", "must be finite"}});
+               {"/table/T", "element 1234", "nan", "must be finite"}});
+  v.push_back({"MaxThrustZero",
+               [](const std::string& p) {
+                 H5File f(p);
+                 std::vector<double> t = f.Read<double>("/layout/max_thrust", H5T_NATIVE_DOUBLE);
+                 t[1] = 0.0;
+                 f.Write("/layout/max_thrust", H5T_NATIVE_DOUBLE, t);
+               },
+               {"/layout/max_thrust", "element 1", "must be > 0"}});
+  v.push_back({"SaturatedWithoutLimits",
+               [](const std::string& p) {
+                 H5File f(p);
+                 std::vector<std::int8_t> s = f.Read<std::int8_t>("/table/status", H5T_NATIVE_INT8);
+                 s[42] = 2;
+                 f.Write("/table/status", H5T_NATIVE_INT8, s);
+               },
+               {"/table/status", "element 42 is 2", "needs a thruster with max_thrust"}});
+  v.push_back({"UnknownSaturationPolicy",
+               [](const std::string& p) { H5File(p).SetStringAttribute("saturation_policy", "sideways"); },
+               {"attribute 'saturation_policy'", "sideways", "direction or yaw-first"}});
   v.push_back({"InfinityInV2",
                [](const std::string& p) {
                  H5File f(p);
@@ -565,17 +597,17 @@ std::vector<Breakage> Breakages() {
                  test::WriteFile(p, bytes.substr(0, bytes.size() - 1));
                },
                {"truncated"}});
-  v.push_back({"FlippedByteInC",
+  v.push_back({"FlippedByteInT",
                [](const std::string& p) {
                  haddr_t offset = 0;
                  hsize_t size = 0;
-                 ChunkLocation(p, "/table/c", &offset, &size);
+                 ChunkLocation(p, "/table/T", &offset, &size);
                  std::string bytes = test::ReadFile(p);
                  ASSERT_LT(offset + size, bytes.size());
                  bytes[offset + size / 2] = static_cast<char>(bytes[offset + size / 2] ^ 0x10);
                  test::WriteFile(p, bytes);
                },
-               {"/table/c", "checksum mismatch"}});
+               {"/table/T", "checksum mismatch"}});
   v.push_back({"FlippedByteInP",
                [](const std::string& p) {
                  haddr_t offset = 0;
@@ -666,10 +698,12 @@ TEST(GenCheck, FailsAStoredNodeMovedOffItsOptimum) {
   const std::string path = dir / "t.h5";
   CopyFile(QUAD_H5, path);
   {
+    // Node 2000 moved along the null space (column 1 of V2): still exact in force, no longer optimal.
     H5File f(path);
-    std::vector<double> c = f.Read<double>("/table/c", H5T_NATIVE_DOUBLE);
-    c[5 * 2000 + 1] += 1e-6;  // node 2000, second coefficient
-    f.Write("/table/c", H5T_NATIVE_DOUBLE, c);
+    std::vector<double> t = f.Read<double>("/table/T", H5T_NATIVE_DOUBLE);
+    const std::vector<double> v2 = f.Read<double>("/allocation/V2", H5T_NATIVE_DOUBLE);
+    for (int r = 0; r < 8; ++r) t[8 * 2000 + r] += 1e-6 * v2[5 * r + 1];
+    f.Write("/table/T", H5T_NATIVE_DOUBLE, t);
   }
   ASSERT_EQ(LoadError(path), "");
   const test::CommandResult r = test::Run(Q(test::Exe()) + " check " + Q(path));

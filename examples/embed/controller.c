@@ -16,7 +16,7 @@ int main(void) {
     return 1;
   }
   for (k = 0; k < 4; ++k) {
-    const thrustlut_status status = thrustlut_allocate(&alloc, demands[k], cmd);
+    const thrustlut_status status = thrustlut_allocate(&alloc, demands[k], cmd, NULL);
     printf("tau = (%8.1f, %8.1f, %8.1f)  %s\n", demands[k][0], demands[k][1], demands[k][2],
            thrustlut_status_name(status));
     for (i = 0; i < thrustlut_thrusters(&alloc); ++i) {

@@ -12,41 +12,73 @@
 
 namespace thrustlut {
 
+namespace {
+
+struct Summary {
+  double mean = 0.0, p99 = 0.0, max = 0.0;
+};
+
+Summary Summarise(const std::vector<double>& v) {
+  Summary out;
+  if (v.empty()) return out;
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  out.mean = sum / static_cast<double>(v.size());
+  std::vector<double> sorted = v;
+  std::sort(sorted.begin(), sorted.end());
+  const size_t k = std::min(sorted.size() - 1, static_cast<size_t>(std::ceil(0.99 * sorted.size())) - 1);
+  out.p99 = sorted[k];
+  out.max = sorted.back();
+  return out;
+}
+
+}  // namespace
+
 AccuracyReport EvaluateAccuracy(const Table& table, const AccuracyOptions& options) {
   AccuracyReport rep;
   rep.samples = options.samples;
   rep.seed = options.seed;
+  rep.limited = table.layout.limited();
   const AllocationModel model(table.layout, table.P, table.V2);
   TableCheck check;
   const TableView view = TableView::Create(table.Data(), &check);
   if (!check.ok()) throw InputError(std::string("table is invalid: ") + check.field + ": " + ToString(check.error));
   Allocator allocator(view);
-  NodeSolver exact(model, SolverKind::kActiveSet);
+  NodeSolver exact(model, SolverKind::kActiveSet, table.layout.saturation);
   Random rng(options.seed);
   const int n = table.thrusters();
-  std::vector<double> subopt;
+  std::vector<double> subopt, sat_error, sat_angle;
   subopt.reserve(static_cast<size_t>(options.samples));
   rep.max_sector_violation = -INFINITY;
+  rep.max_thrust_excess = rep.limited ? -INFINITY : 0.0;
   ThrusterCommand cmd[kMaxThrusters];
-  qp::ActiveSet previous = 0;
+  qp::ActiveSet previous;
   for (long s = 0; s < options.samples; ++s) {
     const double widen = 1.0 + options.outside;
     const double tau[3] = {rng.Uniform(view.lower(0), view.upper(0)) * widen,
                            rng.Uniform(view.lower(1), view.upper(1)) * widen,
                            rng.Uniform(view.lower(2), view.upper(2)) * widen};
-    const AllocStatus st = allocator.Allocate(tau, cmd);
+    double produced[3];
+    const AllocStatus st = allocator.Allocate(tau, cmd, produced);
     if (st == AllocStatus::kInfeasible) ++rep.infeasible;
+    if (st == AllocStatus::kSaturated) ++rep.saturated;
     Eigen::VectorXd t(2 * n);
-    double largest = 0.0;
     for (int i = 0; i < n; ++i) {
       t(2 * i) = cmd[i].tx;
       t(2 * i + 1) = cmd[i].ty;
-      largest = std::max(largest, cmd[i].thrust);
+      if (rep.limited && table.layout.thrusters[static_cast<size_t>(i)].limited()) {
+        const double limit = table.max_thrust[static_cast<size_t>(i)];
+        rep.max_thrust_excess = std::max(rep.max_thrust_excess, (cmd[i].thrust - limit) / limit);
+      }
     }
     const Eigen::Vector3d tv(tau[0], tau[1], tau[2]);
     const double norm = tv.norm();
-    if (norm > 0.0) rep.max_force_error = std::max(rep.max_force_error, (table.A * t - tv).norm() / norm);
-    const Eigen::VectorXd g = table.G * t;
+    const Eigen::Vector3d made = table.A * t;
+    rep.produced_report_error = std::max(
+        rep.produced_report_error, (made - Eigen::Vector3d(produced[0], produced[1], produced[2])).norm() / std::max(1.0, norm));
+    const bool exact_force = st == AllocStatus::kOk || st == AllocStatus::kScaled;
+    if (norm > 0.0 && exact_force) rep.max_force_error = std::max(rep.max_force_error, (made - tv).norm() / norm);
+    const Eigen::VectorXd g = table.G * t - table.h;
     rep.max_halfplane_violation = std::max(rep.max_halfplane_violation, g.maxCoeff() / std::max(1.0, norm));
     for (int i = 0; i < n; ++i) {
       rep.max_sector_violation =
@@ -55,20 +87,31 @@ AccuracyReport EvaluateAccuracy(const Table& table, const AccuracyOptions& optio
     if (st == AllocStatus::kInfeasible) continue;
     const NodeSolution opt = exact.SolveWarm(tv, &previous, 1);
     previous = opt.active;
-    const double t_opt = (table.P * tv).squaredNorm() + opt.objective;
+    if (opt.status == NodeStatus::kSaturated) ++rep.exact_saturated;
+    if (st == AllocStatus::kSaturated || opt.status == NodeStatus::kSaturated) {
+      const double target_norm = std::max(opt.target.norm(), 1e-300);
+      sat_error.push_back((made - opt.target).norm() / target_norm);
+      if (table.layout.saturation == SaturationPolicy::kDirection && made.norm() > 0.0 && norm > 0.0) {
+        const double cosine = std::clamp(made.dot(tv) / (made.norm() * norm), -1.0, 1.0);
+        sat_angle.push_back(std::acos(cosine));
+      }
+      continue;
+    }
+    const double t_opt = model.Thrust(opt.target, Eigen::VectorXd(opt.c)).squaredNorm();
     const double t_lut = t.squaredNorm();
     if (t_opt > 0.0) subopt.push_back((t_lut - t_opt) / t_opt);
   }
-  if (!subopt.empty()) {
-    double sum = 0.0;
-    for (double v : subopt) sum += v;
-    rep.suboptimality_mean = sum / static_cast<double>(subopt.size());
-    std::vector<double> sorted = subopt;
-    std::sort(sorted.begin(), sorted.end());
-    const size_t k = std::min(sorted.size() - 1, static_cast<size_t>(std::ceil(0.99 * sorted.size())) - 1);
-    rep.suboptimality_p99 = sorted[k];
-    rep.suboptimality_max = sorted.back();
-  }
+  const Summary so = Summarise(subopt);
+  rep.suboptimality_mean = so.mean;
+  rep.suboptimality_p99 = so.p99;
+  rep.suboptimality_max = so.max;
+  const Summary se = Summarise(sat_error);
+  rep.saturated_force_error_mean = se.mean;
+  rep.saturated_force_error_p99 = se.p99;
+  rep.saturated_force_error_max = se.max;
+  const Summary sa = Summarise(sat_angle);
+  rep.saturated_angle_mean = sa.mean;
+  rep.saturated_angle_max = sa.max;
   return rep;
 }
 
@@ -81,6 +124,16 @@ std::string AccuracyReport::ToJson() const {
   j["max_sector_violation_rad"] = max_sector_violation;
   j["max_halfplane_violation"] = max_halfplane_violation;
   j["infeasible_samples"] = infeasible;
+  j["max_produced_report_error"] = produced_report_error;
+  if (limited) {
+    j["saturation"] = {{"table_saturated_samples", saturated},
+                       {"exact_saturated_samples", exact_saturated},
+                       {"saturated_fraction", samples > 0 ? static_cast<double>(saturated) / samples : 0.0},
+                       {"max_thrust_excess", max_thrust_excess},
+                       {"force_error", {{"mean", saturated_force_error_mean}, {"p99", saturated_force_error_p99},
+                                        {"max", saturated_force_error_max}}},
+                       {"angle_rad", {{"mean", saturated_angle_mean}, {"max", saturated_angle_max}}}};
+  }
   return j.dump(2);
 }
 
@@ -94,6 +147,16 @@ std::string AccuracyReport::ToText() const {
   s << "  sector           max |theta| - theta_bar = " << max_sector_violation << " rad   (negative: always inside)\n";
   s << "  half-planes      max (G T)_i / max(1, |tau|) = " << max_halfplane_violation << "\n";
   if (infeasible > 0) s << "  infeasible       " << infeasible << " samples touched infeasible nodes\n";
+  if (limited) {
+    s << "  saturation       " << saturated << " of " << samples << " samples saturated by the table ("
+      << (samples > 0 ? 100.0 * saturated / samples : 0.0) << " %), " << exact_saturated
+      << " beyond the attainable set\n";
+    s << "  thrust limit     max (T - T_max) / T_max = " << max_thrust_excess << "   (<= 0: never above)\n";
+    s << "  saturated force  |produced - exact policy| / |exact|: mean " << saturated_force_error_mean << ", p99 "
+      << saturated_force_error_p99 << ", max " << saturated_force_error_max << "\n";
+    s << "  saturated angle  produced vs demanded direction: mean " << saturated_angle_mean << " rad, max "
+      << saturated_angle_max << " rad\n";
+  }
   return s.str();
 }
 

@@ -1,5 +1,6 @@
 #include "thrustlut/allocation_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -43,10 +44,32 @@ AllocationModel::AllocationModel(const Layout& layout, const RowMatrix& P, const
   BuildConstraints();
 }
 
+int PolygonChords(const Thruster& t, int chords_per_turn) {
+  if (!t.limited()) return 0;
+  // Chords over the arc [-theta_bar, theta_bar]: as many as a full turn of `chords_per_turn` has
+  // over that arc, at least one. (A tiny tolerance keeps 90 deg at exactly chords/2.)
+  const double k = std::ceil(chords_per_turn * (2.0 * t.max_swing) / (4.0 * kHalfPi) - 1e-9);
+  return std::max(1, static_cast<int>(k));
+}
+
 void AllocationModel::BuildAG(const Layout& layout) {
   n_ = static_cast<int>(layout.thrusters.size());
   A_ = RowMatrix::Zero(3, 2 * n_);
-  G_ = RowMatrix::Zero(2 * n_, 2 * n_);
+  chords_.clear();
+  max_swing_.clear();
+  max_thrust_.clear();
+  int rows = 2 * n_;
+  for (const Thruster& t : layout.thrusters) {
+    chords_.push_back(PolygonChords(t, layout.polygon_chords));
+    max_swing_.push_back(t.max_swing);
+    max_thrust_.push_back(t.max_thrust);
+    rows += chords_.back();
+  }
+  limited_ = layout.limited();
+  G_ = RowMatrix::Zero(rows, 2 * n_);
+  h_ = Eigen::VectorXd::Zero(rows);
+  g_thruster_.assign(static_cast<size_t>(rows), 0);
+  int next = 2 * n_;
   for (int i = 0; i < n_; ++i) {
     const Thruster& t = layout.thrusters[static_cast<size_t>(i)];
     // Columns 2i, 2i+1: [1 0; 0 1; -y_i x_i] R(delta_i0) (paper 001 §2.1, eq. (1)).
@@ -65,21 +88,75 @@ void AllocationModel::BuildAG(const Layout& layout) {
     G_(2 * i, 2 * i + 1) = c;
     G_(2 * i + 1, 2 * i) = -s;
     G_(2 * i + 1, 2 * i + 1) = -c;
+    g_thruster_[static_cast<size_t>(2 * i)] = i;
+    g_thruster_[static_cast<size_t>(2 * i + 1)] = i;
+    // Inscribed polygon of the arc |T~_i| = T_max, |theta| <= theta_bar: chord j joins the circle
+    // points at -theta_bar + j delta and -theta_bar + (j+1) delta; its half-plane is
+    // (cos phi_j, sin phi_j) . T~ <= T_max cos(delta / 2) with phi_j the chord's middle angle.
+    // Every point of the polygon (and so every stored command) is inside the true thrust disk.
+    const int k = chords_[static_cast<size_t>(i)];
+    if (k > 0) {
+      const double delta = 2.0 * t.max_swing / k;
+      for (int j = 0; j < k; ++j, ++next) {
+        const double phi = -t.max_swing + (j + 0.5) * delta;
+        G_(next, 2 * i) = std::cos(phi);
+        G_(next, 2 * i + 1) = std::sin(phi);
+        h_(next) = t.max_thrust * std::cos(0.5 * delta);
+        g_thruster_[static_cast<size_t>(next)] = i;
+      }
+    }
   }
 }
 
+std::vector<Eigen::Vector2d> AllocationModel::Vertices(int i) const {
+  std::vector<Eigen::Vector2d> v;
+  const int k = chords_[static_cast<size_t>(i)];
+  if (k == 0) return v;
+  const double bar = max_swing_[static_cast<size_t>(i)];
+  const double r = max_thrust_[static_cast<size_t>(i)];
+  v.emplace_back(0.0, 0.0);
+  for (int j = 0; j <= k; ++j) {
+    const double a = -bar + j * (2.0 * bar / k);
+    v.emplace_back(r * std::cos(a), r * std::sin(a));
+  }
+  return v;
+}
+
+Eigen::Vector3d AllocationModel::Support(double sign) const {
+  // Each axis is a sum over thrusters of a linear function of T~_i, so its extreme over the
+  // attainable set is the sum of each thruster's extreme over its own polygon, at a vertex.
+  Eigen::Vector3d out = Eigen::Vector3d::Zero();
+  for (int a = 0; a < 3; ++a) {
+    for (int i = 0; i < n_; ++i) {
+      double best = 0.0;
+      for (const Eigen::Vector2d& v : Vertices(i)) {
+        const double value = sign * (A_(a, 2 * i) * v(0) + A_(a, 2 * i + 1) * v(1));
+        best = std::max(best, value);
+      }
+      out(a) += sign * best;
+    }
+  }
+  return out;
+}
+
+Eigen::Vector3d AllocationModel::AttainableMax() const { return Support(1.0); }
+Eigen::Vector3d AllocationModel::AttainableMin() const { return Support(-1.0); }
+
 void AllocationModel::BuildConstraints() {
   g_row_.clear();
-  for (int r = 0; r < 2 * n_; ++r) {
-    const bool duplicate = (r % 2 == 1) && G_.row(r) == G_.row(r - 1);
+  for (int r = 0; r < static_cast<int>(G_.rows()); ++r) {
+    const bool duplicate = r < 2 * n_ && (r % 2 == 1) && G_.row(r) == G_.row(r - 1);
     if (!duplicate) g_row_.push_back(r);
   }
   const int rows = static_cast<int>(g_row_.size());
   B_.resize(rows, null_dim());
   D_.resize(rows, 3);
+  e_.resize(rows);
   for (int k = 0; k < rows; ++k) {
-    B_.row(k) = G_.row(g_row_[static_cast<size_t>(k)]) * V2_;
-    D_.row(k) = -(G_.row(g_row_[static_cast<size_t>(k)]) * P_);
+    const int g = g_row_[static_cast<size_t>(k)];
+    B_.row(k) = G_.row(g) * V2_;
+    D_.row(k) = -(G_.row(g) * P_);
+    e_(k) = h_(g);
   }
 }
 

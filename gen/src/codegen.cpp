@@ -1,6 +1,7 @@
 #include "thrustlut/codegen.hpp"
 
 #include <cstdio>
+#include <limits>
 #include <sstream>
 #include <vector>
 
@@ -9,6 +10,8 @@ namespace {
 
 // Hexadecimal floating literal ("%a"): exact, and the same text for the same double.
 std::string Hex(double v) {
+  // +inf (an unlimited thruster's max_thrust) has no literal: both languages get an expression.
+  if (v == std::numeric_limits<double>::infinity()) return "THRUSTLUT_TABLE_INF";
   char buf[64];
   std::snprintf(buf, sizeof buf, "%a", v);
   return buf;
@@ -70,18 +73,20 @@ std::string GenerateCppHeader(const Table& t) {
   s << "// Allocation table for layout '" << t.layout.name << "': " << t.thrusters() << " thrusters, grid "
     << t.axis_x.size() << " x " << t.axis_y.size() << " x " << t.axis_n.size() << ".\n";
   s << "// Use: auto view = thrustlut::TableView::Create(thrustlut::tables::" << ns << "::kTable);\n";
-  s << "#pragma once\n\n#include <cstdint>\n\n#include \"thrustlut/table_view.hpp\"\n\n";
+  s << "#pragma once\n\n#include <cstdint>\n#include <limits>\n\n#include \"thrustlut/table_view.hpp\"\n\n";
+  s << "#ifndef THRUSTLUT_TABLE_INF\n#define THRUSTLUT_TABLE_INF (::std::numeric_limits<double>::infinity())\n#endif\n\n";
   s << "namespace thrustlut::tables::" << ns << " {\n\n";
   s << "inline constexpr int kFormatVersion = " << kTableFormatVersion << ";\n";
   s << "static_assert(kFormatVersion == ::thrustlut::kTableFormatVersion, \"table format and runtime differ\");\n";
   s << "inline constexpr char kLayoutName[] = \"" << t.layout.name << "\";\n";
   s << "inline constexpr char kLayoutSha256[] = \"" << LayoutSha256(t.layout) << "\";\n";
   s << "inline constexpr int kThrusters = " << t.thrusters() << ";\n";
-  s << "inline constexpr int kNullDim = " << t.null_dim() << ";  // 2n - 3\n";
+  s << "inline constexpr ::thrustlut::Saturation kSaturation = ::thrustlut::Saturation::"
+    << (t.layout.saturation == SaturationPolicy::kYawFirst ? "kYawFirst" : "kDirection") << ";\n";
   s << "inline constexpr int kSizeX = " << t.axis_x.size() << ";\n";
   s << "inline constexpr int kSizeY = " << t.axis_y.size() << ";\n";
   s << "inline constexpr int kSizeN = " << t.axis_n.size() << ";\n";
-  s << "// Units: X, Y in N; N in N m; c and thrust in N; angles in rad.\n\n";
+  s << "// Units: X, Y in N; N in N m; T~ and thrust in N; angles in rad.\n\n";
   auto hex = [](double v) { return Hex(v); };
   auto integer = [](std::int8_t v) { return std::to_string(static_cast<int>(v)); };
   Array(s, "inline constexpr double kAxisX[kSizeX]", t.axis_x.data(), t.axis_x.size(), 4, hex);
@@ -101,18 +106,23 @@ std::string GenerateCppHeader(const Table& t) {
   Array(s, "inline constexpr double kMountAngle[kThrusters]", t.mount_angle.data(), a.n, 4, hex);
   Array(s, "inline constexpr double kMaxSwing[kThrusters]", t.max_swing.data(), a.n, 4, hex);
   Array(s, "inline constexpr double kThrustCoefficient[kThrusters]", t.thrust_coefficient.data(), a.n, 4, hex);
-  s << "// P [2n][3] and V2 [2n][2n-3], row-major: T~ = P tau + V2 c.\n";
+  s << "// Thrust limits (N; inf = unlimited) and absolute deadbands (N).\n";
+  Array(s, "inline constexpr double kMaxThrust[kThrusters]", t.max_thrust.data(), a.n, 4, hex);
+  Array(s, "inline constexpr double kIdleThrust[kThrusters]", t.idle_thrust.data(), a.n, 4, hex);
+  s << "// A~ [3][2n] (produced force A~ T~) and its pseudoinverse P [2n][3], row-major.\n";
+  Array(s, "inline constexpr double kA[3 * 2 * kThrusters]", t.A.data(), 3 * 2 * a.n, 2 * a.n, hex);
   Array(s, "inline constexpr double kP[2 * kThrusters * 3]", t.P.data(), 2 * a.n * 3, 3, hex);
-  Array(s, "inline constexpr double kV2[2 * kThrusters * kNullDim]", t.V2.data(), 2 * a.n * a.m, a.m, hex);
-  s << "// Node status [X][Y][N]: 0 optimal, 1 infeasible.\n";
+  s << "// Node status [X][Y][N]: 0 optimal, 1 infeasible, 2 saturated.\n";
   Array(s, "inline constexpr std::int8_t kStatus[kSizeX * kSizeY * kSizeN]", t.status.data(), a.nodes, 33,
         integer);
-  s << "// c [X][Y][N][2n-3], row-major (last index fastest).\n";
-  Array(s, "inline constexpr double kC[kSizeX * kSizeY * kSizeN * kNullDim]", t.c.data(), a.nodes * a.m, a.m, hex);
+  s << "// T~ [X][Y][N][2n] mounting-frame forces, row-major (last index fastest).\n";
+  Array(s, "inline constexpr double kT[kSizeX * kSizeY * kSizeN * 2 * kThrusters]", t.T.data(), a.nodes * 2 * a.n,
+        2 * a.n, hex);
   s << "\n/// The table, ready for thrustlut::TableView::Create.\n";
   s << "inline constexpr ::thrustlut::TableData kTable = {\n"
-       "    kThrusters, kNullDim, kSizeX, kSizeY, kSizeN, kAxisX, kAxisY, kAxisN, kC, kStatus,\n"
-       "    kP, kV2, kMountAngle, kMaxSwing, kThrustCoefficient};\n\n";
+       "    kThrusters, kSizeX, kSizeY, kSizeN, kAxisX, kAxisY, kAxisN, kT, kStatus, kA, kP,\n"
+       "    kMountAngle, kMaxSwing, kThrustCoefficient, kMaxThrust, kIdleThrust,\n"
+       "    static_cast<std::int8_t>(kSaturation)};\n\n";
   s << "}  // namespace thrustlut::tables::" << ns << "\n";
   return s.str();
 }
@@ -129,7 +139,8 @@ std::string GenerateCHeader(const Table& t) {
   s << Banner(t);
   s << "/* Allocation table for layout '" << t.layout.name << "' (C99, for thrustlut/runtime.h).\n"
     << " * Use: thrustlut_table table = " << p << "table(); */\n";
-  s << "#ifndef " << guard << "\n#define " << guard << "\n\n#include \"thrustlut/runtime.h\"\n\n";
+  s << "#ifndef " << guard << "\n#define " << guard << "\n\n#include <math.h>\n\n#include \"thrustlut/runtime.h\"\n\n";
+  s << "#ifndef THRUSTLUT_TABLE_INF\n#define THRUSTLUT_TABLE_INF HUGE_VAL\n#endif\n\n";
   s << "#define " << guard.substr(0, guard.size() - 3) << "_SHA256 \"" << LayoutSha256(t.layout) << "\"\n\n";
   auto hex = [](double v) { return Hex(v); };
   auto integer = [](std::int8_t v) { return std::to_string(static_cast<int>(v)); };
@@ -150,22 +161,23 @@ std::string GenerateCHeader(const Table& t) {
   Array(s, "static const double " + p + "max_swing[" + std::to_string(a.n) + "]", t.max_swing.data(), a.n, 4, hex);
   Array(s, "static const double " + p + "thrust_coefficient[" + std::to_string(a.n) + "]",
         t.thrust_coefficient.data(), a.n, 4, hex);
+  Array(s, "static const double " + p + "max_thrust[" + std::to_string(a.n) + "]", t.max_thrust.data(), a.n, 4, hex);
+  Array(s, "static const double " + p + "idle_thrust[" + std::to_string(a.n) + "]", t.idle_thrust.data(), a.n, 4, hex);
+  Array(s, "static const double " + p + "A[" + std::to_string(3 * 2 * a.n) + "]", t.A.data(), 3 * 2 * a.n, 2 * a.n, hex);
   Array(s, "static const double " + p + "P[" + std::to_string(2 * a.n * 3) + "]", t.P.data(), 2 * a.n * 3, 3, hex);
-  Array(s, "static const double " + p + "V2[" + std::to_string(2 * a.n * a.m) + "]", t.V2.data(), 2 * a.n * a.m,
-        a.m, hex);
   Array(s, "static const signed char " + p + "status[" + std::to_string(a.nodes) + "]", t.status.data(), a.nodes, 33,
         integer);
-  Array(s, "static const double " + p + "c[" + std::to_string(a.nodes * a.m) + "]", t.c.data(), a.nodes * a.m, a.m,
-        hex);
+  Array(s, "static const double " + p + "T[" + std::to_string(a.nodes * 2 * a.n) + "]", t.T.data(), a.nodes * 2 * a.n,
+        2 * a.n, hex);
   s << "\nstatic inline thrustlut_table " << p << "table(void) {\n"
     << "  thrustlut_table t;\n"
     << "  t.thrusters = " << t.thrusters() << ";\n"
-    << "  t.null_dim = " << t.null_dim() << ";\n"
     << "  t.size_x = " << t.axis_x.size() << ";\n"
     << "  t.size_y = " << t.axis_y.size() << ";\n"
-    << "  t.size_n = " << t.axis_n.size() << ";\n";
-  for (const char* f : {"axis_x", "axis_y", "axis_n", "c", "status", "P", "V2", "mount_angle", "max_swing",
-                        "thrust_coefficient"}) {
+    << "  t.size_n = " << t.axis_n.size() << ";\n"
+    << "  t.saturation = " << static_cast<int>(t.layout.saturation) << ";\n";
+  for (const char* f : {"axis_x", "axis_y", "axis_n", "T", "status", "A", "P", "mount_angle", "max_swing",
+                        "thrust_coefficient", "max_thrust", "idle_thrust"}) {
     s << "  t." << f << " = " << p << f << ";\n";
   }
   s << "  return t;\n}\n\n";

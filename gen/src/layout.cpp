@@ -112,9 +112,11 @@ class Reader {
 // Lines of each field, remembered so that range errors found after parsing can point at them.
 struct Lines {
   int name = 0;
-  std::vector<std::vector<int>> thruster;  // per thruster: name, x, y, mount, swing, k
+  std::vector<std::vector<int>> thruster;  // per thruster: name, x, y, mount, swing, k, max, idle
   int grid[3][3] = {};                     // per axis: min, max, points
   int thrusters = 0;
+  int polygon_chords = 0;
+  int grid_axis[3] = {};                   // line of each axis mapping
   // The numbers as written in the file (same order), so that messages quote them rather than a
   // degree-radian round trip (120 -> 119.99999999999999) or a 17-digit rendering (0.1).
   std::vector<std::vector<std::string>> thruster_text;
@@ -176,24 +178,53 @@ void ValidateWithLines(const Layout& layout, const Lines& lines, const std::stri
             "double precision (use 90)");
     Require(std::isfinite(t.thrust_coefficient) && t.thrust_coefficient > 0.0, line_of(i, 5), source,
             p + ".thrust_coefficient", shown(i, 5, t.thrust_coefficient), "must be > 0");
+    // max_thrust: absent (infinity) or finite and > 0; NaN fails both comparisons.
+    Require(t.max_thrust > 0.0 && !std::isnan(t.max_thrust), line_of(i, 6), source, p + ".max_thrust",
+            shown(i, 6, t.max_thrust), "must be > 0 (force units; leave the key out for an unlimited thruster)");
+    Require(std::isfinite(t.idle_thrust) && t.idle_thrust >= 0.0, line_of(i, 7), source, p + ".idle_thrust",
+            shown(i, 7, t.idle_thrust), "must be finite and >= 0 (force units)");
+    Require(!(t.limited() && t.idle_thrust >= t.max_thrust), line_of(i, 7), source, p + ".idle_thrust",
+            shown(i, 7, t.idle_thrust), "must be below max_thrust");
   }
+  Require(layout.polygon_chords >= kMinPolygonChords && layout.polygon_chords <= kMaxPolygonChords,
+          lines.polygon_chords, source, "polygon_chords", std::to_string(layout.polygon_chords),
+          "must be in [" + std::to_string(kMinPolygonChords) + ", " + std::to_string(kMaxPolygonChords) +
+              "] (chords of the inscribed thrust polygon per full turn)");
   const GridAxis* axes[3] = {&layout.grid.X, &layout.grid.Y, &layout.grid.N};
   const char* names[3] = {"X", "Y", "N"};
   for (int a = 0; a < 3; ++a) {
     const GridAxis& ax = *axes[a];
     const std::string p = std::string("grid.") + names[a];
+    Require(ax.points >= 2 && ax.points <= 1025, lines.grid[a][2], source, p + ".points", std::to_string(ax.points),
+            "must be in [2, 1025]");
+    if (ax.automatic) {
+      std::string unlimited;
+      for (const Thruster& t : layout.thrusters) {
+        if (!t.limited() && unlimited.empty()) unlimited = t.name;
+      }
+      Require(unlimited.empty(), lines.grid_axis[a], source, p, "(no min/max)",
+              "min and max may be left out only when every thruster has max_thrust (thruster \"" + unlimited +
+                  "\" is unlimited, so the attainable set has no bounding box)");
+      continue;
+    }
     const std::string min_text = lines.grid_text[a][0].empty() ? FormatValue(ax.min) : lines.grid_text[a][0];
     const std::string max_text = lines.grid_text[a][1].empty() ? FormatValue(ax.max) : lines.grid_text[a][1];
     Require(std::isfinite(ax.min) && ax.min < 0.0, lines.grid[a][0], source, p + ".min", min_text,
             "must be finite and < 0 (the grid box must contain tau = 0 inside)");
     Require(std::isfinite(ax.max) && ax.max > 0.0, lines.grid[a][1], source, p + ".max", max_text,
             "must be finite and > 0 (the grid box must contain tau = 0 inside)");
-    Require(ax.points >= 2 && ax.points <= 1025, lines.grid[a][2], source, p + ".points", std::to_string(ax.points),
-            "must be in [2, 1025]");
   }
 }
 
 }  // namespace
+
+const char* ToString(SaturationPolicy policy) {
+  switch (policy) {
+    case SaturationPolicy::kDirection: return "direction";
+    case SaturationPolicy::kYawFirst: return "yaw-first";
+  }
+  return "unknown";
+}
 
 double DegToRad(double deg) {
   // Exact for the multiples of 90 degrees, so that max_swing_deg: 90 is exactly pi/2 as a double.
@@ -235,7 +266,8 @@ Layout ParseLayout(const std::string& yaml_text, const std::string& source) {
     throw InputError(s.str());
   }
   if (!root.IsDefined() || root.IsNull()) throw InputError(source + ": empty layout file");
-  r.CheckKeys(root, "", {"name", "description", "thrusters", "grid"}, {"name", "thrusters"});
+  r.CheckKeys(root, "", {"name", "description", "thrusters", "grid", "saturation", "polygon_chords"},
+              {"name", "thrusters"});
 
   Layout layout;
   const size_t slash = source.find_last_of('/');
@@ -252,41 +284,76 @@ Layout ParseLayout(const std::string& yaml_text, const std::string& source) {
   for (const YAML::Node& item : list) {
     const std::string p = "thrusters[" + std::to_string(index) + "]";
     const std::set<std::string> keys = {"name", "x", "y", "mount_angle_deg", "max_swing_deg", "thrust_coefficient"};
-    r.CheckKeys(item, p, keys, keys);
+    std::set<std::string> allowed = keys;
+    allowed.insert({"max_thrust", "idle_thrust"});
+    r.CheckKeys(item, p, allowed, keys);
     Thruster t;
     t.name = r.String(item["name"], p + ".name");
     const std::string q = p + " (\"" + t.name + "\")";
     t.x = r.Number(item["x"], q + ".x");
     t.y = r.Number(item["y"], q + ".y");
-    t.mount_angle = DegToRad(r.Number(item["mount_angle_deg"], q + ".mount_angle_deg"));
+    const double mount_deg = r.Number(item["mount_angle_deg"], q + ".mount_angle_deg");
+    // -180 and 180 are the same direction; the stored angle is in (-pi, pi].
+    t.mount_angle = DegToRad(mount_deg == -180.0 ? 180.0 : mount_deg);
     t.max_swing = DegToRad(r.Number(item["max_swing_deg"], q + ".max_swing_deg"));
     t.thrust_coefficient = r.Number(item["thrust_coefficient"], q + ".thrust_coefficient");
+    if (item["max_thrust"]) t.max_thrust = r.Number(item["max_thrust"], q + ".max_thrust");
+    if (item["idle_thrust"]) t.idle_thrust = r.Number(item["idle_thrust"], q + ".idle_thrust");
     layout.thrusters.push_back(t);
     lines.thruster.push_back({LineOf(item["name"]), LineOf(item["x"]), LineOf(item["y"]),
                               LineOf(item["mount_angle_deg"]), LineOf(item["max_swing_deg"]),
-                              LineOf(item["thrust_coefficient"])});
+                              LineOf(item["thrust_coefficient"]), LineOf(item["max_thrust"]),
+                              LineOf(item["idle_thrust"])});
     lines.thruster_text.push_back({item["name"].Scalar(), item["x"].Scalar(), item["y"].Scalar(),
                                    item["mount_angle_deg"].Scalar(), item["max_swing_deg"].Scalar(),
-                                   item["thrust_coefficient"].Scalar()});
+                                   item["thrust_coefficient"].Scalar(),
+                                   item["max_thrust"] ? item["max_thrust"].Scalar() : "",
+                                   item["idle_thrust"] ? item["idle_thrust"].Scalar() : ""});
     ++index;
   }
 
+  if (root["saturation"]) {
+    const YAML::Node sat = root["saturation"];
+    r.CheckKeys(sat, "saturation", {"policy"}, {"policy"});
+    const std::string policy = r.String(sat["policy"], "saturation.policy");
+    if (policy == "direction") {
+      layout.saturation = SaturationPolicy::kDirection;
+    } else if (policy == "yaw-first") {
+      layout.saturation = SaturationPolicy::kYawFirst;
+    } else {
+      r.Fail(sat["policy"], "saturation.policy = '" + policy + "'", "must be one of direction, yaw-first");
+    }
+  }
+  if (root["polygon_chords"]) {
+    layout.polygon_chords = r.Integer(root["polygon_chords"], "polygon_chords");
+    lines.polygon_chords = LineOf(root["polygon_chords"]);
+  }
+  bool all_limited = !layout.thrusters.empty();
+  for (const Thruster& t : layout.thrusters) all_limited = all_limited && t.limited();
+  GridAxis* axes[3] = {&layout.grid.X, &layout.grid.Y, &layout.grid.N};
+  // With every thruster limited the box defaults to the attainable set's bounding box.
+  for (GridAxis* ax : axes) ax->automatic = all_limited;
   if (root["grid"]) {
     const YAML::Node grid = root["grid"];
     r.CheckKeys(grid, "grid", {"X", "Y", "N"}, {});
-    GridAxis* axes[3] = {&layout.grid.X, &layout.grid.Y, &layout.grid.N};
     const char* names[3] = {"X", "Y", "N"};
     for (int a = 0; a < 3; ++a) {
       const YAML::Node ax = grid[names[a]];
       if (!ax) continue;
       const std::string p = std::string("grid.") + names[a];
-      r.CheckKeys(ax, p, {"min", "max", "points"}, {"min", "max", "points"});
+      r.CheckKeys(ax, p, {"min", "max", "points"}, {"points"});
+      lines.grid_axis[a] = LineOf(ax);
+      if (static_cast<bool>(ax["min"]) != static_cast<bool>(ax["max"])) {
+        r.Fail(ax, p, std::string("give both min and max, or neither (") + (ax["min"] ? "max" : "min") + " missing)");
+      }
+      axes[a]->points = r.Integer(ax["points"], p + ".points");
+      lines.grid[a][2] = LineOf(ax["points"]);
+      axes[a]->automatic = !ax["min"];
+      if (axes[a]->automatic) continue;
       axes[a]->min = r.Number(ax["min"], p + ".min");
       axes[a]->max = r.Number(ax["max"], p + ".max");
-      axes[a]->points = r.Integer(ax["points"], p + ".points");
       lines.grid[a][0] = LineOf(ax["min"]);
       lines.grid[a][1] = LineOf(ax["max"]);
-      lines.grid[a][2] = LineOf(ax["points"]);
       lines.grid_text[a][0] = ax["min"].Scalar();
       lines.grid_text[a][1] = ax["max"].Scalar();
     }

@@ -165,8 +165,8 @@ struct NodeSolver::Impl {
   bool optimized_once = false;
 };
 
-NodeSolver::NodeSolver(const AllocationModel& model, SolverKind kind)
-    : model_(model), kind_(kind), impl_(std::make_unique<Impl>()) {
+NodeSolver::NodeSolver(const AllocationModel& model, SolverKind kind, SaturationPolicy policy)
+    : model_(model), kind_(kind), policy_(policy), impl_(std::make_unique<Impl>()) {
   if (kind_ == SolverKind::kIpopt) {
     impl_->ipopt = IpoptApplicationFactory();
     Ipopt::OptionsList& o = *impl_->ipopt->Options();
@@ -187,8 +187,46 @@ NodeSolver::NodeSolver(const AllocationModel& model, SolverKind kind)
 
 NodeSolver::~NodeSolver() = default;
 
-NodeSolution NodeSolver::Solve(const Eigen::Vector3d& tau) {
+NodeSolution NodeSolver::Solve(const Eigen::Vector3d& tau) { return SolveWith(tau, nullptr, 0, false); }
+
+NodeSolution NodeSolver::SolveWarm(const Eigen::Vector3d& tau, const qp::ActiveSet* guesses, int count) {
+  return SolveWith(tau, guesses, count, false);
+}
+
+NodeSolution NodeSolver::SolveAttainable(const Eigen::Vector3d& tau, const qp::ActiveSet* guesses, int count) {
+  return SolveWith(tau, guesses, count, true);
+}
+
+NodeSolution NodeSolver::SolveWith(const Eigen::Vector3d& tau, const qp::ActiveSet* guesses, int count,
+                                   bool known_attainable) {
   const qp::Problem p(model_, tau);
+  int tried = 0;
+  for (int g = 0; g < count; ++g) {
+    // A certified guess is the optimum, and so also proves tau attainable.
+    const qp::Result res = qp::SolveFromActiveSet(p, guesses[g], kContinuationFixes);
+    tried += res.iterations;
+    if (res.outcome == qp::Outcome::kOptimal) {
+      NodeSolution out = Certified(res, NodePath::kContinuation, tried);
+      out.target = tau;
+      return out;
+    }
+  }
+  if (model_.limited() && !known_attainable) {
+    const SaturationResult sat = Saturate(model_, tau, policy_);
+    if (!sat.attainable && sat.reachable) {
+      NodeSolution out = SolveWith(sat.target, guesses, count, true);
+      out.status = NodeStatus::kSaturated;
+      out.scale = sat.scale;
+      out.iterations += tried + sat.solves;
+      return out;
+    }
+  }
+  NodeSolution out = SolverPath(p, tau);
+  out.iterations += tried;
+  return out;
+}
+
+NodeSolution NodeSolver::SolverPath(const qp::Problem& p, const Eigen::Vector3d& tau) {
   qp::Result res;
   int solver_iterations = 0;
   bool solver_answered = false;
@@ -259,12 +297,17 @@ NodeSolution NodeSolver::Solve(const Eigen::Vector3d& tau) {
     res = qp::SolveDual(p);
     out.path = kind_ == SolverKind::kActiveSet ? NodePath::kSolver : NodePath::kExactFallback;
   }
-  if (res.outcome == qp::Outcome::kOptimal) return Certified(res, out.path, solver_iterations + res.iterations);
+  if (res.outcome == qp::Outcome::kOptimal) {
+    NodeSolution done = Certified(res, out.path, solver_iterations + res.iterations);
+    done.target = tau;
+    return done;
+  }
   out.iterations = solver_iterations + res.iterations;
+  out.target = tau;
   if (res.outcome == qp::Outcome::kInfeasible) {
     out.status = NodeStatus::kInfeasible;
     out.c = qp::LeastViolation(p, &out.max_violation);
-    out.active = 0;
+    out.active = qp::ActiveSet();
     out.objective = out.c.squaredNorm();
     out.kkt_residual = 0.0;
     return out;
@@ -273,15 +316,46 @@ NodeSolution NodeSolver::Solve(const Eigen::Vector3d& tau) {
                            " and the exact dual active-set method both failed)");
 }
 
-NodeSolution NodeSolver::SolveWarm(const Eigen::Vector3d& tau, const qp::ActiveSet* guesses, int count) {
-  const qp::Problem p(model_, tau);
-  int tried = 0;
-  for (int g = 0; g < count; ++g) {
-    const qp::Result res = qp::SolveFromActiveSet(p, guesses[g], kContinuationFixes);
-    tried += res.iterations;
-    if (res.outcome == qp::Outcome::kOptimal) return Certified(res, NodePath::kContinuation, tried);
+SaturationResult Saturate(const AllocationModel& model, const Eigen::Vector3d& tau, SaturationPolicy policy) {
+  SaturationResult out;
+  qp::Problem p(model, tau);
+  auto attainable = [&](const Eigen::Vector3d& t) {
+    p.SetTau(model, t);
+    ++out.solves;
+    const qp::Result r = qp::SolveDual(p);
+    if (r.outcome == qp::Outcome::kFailed) {
+      throw std::runtime_error("saturation: the exact dual method failed at " + TauText(t));
+    }
+    return r.outcome == qp::Outcome::kOptimal;
+  };
+  out.target = tau;
+  if (attainable(tau)) return out;
+  out.attainable = false;
+  // Bisection on the factor f of the part of tau that the policy shrinks: the set of attainable f is
+  // an interval [0, f*] (the attainable set is convex and contains the starting point), and each
+  // step is decided exactly.
+  Eigen::Vector3d fixed = Eigen::Vector3d::Zero();
+  Eigen::Vector3d shrunk = tau;
+  if (policy == SaturationPolicy::kYawFirst && attainable(Eigen::Vector3d(0.0, 0.0, tau(2)))) {
+    fixed = Eigen::Vector3d(0.0, 0.0, tau(2));
+    shrunk = Eigen::Vector3d(tau(0), tau(1), 0.0);
   }
-  return Solve(tau);
+  double lo = 0.0;
+  double hi = 1.0;
+  while (hi - lo > kSaturationBracket) {
+    const double mid = 0.5 * (lo + hi);
+    if (mid <= lo || mid >= hi) break;
+    if (attainable(fixed + mid * shrunk)) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  out.scale = lo;
+  out.infeasible_above = hi;
+  out.target = fixed + lo * shrunk;
+  out.reachable = !(fixed.isZero(0.0) && lo < kMinSaturationScale);
+  return out;
 }
 
 }  // namespace thrustlut

@@ -1,6 +1,5 @@
 #include "thrustlut/qp.hpp"
 
-#include <bitset>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -8,28 +7,21 @@
 namespace thrustlut::qp {
 namespace {
 
-using ActiveMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxVars, kMaxRows>;
-using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRows, 1>;
+using ActiveMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxVars, kMaxVars>;
+using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxVars, 1>;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // A diagonal entry of R below this fraction of the largest marks a dependent active row.
 constexpr double kRankTolerance = 1e-10;
 
-int Count(ActiveSet w) { return static_cast<int>(std::bitset<32>(w).count()); }
-ActiveSet Bit(int r) { return ActiveSet{1} << r; }
-bool Has(ActiveSet w, int r) { return (w >> r) & 1u; }
-
-// B_W^T as columns, in increasing row order.
-int GatherActive(const Problem& p, ActiveSet w, ActiveMatrix* bt, SmallVector* dw) {
-  const int k = Count(w);
+// B_W^T as columns, in increasing row order. Only called with w.size() <= vars.
+int GatherActive(const Problem& p, const ActiveSet& w, ActiveMatrix* bt, SmallVector* dw) {
+  const int k = w.size();
   bt->resize(p.vars(), k);
   if (dw != nullptr) dw->resize(k);
-  int col = 0;
-  for (int r = 0; r < p.rows(); ++r) {
-    if (!Has(w, r)) continue;
-    bt->col(col) = p.B->row(r).transpose();
-    if (dw != nullptr) (*dw)(col) = p.d(r);
-    ++col;
+  for (int col = 0; col < k; ++col) {
+    bt->col(col) = p.B->row(w[col]).transpose();
+    if (dw != nullptr) (*dw)(col) = p.d(w[col]);
   }
   return k;
 }
@@ -127,15 +119,18 @@ Outcome DualCore(const Eigen::MatrixXd& B, const Eigen::VectorXd& d, double tole
 
 }  // namespace
 
-Problem::Problem(const AllocationModel& model, const Eigen::Vector3d& tau)
-    : B(&model.B()), scale(std::fmax(1.0, tau.norm())) {
+Problem::Problem(const AllocationModel& model, const Eigen::Vector3d& tau) : B(&model.B()) { SetTau(model, tau); }
+
+void Problem::SetTau(const AllocationModel& model, const Eigen::Vector3d& tau) {
+  scale = std::fmax(1.0, tau.norm());
   d.resize(model.rows());
   d.noalias() = model.D() * tau;
+  d += model.e();
 }
 
 bool SolveEquality(const Problem& p, ActiveSet active, VarVector* c) {
   const int m = p.vars();
-  const int k = Count(active);
+  const int k = active.size();
   if (k == 0) {
     *c = VarVector::Zero(m);
     return true;
@@ -159,12 +154,12 @@ Certificate Certify(const Problem& p, const VarVector& c, ActiveSet active, RowV
   RowVector residual(rows);
   residual.noalias() = (*p.B) * c;
   residual -= p.d;
-  for (int r = 0; r < rows; ++r) {
-    cert.max_violation = std::fmax(cert.max_violation, residual(r));
-    if (Has(active, r)) cert.complementarity = std::fmax(cert.complementarity, std::fabs(residual(r)));
+  for (int r = 0; r < rows; ++r) cert.max_violation = std::fmax(cert.max_violation, residual(r));
+  for (int j = 0; j < active.size(); ++j) {
+    cert.complementarity = std::fmax(cert.complementarity, std::fabs(residual(active[j])));
   }
   if (lambda != nullptr) *lambda = RowVector::Zero(rows);
-  const int k = Count(active);
+  const int k = active.size();
   if (k == 0) {
     cert.stationarity = 2.0 * c.lpNorm<Eigen::Infinity>();
   } else if (k > p.vars()) {
@@ -183,10 +178,7 @@ Certificate Certify(const Problem& p, const VarVector& c, ActiveSet active, RowV
       cert.stationarity = stat.lpNorm<Eigen::Infinity>();
       cert.min_multiplier = lam.minCoeff();
       if (lambda != nullptr) {
-        int col = 0;
-        for (int r = 0; r < rows; ++r) {
-          if (Has(active, r)) (*lambda)(r) = lam(col++);
-        }
+        for (int j = 0; j < k; ++j) (*lambda)(active[j]) = lam(j);
       }
     }
   }
@@ -199,8 +191,7 @@ Certificate Certify(const Problem& p, const VarVector& c, ActiveSet active, RowV
 
 Result SolveFromActiveSet(const Problem& p, ActiveSet guess, int max_iterations) {
   Result res;
-  const ActiveSet all = p.rows() >= 32 ? ~ActiveSet{0} : (Bit(p.rows()) - 1);
-  ActiveSet w = guess & all;
+  ActiveSet w = guess.Below(p.rows());
   RowVector lambda;
   for (res.iterations = 1; res.iterations <= max_iterations; ++res.iterations) {
     if (!SolveEquality(p, w, &res.c)) return res;  // dependent rows: the guess cannot be fixed here
@@ -212,38 +203,39 @@ Result SolveFromActiveSet(const Problem& p, ActiveSet guess, int max_iterations)
     }
     int drop = -1;
     double most_negative = -Tolerance::kMultiplier * p.scale;
-    for (int r = 0; r < p.rows(); ++r) {
-      if (Has(w, r) && lambda(r) < most_negative) {
-        most_negative = lambda(r);
-        drop = r;
+    for (int j = 0; j < w.size(); ++j) {
+      if (lambda(w[j]) < most_negative) {
+        most_negative = lambda(w[j]);
+        drop = w[j];
       }
     }
     if (drop >= 0) {
-      w &= ~Bit(drop);
+      w.Remove(drop);
       continue;
     }
     int add = -1;
     double most_violated = Tolerance::kPrimal * p.scale;
+    RowVector residual = (*p.B) * res.c - p.d;
     for (int r = 0; r < p.rows(); ++r) {
-      const double v = p.B->row(r).dot(res.c) - p.d(r);
-      if (!Has(w, r) && v > most_violated) {
-        most_violated = v;
+      if (residual(r) > most_violated && !w.Has(r)) {
+        most_violated = residual(r);
         add = r;
       }
     }
     if (add < 0) return res;  // the certificate fails for numerical reasons, not the set
-    w |= Bit(add);
+    if (!w.Add(add)) return res;  // more active rows than variables: this guess cannot be fixed
   }
   res.iterations = max_iterations;
   return res;
 }
 
 ActiveSet ActiveSetOf(const Problem& p, const VarVector& c, const RowVector* multipliers) {
-  ActiveSet w = 0;
+  ActiveSet w;
+  const RowVector slack = p.d - (*p.B) * c;
   for (int r = 0; r < p.rows(); ++r) {
-    const double slack = p.d(r) - p.B->row(r).dot(c);
-    const bool active = multipliers != nullptr ? (*multipliers)(r) > slack : slack <= 1e-9 * p.scale;
-    if (active) w |= Bit(r);
+    const bool active = multipliers != nullptr ? (*multipliers)(r) > slack(r) : slack(r) <= 1e-9 * p.scale;
+    // More touching rows than variables (e.g. tau = 0): keep the first ones; the polish fixes it.
+    if (active && !w.Add(r)) break;
   }
   return w;
 }
@@ -270,8 +262,8 @@ Result SolveDual(const Problem& p) {
     res.c = VarVector::Zero(p.vars());
     return res;
   }
-  ActiveSet w = 0;
-  for (int r : active) w |= Bit(r);
+  ActiveSet w;
+  for (int r : active) w.Add(r);
   // Re-solve on the final set so that the stored point is the exact KKT solution of its active set.
   Result exact = SolveFromActiveSet(p, w, 2 * p.rows() + 4);
   exact.iterations += res.iterations;

@@ -24,22 +24,7 @@ void AppendF64(std::string* out, double v) {
 
 const char* Version() { return kVersionString; }
 
-std::string LayoutSha256(const Layout& layout) {
-  // Canonical form (docs/formats.md): "thrustlut-layout-v1\0", u32 n, then per thruster u32 byte
-  // length + UTF-8 name, and x, y, mount_angle, max_swing, thrust_coefficient as f64; all
-  // little-endian.
-  std::string bytes("thrustlut-layout-v1", 19);
-  bytes.push_back('\0');
-  AppendU32(&bytes, static_cast<std::uint32_t>(layout.thrusters.size()));
-  for (const Thruster& t : layout.thrusters) {
-    AppendU32(&bytes, static_cast<std::uint32_t>(t.name.size()));
-    bytes += t.name;
-    AppendF64(&bytes, t.x);
-    AppendF64(&bytes, t.y);
-    AppendF64(&bytes, t.mount_angle);
-    AppendF64(&bytes, t.max_swing);
-    AppendF64(&bytes, t.thrust_coefficient);
-  }
+std::string Sha256Hex(const std::string& bytes) {
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int length = 0;
   if (EVP_Digest(bytes.data(), bytes.size(), digest, &length, EVP_sha256(), nullptr) != 1) {
@@ -54,34 +39,100 @@ std::string LayoutSha256(const Layout& layout) {
   return hex;
 }
 
+std::string LayoutSha256(const Layout& layout) {
+  // Canonical form (docs/formats.md): "thrustlut-layout-v2\0", u32 n, then per thruster u32 byte
+  // length + UTF-8 name, and x, y, mount_angle, max_swing, thrust_coefficient, max_thrust (+inf
+  // when unlimited), idle_thrust as f64; then u32 polygon_chords and u32 saturation policy code;
+  // all little-endian.
+  std::string bytes("thrustlut-layout-v2", 19);
+  bytes.push_back('\0');
+  AppendU32(&bytes, static_cast<std::uint32_t>(layout.thrusters.size()));
+  for (const Thruster& t : layout.thrusters) {
+    AppendU32(&bytes, static_cast<std::uint32_t>(t.name.size()));
+    bytes += t.name;
+    AppendF64(&bytes, t.x);
+    AppendF64(&bytes, t.y);
+    AppendF64(&bytes, t.mount_angle);
+    AppendF64(&bytes, t.max_swing);
+    AppendF64(&bytes, t.thrust_coefficient);
+    AppendF64(&bytes, t.max_thrust);
+    AppendF64(&bytes, t.idle_thrust);
+  }
+  AppendU32(&bytes, static_cast<std::uint32_t>(layout.polygon_chords));
+  AppendU32(&bytes, static_cast<std::uint32_t>(layout.saturation));
+  return Sha256Hex(bytes);
+}
+
+std::string LayoutSha256V1(const Layout& layout) {
+  // Format v1: "thrustlut-layout-v1\0", u32 n, then per thruster u32 byte length + UTF-8 name, and
+  // x, y, mount_angle, max_swing, thrust_coefficient as f64; all little-endian.
+  std::string bytes("thrustlut-layout-v1", 19);
+  bytes.push_back('\0');
+  AppendU32(&bytes, static_cast<std::uint32_t>(layout.thrusters.size()));
+  for (const Thruster& t : layout.thrusters) {
+    AppendU32(&bytes, static_cast<std::uint32_t>(t.name.size()));
+    bytes += t.name;
+    AppendF64(&bytes, t.x);
+    AppendF64(&bytes, t.y);
+    AppendF64(&bytes, t.mount_angle);
+    AppendF64(&bytes, t.max_swing);
+    AppendF64(&bytes, t.thrust_coefficient);
+  }
+  return Sha256Hex(bytes);
+}
+
+Eigen::Vector3d Table::TauAt(long k) const {
+  const long ny = static_cast<long>(axis_y.size());
+  const long nn = static_cast<long>(axis_n.size());
+  return {axis_x[static_cast<size_t>(k / (ny * nn))], axis_y[static_cast<size_t>((k / nn) % ny)],
+          axis_n[static_cast<size_t>(k % nn)]};
+}
+
 void Table::SyncThrusterArrays() {
   mount_angle.clear();
   max_swing.clear();
   thrust_coefficient.clear();
+  max_thrust.clear();
+  idle_thrust.clear();
   for (const Thruster& t : layout.thrusters) {
     mount_angle.push_back(t.mount_angle);
     max_swing.push_back(t.max_swing);
     thrust_coefficient.push_back(t.thrust_coefficient);
+    max_thrust.push_back(t.max_thrust);
+    idle_thrust.push_back(t.idle_thrust);
+  }
+}
+
+void Table::SyncCoefficients() {
+  const int m = null_dim();
+  const int w = 2 * thrusters();
+  const long count = nodes();
+  c.assign(static_cast<size_t>(count) * m, 0.0);
+  for (long k = 0; k < count; ++k) {
+    const Eigen::Map<const Eigen::VectorXd> t(T.data() + k * w, w);
+    Eigen::Map<Eigen::VectorXd>(c.data() + k * m, m) = V2.transpose() * t;
   }
 }
 
 TableData Table::Data() const {
   TableData d;
   d.thrusters = thrusters();
-  d.null_dim = null_dim();
   d.size_x = static_cast<int>(axis_x.size());
   d.size_y = static_cast<int>(axis_y.size());
   d.size_n = static_cast<int>(axis_n.size());
   d.axis_x = axis_x.data();
   d.axis_y = axis_y.data();
   d.axis_n = axis_n.data();
-  d.c = c.data();
+  d.T = T.data();
   d.status = status.empty() ? nullptr : status.data();
+  d.A = A.data();
   d.P = P.data();
-  d.V2 = V2.data();
   d.mount_angle = mount_angle.data();
   d.max_swing = max_swing.data();
   d.thrust_coefficient = thrust_coefficient.data();
+  d.max_thrust = max_thrust.data();
+  d.idle_thrust = idle_thrust.data();
+  d.saturation = static_cast<std::int8_t>(layout.saturation);
   return d;
 }
 

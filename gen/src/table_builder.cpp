@@ -21,7 +21,9 @@ namespace {
 
 // One node's result as the workers write it into memory shared with the parent.
 struct NodeRecord {
-  double c[kMaxNullDim];
+  double T[2 * kMaxThrusters];
+  double target[3];
+  double scale;
   double objective;
   double max_violation;
   double kkt_residual;
@@ -61,12 +63,12 @@ class SharedMemory {
 // slice alone.
 void SolveSlice(const AllocationModel& model, const Table& t, int ix, const BuildOptions& options,
                 NodeRecord* records, std::atomic<long>* done) {
-  NodeSolver solver(model, options.solver);
+  NodeSolver solver(model, options.solver, t.layout.saturation);
   const int ny = static_cast<int>(t.axis_y.size());
   const int nn = static_cast<int>(t.axis_n.size());
-  std::vector<qp::ActiveSet> active(static_cast<size_t>(ny) * nn, 0);
+  std::vector<qp::ActiveSet> active(static_cast<size_t>(ny) * nn);
   bool have_previous = false;
-  qp::ActiveSet previous = 0;
+  qp::ActiveSet previous;
   for (int iy = 0; iy < ny; ++iy) {
     for (int j = 0; j < nn; ++j) {
       const int in = (iy % 2 == 0) ? j : nn - 1 - j;
@@ -74,7 +76,7 @@ void SolveSlice(const AllocationModel& model, const Table& t, int ix, const Buil
                                 t.axis_n[static_cast<size_t>(in)]);
       NodeSolution s;
       if (options.continuation && have_previous) {
-        qp::ActiveSet guesses[2] = {previous, 0};
+        qp::ActiveSet guesses[2] = {previous, qp::ActiveSet()};
         int count = 1;
         if (iy > 0) guesses[count++] = active[static_cast<size_t>(iy - 1) * nn + in];
         s = solver.SolveWarm(tau, guesses, count);
@@ -85,8 +87,12 @@ void SolveSlice(const AllocationModel& model, const Table& t, int ix, const Buil
       previous = s.active;
       have_previous = true;
       NodeRecord& r = records[t.Index(ix, iy, in)];
-      for (int k = 0; k < model.null_dim(); ++k) r.c[k] = s.c(k);
-      r.objective = s.objective;
+      // T~ = P tau_s + V2 c (paper 001 eq. (2)) for the node's target tau_s (tau unless saturated).
+      const Eigen::VectorXd thrust = model.Thrust(s.target, Eigen::VectorXd(s.c));
+      for (int k = 0; k < 2 * model.thrusters(); ++k) r.T[k] = thrust(k);
+      for (int a = 0; a < 3; ++a) r.target[a] = s.target(a);
+      r.scale = s.scale;
+      r.objective = thrust.squaredNorm();
       r.max_violation = s.max_violation;
       r.kkt_residual = s.kkt_residual;
       r.iterations = s.iterations;
@@ -117,9 +123,33 @@ int DefaultJobs() {
   return n > 0 ? static_cast<int>(n) : 1;
 }
 
-Table BuildTable(const Layout& layout, const BuildOptions& options, BuildStats* stats) {
+Layout ResolveGrid(const Layout& layout, const AllocationModel& model) {
+  Layout out = layout;
+  const Eigen::Vector3d lo = model.AttainableMin();
+  const Eigen::Vector3d hi = model.AttainableMax();
+  GridAxis* axes[3] = {&out.grid.X, &out.grid.Y, &out.grid.N};
+  const char* names[3] = {"X", "Y", "N"};
+  for (int a = 0; a < 3; ++a) {
+    if (!axes[a]->automatic) continue;
+    if (!(lo(a) < 0.0 && hi(a) > 0.0)) {
+      std::ostringstream s;
+      s.precision(17);
+      s << layout.source << ": grid." << names[a] << ": the attainable set spans [" << lo(a) << ", " << hi(a)
+        << "] along " << names[a] << ", which does not contain 0 inside: give grid." << names[a]
+        << ".min and max, or turn thrusters so that both signs can be produced";
+      throw InputError(s.str());
+    }
+    axes[a]->min = lo(a);
+    axes[a]->max = hi(a);
+    axes[a]->automatic = false;
+  }
+  return out;
+}
+
+Table BuildTable(const Layout& layout_in, const BuildOptions& options, BuildStats* stats) {
   const auto start = std::chrono::steady_clock::now();
-  const AllocationModel model(layout);
+  const AllocationModel model(layout_in);
+  const Layout layout = ResolveGrid(layout_in, model);
   Table t;
   t.layout = layout;
   t.generator = std::string("thrustlut ") + Version();
@@ -129,12 +159,14 @@ Table BuildTable(const Layout& layout, const BuildOptions& options, BuildStats* 
   t.P = model.P();
   t.V2 = model.V2();
   t.G = model.G();
+  t.h = model.h();
+  for (int i = 0; i < model.thrusters(); ++i) t.chords.push_back(model.chords(i));
   t.axis_x = layout.grid.X.Values();
   t.axis_y = layout.grid.Y.Values();
   t.axis_n = layout.grid.N.Values();
   t.SyncThrusterArrays();
   const long nodes = t.nodes();
-  const int m = t.null_dim();
+  const int w2 = 2 * t.thrusters();
 
   const int nx = static_cast<int>(t.axis_x.size());
   int jobs = options.jobs > 0 ? options.jobs : DefaultJobs();
@@ -209,7 +241,9 @@ Table BuildTable(const Layout& layout, const BuildOptions& options, BuildStats* 
     throw std::runtime_error(s.str());
   }
 
-  t.c.resize(static_cast<size_t>(nodes) * m);
+  t.T.resize(static_cast<size_t>(nodes) * w2);
+  t.target.resize(static_cast<size_t>(nodes) * 3);
+  t.scale.resize(static_cast<size_t>(nodes));
   t.status.resize(static_cast<size_t>(nodes));
   t.path.resize(static_cast<size_t>(nodes));
   t.iterations.resize(static_cast<size_t>(nodes));
@@ -222,7 +256,9 @@ Table BuildTable(const Layout& layout, const BuildOptions& options, BuildStats* 
   long first_infeasible = -1;
   for (long k = 0; k < nodes; ++k) {
     const NodeRecord& r = records[k];
-    for (int j = 0; j < m; ++j) t.c[static_cast<size_t>(k) * m + j] = r.c[j];
+    for (int j = 0; j < w2; ++j) t.T[static_cast<size_t>(k) * w2 + j] = r.T[j];
+    for (int a = 0; a < 3; ++a) t.target[static_cast<size_t>(k) * 3 + a] = r.target[a];
+    t.scale[static_cast<size_t>(k)] = r.scale;
     t.status[static_cast<size_t>(k)] = r.status;
     t.path[static_cast<size_t>(k)] = r.path;
     t.iterations[static_cast<size_t>(k)] = r.iterations;
@@ -233,6 +269,7 @@ Table BuildTable(const Layout& layout, const BuildOptions& options, BuildStats* 
       ++st.infeasible;
       if (first_infeasible < 0) first_infeasible = k;
     } else {
+      if (r.status == static_cast<std::int8_t>(NodeStatus::kSaturated)) ++st.saturated;
       st.worst_violation = std::max(st.worst_violation, r.max_violation);
       st.worst_kkt_residual = std::max(st.worst_kkt_residual, r.kkt_residual);
     }
@@ -242,6 +279,7 @@ Table BuildTable(const Layout& layout, const BuildOptions& options, BuildStats* 
       case NodePath::kExactFallback: ++st.by_fallback; break;
     }
   }
+  t.SyncCoefficients();
   st.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (stats != nullptr) *stats = st;
 

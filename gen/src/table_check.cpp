@@ -22,13 +22,6 @@ CheckItem Item(const std::string& name, double value, double limit, const std::s
   return it;
 }
 
-Eigen::Vector3d TauAt(const Table& t, long k) {
-  const long ny = static_cast<long>(t.axis_y.size());
-  const long nn = static_cast<long>(t.axis_n.size());
-  return {t.axis_x[static_cast<size_t>(k / (ny * nn))], t.axis_y[static_cast<size_t>((k / nn) % ny)],
-          t.axis_n[static_cast<size_t>(k % nn)]};
-}
-
 }  // namespace
 
 bool CheckReport::pass() const {
@@ -59,31 +52,66 @@ std::string CheckReport::ToJson() const {
 
 CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
   CheckReport rep;
-  const AllocationModel fresh(t.layout);  // A~, P = pinv(A~), G recomputed from the stored layout
+  const AllocationModel fresh(t.layout);  // A~, P = pinv(A~), G, h recomputed from the stored layout
   const int m = t.null_dim();
+  const int w = 2 * t.thrusters();
   rep.items.push_back(Item("A~ equals the formula of the stored layout", (t.A - fresh.A()).cwiseAbs().maxCoeff(),
                            kMatrixTolerance));
   rep.items.push_back(Item("P is the pseudoinverse of A~", (t.P - fresh.P()).cwiseAbs().maxCoeff(), kMatrixTolerance));
-  rep.items.push_back(Item("G equals the half-planes of the stored sectors", (t.G - fresh.G()).cwiseAbs().maxCoeff(),
-                           kMatrixTolerance));
+  const bool same_rows = t.G.rows() == fresh.G().rows() && t.h.size() == fresh.h().size();
+  rep.items.push_back(Item("G, h equal the sector and polygon half-planes of the stored layout",
+                           same_rows ? std::max((t.G - fresh.G()).cwiseAbs().maxCoeff(),
+                                                (t.h - fresh.h()).cwiseAbs().maxCoeff() /
+                                                    std::max(1.0, fresh.h().cwiseAbs().maxCoeff()))
+                                     : INFINITY,
+                           kMatrixTolerance, same_rows ? "" : "row counts differ"));
   rep.items.push_back(Item("A~ V2 = 0", (t.A * t.V2).cwiseAbs().maxCoeff(), kMatrixTolerance));
   rep.items.push_back(Item("V2^T V2 = I",
                            (t.V2.transpose() * t.V2 - Eigen::MatrixXd::Identity(m, m)).cwiseAbs().maxCoeff(),
                            kMatrixTolerance));
 
-  // KKT certificate of every stored optimal node, with the stored P and V2.
+  // Every stored node: force, feasibility and KKT certificate, with the stored P and V2.
   const AllocationModel model(t.layout, t.P, t.V2);
   double worst_primal = 0.0;
   double worst_stationarity = 0.0;
+  double worst_force = 0.0;
+  double worst_excess = -INFINITY;
   long failed = 0;
   long first_failed = -1;
   long infeasible = 0;
+  long saturated = 0;
+  long not_maximal = 0;
   for (long k = 0; k < t.nodes(); ++k) {
-    if (t.status[static_cast<size_t>(k)] != static_cast<std::int8_t>(NodeStatus::kOptimal)) {
+    const std::int8_t status = t.status[static_cast<size_t>(k)];
+    if (status == static_cast<std::int8_t>(NodeStatus::kInfeasible)) {
       ++infeasible;
       continue;
     }
-    const qp::Problem p(model, TauAt(t, k));
+    const Eigen::Vector3d tau = t.TauAt(k);
+    const Eigen::Vector3d target = Eigen::Vector3d::Map(t.target.data() + 3 * k);
+    const Eigen::Map<const Eigen::VectorXd> thrust(t.T.data() + k * w, w);
+    worst_force = std::max(worst_force, (t.A * thrust - target).norm() / std::max(1.0, target.norm()));
+    for (int i = 0; i < t.thrusters(); ++i) {
+      if (!t.layout.thrusters[static_cast<size_t>(i)].limited()) continue;
+      const double limit = t.max_thrust[static_cast<size_t>(i)];
+      worst_excess = std::max(worst_excess, (thrust.segment<2>(2 * i).norm() - limit) / limit);
+    }
+    if (status == static_cast<std::int8_t>(NodeStatus::kSaturated)) {
+      ++saturated;
+      // Maximal: a factor kMaximalityMargin larger is proved unattainable by the exact method.
+      const double f = t.scale[static_cast<size_t>(k)];
+      const bool yaw_kept = t.layout.saturation == SaturationPolicy::kYawFirst && target(2) == tau(2) && f < 1.0 &&
+                            (tau(0) != 0.0 || tau(1) != 0.0);
+      const Eigen::Vector3d shrunk = yaw_kept ? Eigen::Vector3d(tau(0), tau(1), 0.0) : tau;
+      const Eigen::Vector3d fixed = yaw_kept ? Eigen::Vector3d(0.0, 0.0, tau(2)) : Eigen::Vector3d::Zero();
+      const bool consistent = (fixed + f * shrunk - target).norm() <= 1e-12 * std::max(1.0, tau.norm());
+      const qp::Problem beyond(model, fixed + std::min(1.0, f + kMaximalityMargin) * shrunk);
+      const bool proved = f + kMaximalityMargin >= 1.0 ? false : qp::SolveDual(beyond).outcome == qp::Outcome::kInfeasible;
+      if (!consistent || !proved) ++not_maximal;
+    } else if (target != tau) {
+      ++not_maximal;
+    }
+    const qp::Problem p(model, target);
     const qp::VarVector c = qp::VarVector::Map(t.c.data() + k * m, m);
     qp::Certificate cert = qp::Certify(p, c, qp::ActiveSetOf(p, c, nullptr));
     if (!cert.ok) {
@@ -100,40 +128,50 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
     }
   }
   std::ostringstream detail;
-  detail << t.nodes() - infeasible << " optimal nodes, " << infeasible << " infeasible";
+  detail << t.nodes() - infeasible - saturated << " optimal nodes, " << saturated << " saturated, " << infeasible
+         << " infeasible";
   if (failed > 0) {
-    const Eigen::Vector3d tau = TauAt(t, first_failed);
+    const Eigen::Vector3d tau = t.TauAt(first_failed);
     detail << "; " << failed << " fail the KKT certificate, e.g. tau = (" << tau(0) << ", " << tau(1) << ", " << tau(2) << ")";
   }
-  rep.items.push_back(Item("stored nodes exactly feasible (max (G T~)_i / max(1,|tau|))", worst_primal,
+  rep.items.push_back(Item("stored nodes produce their target (|A~ T~ - target| / max(1,|target|))", worst_force,
+                           kNodeForceTolerance));
+  rep.items.push_back(Item("stored nodes exactly feasible (max (G T~ - h)_i / max(1,|tau|))", worst_primal,
                            qp::Tolerance::kPrimal, detail.str()));
   CheckItem kkt = Item("stored nodes satisfy KKT (stationarity, complementarity)", worst_stationarity,
                        qp::Tolerance::kStationarity);
   kkt.pass = kkt.pass && failed == 0;
   rep.items.push_back(kkt);
+  if (t.layout.limited()) {
+    rep.items.push_back(Item("no stored thrust above max_thrust ((|T~_i| - T_max) / T_max)", worst_excess,
+                             qp::Tolerance::kPrimal));
+    CheckItem maximal = Item("saturated nodes: target = policy, factor + 1e-9 proved unattainable",
+                             static_cast<double>(not_maximal), 0.0, std::to_string(saturated) + " saturated nodes");
+    rep.items.push_back(maximal);
+  }
 
   // Re-solve a seeded sample from scratch.
-  NodeSolver solver(model, SolverKind::kActiveSet);
+  NodeSolver solver(model, SolverKind::kActiveSet, t.layout.saturation);
   Random rng(seed);
   double worst = 0.0;
   long status_mismatch = 0;
   const long count = std::min(samples, t.nodes());
   for (long s = 0; s < count; ++s) {
     const long k = static_cast<long>(rng.Next() % static_cast<std::uint64_t>(t.nodes()));
-    const Eigen::Vector3d tau = TauAt(t, k);
+    const Eigen::Vector3d tau = t.TauAt(k);
     const NodeSolution sol = solver.Solve(tau);
     if (static_cast<std::int8_t>(sol.status) != t.status[static_cast<size_t>(k)]) {
       ++status_mismatch;
       continue;
     }
-    if (sol.status != NodeStatus::kOptimal) continue;
-    const Eigen::VectorXd stored = Eigen::VectorXd::Map(t.c.data() + k * m, m);
-    const Eigen::VectorXd diff = t.V2 * (stored - Eigen::VectorXd(sol.c));
+    if (sol.status == NodeStatus::kInfeasible) continue;
+    const Eigen::Map<const Eigen::VectorXd> stored(t.T.data() + k * w, w);
+    const Eigen::VectorXd diff = stored - model.Thrust(sol.target, Eigen::VectorXd(sol.c));
     worst = std::max(worst, diff.cwiseAbs().maxCoeff() / std::max(1.0, tau.norm()));
   }
   std::ostringstream d2;
   d2 << count << " nodes (seed " << seed << ") re-solved by the exact dual active-set method";
-  if (status_mismatch > 0) d2 << "; " << status_mismatch << " disagree on feasibility";
+  if (status_mismatch > 0) d2 << "; " << status_mismatch << " disagree on the status";
   CheckItem resolve = Item("re-solved nodes agree with the stored T~", worst, kResolveTolerance, d2.str());
   resolve.pass = resolve.pass && status_mismatch == 0;
   rep.items.push_back(resolve);

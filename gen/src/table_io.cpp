@@ -3,6 +3,7 @@
 #include <hdf5.h>
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -224,7 +225,7 @@ class Reader {
 
   // Reads a float64 dataset of shape `want` (empty `want`: any 1-D shape, returned in *dims).
   std::vector<double> Doubles(const std::string& name, const Dims& want, const std::string& why,
-                              Dims* dims = nullptr) const {
+                              Dims* dims = nullptr, bool allow_inf = false) const {
     Handle ds(-1, H5Dclose);
     const Dims got = Open(name, H5T_FLOAT, 8, "float64", &ds);
     if (!want.empty()) {
@@ -235,9 +236,9 @@ class Reader {
     if (dims != nullptr) *dims = got;
     std::vector<double> v = Read<double>(name, ds, H5T_NATIVE_DOUBLE, got);
     for (size_t k = 0; k < v.size(); ++k) {
-      if (!std::isfinite(v[k])) {
+      if (!std::isfinite(v[k]) && !(allow_inf && v[k] == std::numeric_limits<double>::infinity())) {
         std::ostringstream s;
-        s << "element " << k << " is " << v[k] << ": every value must be finite";
+        s << "element " << k << " is " << v[k] << (allow_inf ? ": every value must be finite or +inf" : ": every value must be finite");
         Fail(name, s.str());
       }
     }
@@ -315,6 +316,9 @@ void WriteTable(const Table& t, const std::string& path) {
     w.StringAttribute(root, "layout_sha256", LayoutSha256(t.layout));
     w.StringAttribute(root, "generator", t.generator);
     w.StringAttribute(root, "solver", t.solver);
+    w.StringAttribute(root, "objective", "quadratic");
+    w.StringAttribute(root, "saturation_policy", ToString(t.layout.saturation));
+    w.IntAttribute(root, "polygon_chords", t.layout.polygon_chords);
 
     const hsize_t n = static_cast<hsize_t>(t.thrusters());
     const hsize_t m = static_cast<hsize_t>(t.null_dim());
@@ -326,36 +330,52 @@ void WriteTable(const Table& t, const std::string& path) {
       x.push_back(th.x);
       y.push_back(th.y);
     }
-    std::vector<double> mount, swing, k;
+    std::vector<double> mount, swing, k, tmax, idle;
     for (const Thruster& th : t.layout.thrusters) {
       mount.push_back(th.mount_angle);
       swing.push_back(th.max_swing);
       k.push_back(th.thrust_coefficient);
+      tmax.push_back(th.max_thrust);
+      idle.push_back(th.idle_thrust);
     }
+    std::vector<std::int32_t> chords(t.chords.begin(), t.chords.end());
     w.Strings("/layout/names", names);
     w.Doubles("/layout/x", {n}, x.data(), "m");
     w.Doubles("/layout/y", {n}, y.data(), "m");
     w.Doubles("/layout/mount_angle", {n}, mount.data(), "rad");
     w.Doubles("/layout/max_swing", {n}, swing.data(), "rad");
     w.Doubles("/layout/thrust_coefficient", {n}, k.data(), "N/(rev/s)^2");
+    w.Doubles("/layout/max_thrust", {n}, tmax.data(), "N");
+    w.Doubles("/layout/idle_thrust", {n}, idle.data(), "N");
+    w.Dataset("/layout/chords", H5T_STD_I32LE, H5T_NATIVE_INT32, {n}, chords.data(), nullptr);
 
+    const hsize_t rows = static_cast<hsize_t>(t.G.rows());
     w.Group("/allocation");
     w.Doubles("/allocation/A", {3, 2 * n}, t.A.data(), nullptr);
     w.Doubles("/allocation/P", {2 * n, 3}, t.P.data(), nullptr);
     w.Doubles("/allocation/V2", {2 * n, m}, t.V2.data(), nullptr);
-    w.Doubles("/allocation/G", {2 * n, 2 * n}, t.G.data(), nullptr);
+    w.Doubles("/allocation/G", {rows, 2 * n}, t.G.data(), nullptr);
+    w.Doubles("/allocation/h", {rows}, t.h.data(), "N");
 
     w.Group("/grid");
+    {
+      Handle g(H5Gopen2(root, "/grid", H5P_DEFAULT), H5Gclose);
+      w.StringAttribute(g.get(), "kind", "box");
+    }
     w.Doubles("/grid/X", {t.axis_x.size()}, t.axis_x.data(), "N");
     w.Doubles("/grid/Y", {t.axis_y.size()}, t.axis_y.data(), "N");
     w.Doubles("/grid/N", {t.axis_n.size()}, t.axis_n.data(), "N m");
 
     w.Group("/table");
     const Dims nodes = {t.axis_x.size(), t.axis_y.size(), t.axis_n.size()};
-    Dims cdims = nodes;
-    cdims.push_back(m);
-    w.Doubles("/table/c", cdims, t.c.data(), "N");
+    Dims tdims = nodes;
+    tdims.push_back(2 * n);
+    Dims targetdims = nodes;
+    targetdims.push_back(3);
+    w.Doubles("/table/T", tdims, t.T.data(), "N");
     w.Dataset("/table/status", H5T_STD_I8LE, H5T_NATIVE_INT8, nodes, t.status.data(), nullptr);
+    w.Doubles("/table/scale", nodes, t.scale.data(), nullptr);
+    w.Doubles("/table/target", targetdims, t.target.data(), "N, N, N m");
     w.Dataset("/table/path", H5T_STD_I8LE, H5T_NATIVE_INT8, nodes, t.path.data(), nullptr);
     w.Dataset("/table/iterations", H5T_STD_I32LE, H5T_NATIVE_INT32, nodes, t.iterations.data(), nullptr);
     w.Doubles("/table/objective", nodes, t.objective.data(), "N^2");
@@ -373,11 +393,13 @@ Table LoadTable(const std::string& path) {
     r.Fail("attribute 'format'", "is '" + format + "', must be '" + kTableFormatName + "' (not a thrustlut table)");
   }
   const long version = r.IntAttribute("format_version");
-  if (version != kTableFormatVersion) {
-    r.Fail("attribute 'format_version'", "is " + std::to_string(version) + ", this thrustlut reads version " +
-                                             std::to_string(kTableFormatVersion) + " only (regenerate the table)");
+  if (version != 1 && version != kTableFormatVersion) {
+    r.Fail("attribute 'format_version'", "is " + std::to_string(version) + ", this thrustlut reads versions 1 and " +
+                                             std::to_string(kTableFormatVersion) + " (regenerate the table)");
   }
+  const bool v2 = version == 2;
   Table t;
+  t.loaded_version = static_cast<int>(version);
   t.layout.name = r.StringAttribute("layout_name");
   if (r.HasAttribute("layout_description")) t.layout.description = r.StringAttribute("layout_description");
   t.layout_sha256 = r.StringAttribute("layout_sha256");
@@ -398,6 +420,26 @@ Table LoadTable(const std::string& path) {
   const std::vector<double> mount = r.Doubles("/layout/mount_angle", {n}, per_thruster);
   const std::vector<double> swing = r.Doubles("/layout/max_swing", {n}, per_thruster);
   const std::vector<double> k = r.Doubles("/layout/thrust_coefficient", {n}, per_thruster);
+  std::vector<double> tmax(n, std::numeric_limits<double>::infinity());
+  std::vector<double> idle(n, 0.0);
+  if (v2) {
+    const std::string policy = r.StringAttribute("saturation_policy");
+    if (policy == "direction") {
+      t.layout.saturation = SaturationPolicy::kDirection;
+    } else if (policy == "yaw-first") {
+      t.layout.saturation = SaturationPolicy::kYawFirst;
+    } else {
+      r.Fail("attribute 'saturation_policy'", "is '" + policy + "', must be direction or yaw-first");
+    }
+    const std::string objective = r.StringAttribute("objective");
+    if (objective != "quadratic") r.Fail("attribute 'objective'", "is '" + objective + "', this thrustlut knows quadratic");
+    t.layout.polygon_chords = static_cast<int>(r.IntAttribute("polygon_chords"));
+    tmax = r.Doubles("/layout/max_thrust", {n}, per_thruster, nullptr, /*allow_inf=*/true);
+    idle = r.Doubles("/layout/idle_thrust", {n}, per_thruster);
+    for (hsize_t i = 0; i < n; ++i) {
+      if (!(tmax[i] > 0.0)) r.Fail("/layout/max_thrust", "element " + std::to_string(i) + " must be > 0 (inf = unlimited)");
+    }
+  }
   for (hsize_t i = 0; i < n; ++i) {
     Thruster th;
     th.name = names[i];
@@ -406,14 +448,41 @@ Table LoadTable(const std::string& path) {
     th.mount_angle = mount[i];
     th.max_swing = swing[i];
     th.thrust_coefficient = k[i];
+    th.max_thrust = tmax[i];
+    th.idle_thrust = idle[i];
     t.layout.thrusters.push_back(th);
   }
+  try {
+    ValidateLayout(t.layout);
+  } catch (const InputError& e) {
+    r.Fail("/layout", e.what());
+  }
+  // The polygon rows follow from the layout; the stored G and h must have as many.
+  const AllocationModel shape(t.layout, RowMatrix::Zero(2 * static_cast<Eigen::Index>(n), 3),
+                              RowMatrix::Zero(2 * static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(2 * n - 3)));
+  for (hsize_t i = 0; i < n; ++i) t.chords.push_back(shape.chords(static_cast<int>(i)));
   const hsize_t m = 2 * n - 3;
   const std::string two_n = "2n = " + std::to_string(2 * n) + ", 2n-3 = " + std::to_string(m);
   t.A = ToMatrix(r.Doubles("/allocation/A", {3, 2 * n}, two_n), 3, 2 * n);
   t.P = ToMatrix(r.Doubles("/allocation/P", {2 * n, 3}, two_n), 2 * n, 3);
   t.V2 = ToMatrix(r.Doubles("/allocation/V2", {2 * n, m}, two_n), 2 * n, m);
-  t.G = ToMatrix(r.Doubles("/allocation/G", {2 * n, 2 * n}, two_n), 2 * n, 2 * n);
+  const hsize_t rows = static_cast<hsize_t>(shape.G().rows());
+  const std::string rows_why = two_n + ", " + std::to_string(rows) + " rows: 2n sector rows and the chords of /layout";
+  t.G = ToMatrix(r.Doubles("/allocation/G", {rows, 2 * n}, v2 ? rows_why : two_n), rows, 2 * n);
+  t.h = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(rows));
+  if (v2) {
+    const std::vector<double> h = r.Doubles("/allocation/h", {rows}, rows_why);
+    t.h = Eigen::VectorXd::Map(h.data(), static_cast<Eigen::Index>(rows));
+  }
+  if (v2) {
+    const std::vector<std::int32_t> chords = r.Integers<std::int32_t>("/layout/chords", {n}, per_thruster, H5T_NATIVE_INT32);
+    for (hsize_t i = 0; i < n; ++i) {
+      if (chords[i] != t.chords[i]) {
+        r.Fail("/layout/chords", "element " + std::to_string(i) + " is " + std::to_string(chords[i]) + ", the layout gives " +
+                                     std::to_string(t.chords[i]));
+      }
+    }
+  }
 
   t.axis_x = r.Doubles("/grid/X", {}, "");
   t.axis_y = r.Doubles("/grid/Y", {}, "");
@@ -432,34 +501,61 @@ Table LoadTable(const std::string& path) {
   t.layout.grid.N = AxisOf(t.axis_n);
 
   const Dims nodes = {t.axis_x.size(), t.axis_y.size(), t.axis_n.size()};
-  Dims cdims = nodes;
-  cdims.push_back(m);
   const std::string grid_why = "the grid sizes from /grid/X, /grid/Y, /grid/N";
-  t.c = r.Doubles("/table/c", cdims, grid_why + " and 2n-3 = " + std::to_string(m));
+  const size_t count = static_cast<size_t>(t.nodes());
+  if (v2) {
+    Dims tdims = nodes;
+    tdims.push_back(2 * n);
+    Dims targetdims = nodes;
+    targetdims.push_back(3);
+    t.T = r.Doubles("/table/T", tdims, grid_why + " and 2n = " + std::to_string(2 * n));
+    t.scale = r.Doubles("/table/scale", nodes, grid_why);
+    t.target = r.Doubles("/table/target", targetdims, grid_why + " and 3 force components");
+  } else {
+    Dims cdims = nodes;
+    cdims.push_back(m);
+    const std::vector<double> c = r.Doubles("/table/c", cdims, grid_why + " and 2n-3 = " + std::to_string(m));
+    // Format v1 stored the null-space coefficients: convert to T~ = P tau + V2 c once, here, outside
+    // the runtime's hot path. Every c reproduces its tau (A~ V2 = 0), so the target is tau.
+    t.T.resize(count * 2 * n);
+    t.scale.assign(count, 1.0);
+    t.target.resize(count * 3);
+    for (size_t node = 0; node < count; ++node) {
+      const Eigen::Vector3d tau = t.TauAt(static_cast<long>(node));
+      const Eigen::VectorXd thrust = t.P * tau + t.V2 * Eigen::VectorXd::Map(c.data() + node * m, static_cast<Eigen::Index>(m));
+      for (hsize_t j = 0; j < 2 * n; ++j) t.T[node * 2 * n + j] = thrust(static_cast<Eigen::Index>(j));
+      for (int a = 0; a < 3; ++a) t.target[node * 3 + static_cast<size_t>(a)] = tau(a);
+    }
+  }
   t.status = r.Integers<std::int8_t>("/table/status", nodes, grid_why, H5T_NATIVE_INT8);
   t.path = r.Integers<std::int8_t>("/table/path", nodes, grid_why, H5T_NATIVE_INT8);
   t.iterations = r.Integers<std::int32_t>("/table/iterations", nodes, grid_why, H5T_NATIVE_INT32);
   t.objective = r.Doubles("/table/objective", nodes, grid_why);
   t.max_violation = r.Doubles("/table/max_violation", nodes, grid_why);
   t.kkt_residual = r.Doubles("/table/kkt_residual", nodes, grid_why);
+  const int top = v2 && t.layout.limited() ? 2 : 1;
   for (size_t i = 0; i < t.status.size(); ++i) {
-    if (t.status[i] != 0 && t.status[i] != 1) {
+    if (t.status[i] < 0 || t.status[i] > top) {
       r.Fail("/table/status", "element " + std::to_string(i) + " is " + std::to_string(t.status[i]) +
-                                  ": must be 0 (optimal) or 1 (infeasible)");
+                                  (top == 2 ? ": must be 0 (optimal), 1 (infeasible) or 2 (saturated)"
+                                            : ": must be 0 (optimal) or 1 (infeasible)" +
+                                                  std::string(v2 ? " (2, saturated, needs a thruster with max_thrust)" : "")));
+    }
+  }
+  if (!v2) {
+    for (size_t node = 0; node < count; ++node) {
+      const Eigen::Map<const Eigen::VectorXd> thrust(t.T.data() + node * 2 * n, static_cast<Eigen::Index>(2 * n));
+      t.objective[node] = thrust.squaredNorm();
     }
   }
 
-  try {
-    ValidateLayout(t.layout);
-  } catch (const InputError& e) {
-    r.Fail("/layout", e.what());
-  }
-  const std::string hash = LayoutSha256(t.layout);
+  const std::string hash = v2 ? LayoutSha256(t.layout) : LayoutSha256V1(t.layout);
   if (hash != t.layout_sha256) {
     r.Fail("attribute 'layout_sha256'", "is " + t.layout_sha256 + " but the stored /layout hashes to " + hash +
                                             " (the layout was changed or the table belongs to another layout)");
   }
   t.SyncThrusterArrays();
+  t.SyncCoefficients();
   return t;
 }
 

@@ -29,20 +29,23 @@ const CAllocator* Get(const thrustlut_allocator* a) noexcept {
 thrustlut::TableData ToData(const thrustlut_table& t) noexcept {
   thrustlut::TableData d;
   d.thrusters = t.thrusters;
-  d.null_dim = t.null_dim;
   d.size_x = t.size_x;
   d.size_y = t.size_y;
   d.size_n = t.size_n;
   d.axis_x = t.axis_x;
   d.axis_y = t.axis_y;
   d.axis_n = t.axis_n;
-  d.c = t.c;
+  d.T = t.T;
   d.status = reinterpret_cast<const std::int8_t*>(t.status);
+  d.A = t.A;
   d.P = t.P;
-  d.V2 = t.V2;
   d.mount_angle = t.mount_angle;
   d.max_swing = t.max_swing;
   d.thrust_coefficient = t.thrust_coefficient;
+  d.max_thrust = t.max_thrust;
+  d.idle_thrust = t.idle_thrust;
+  // An out-of-range code must fail validation, not wrap into a valid one.
+  d.saturation = (t.saturation == 0 || t.saturation == 1) ? static_cast<std::int8_t>(t.saturation) : std::int8_t{-1};
   return d;
 }
 
@@ -55,6 +58,7 @@ void ToC(const thrustlut::ThrusterCommand* in, int n, thrustlut_command* out) no
     out[i].azimuth = in[i].azimuth;
     out[i].speed = in[i].speed;
     out[i].held = in[i].held ? 1 : 0;
+    out[i].idle = in[i].idle ? 1 : 0;
   }
 }
 
@@ -101,10 +105,11 @@ int thrustlut_allocator_init(thrustlut_allocator* alloc, const thrustlut_table* 
   return 0;
 }
 
-thrustlut_status thrustlut_allocate(thrustlut_allocator* alloc, const double tau[3], thrustlut_command* cmd) {
+thrustlut_status thrustlut_allocate(thrustlut_allocator* alloc, const double tau[3], thrustlut_command* cmd,
+                                    double produced[3]) {
   CAllocator* state = Get(alloc);
   thrustlut::ThrusterCommand out[thrustlut::kMaxThrusters];
-  const thrustlut::AllocStatus s = state->allocator.Allocate(tau, out);
+  const thrustlut::AllocStatus s = state->allocator.Allocate(tau, out, produced);
   ToC(out, state->allocator.thrusters(), cmd);
   return static_cast<thrustlut_status>(s);
 }
@@ -115,6 +120,15 @@ thrustlut_status thrustlut_allocate_pinv(thrustlut_allocator* alloc, const doubl
   const thrustlut::AllocStatus s = state->allocator.AllocatePinv(tau, out);
   ToC(out, state->allocator.thrusters(), cmd);
   return static_cast<thrustlut_status>(s);
+}
+
+int thrustlut_set_idle_thrust(thrustlut_allocator* alloc, double idle_thrust) {
+  CAllocator* state = Get(alloc);
+  thrustlut::AllocatorOptions options = state->allocator.options();
+  options.idle_thrust = idle_thrust;
+  if (!options.IsValid()) return 1;
+  state->allocator.SetOptions(options);
+  return 0;
 }
 
 int thrustlut_thrusters(const thrustlut_allocator* alloc) { return Get(alloc)->allocator.thrusters(); }

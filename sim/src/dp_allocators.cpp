@@ -10,12 +10,22 @@ namespace {
 
 constexpr double kTwoPi = 6.28318530717958647692;
 
+AllocStatus ToAllocStatus(NodeStatus s) {
+  switch (s) {
+    case NodeStatus::kOptimal: return AllocStatus::kOk;
+    case NodeStatus::kSaturated: return AllocStatus::kSaturated;
+    case NodeStatus::kInfeasible: break;
+  }
+  return AllocStatus::kInfeasible;
+}
+
 class PinvAllocator final : public DpAllocator {
  public:
   explicit PinvAllocator(const DpPlant& plant) : allocator_(plant.table) {}
   const char* name() const override { return "pinv"; }
   void Allocate(const double tau[3], const double* theta, DpCommand* out) override {
     out->status = allocator_.AllocatePinv(tau, out->thruster);
+    allocator_.Produced(out->thruster, out->produced);
     // No sector: turn the shortest way, to the equivalent of the command nearest the present angle.
     for (int i = 0; i < allocator_.thrusters(); ++i) {
       out->theta_cmd[i] = theta[i] + std::remainder(out->thruster[i].theta - theta[i], kTwoPi);
@@ -31,7 +41,7 @@ class LutAllocator final : public DpAllocator {
   explicit LutAllocator(const DpPlant& plant) : allocator_(plant.table) {}
   const char* name() const override { return "lut"; }
   void Allocate(const double tau[3], const double*, DpCommand* out) override {
-    out->status = allocator_.Allocate(tau, out->thruster);
+    out->status = allocator_.Allocate(tau, out->thruster, out->produced);
     // Inside [-theta_bar, theta_bar]: the servo sweeps through the allowed sector, never across
     // the forbidden one.
     for (int i = 0; i < allocator_.thrusters(); ++i) out->theta_cmd[i] = out->thruster[i].theta;
@@ -41,19 +51,12 @@ class LutAllocator final : public DpAllocator {
   Allocator allocator_;
 };
 
-RowMatrix MapRowMajor(const double* data, int rows, int cols) {
-  RowMatrix m(rows, cols);
-  for (int k = 0; k < rows * cols; ++k) m.data()[k] = data[k];
-  return m;
-}
-
 class QpAllocator final : public DpAllocator {
  public:
   explicit QpAllocator(const DpPlant& plant)
-      : model_(plant.layout,
-               MapRowMajor(plant.table.data().P, 2 * plant.table.thrusters(), 3),
-               MapRowMajor(plant.table.data().V2, 2 * plant.table.thrusters(), plant.table.null_dim())),
-        solver_(model_, SolverKind::kActiveSet),
+      // The optimal T~ is unique, so the online QP needs no table's V2: a fresh model serves.
+      : model_(plant.layout),
+        solver_(model_, SolverKind::kActiveSet, plant.layout.saturation),
         allocator_(plant.table) {}
   const char* name() const override { return "qp"; }
   void Allocate(const double tau[3], const double*, DpCommand* out) override {
@@ -64,9 +67,10 @@ class QpAllocator final : public DpAllocator {
       // Continuation in time: the previous step's active set, certified, else solved exactly.
       const NodeSolution s = solver_.SolveWarm(tv, &active_, 1);
       active_ = s.active;
-      const Eigen::VectorXd t = model_.Thrust(tv, Eigen::VectorXd(s.c));
+      const Eigen::VectorXd t = model_.Thrust(s.target, Eigen::VectorXd(s.c));
       allocator_.ConvertThrust(t.data(), /*sector=*/true, out->thruster);
-      out->status = s.status == NodeStatus::kOptimal ? AllocStatus::kOk : AllocStatus::kInfeasible;
+      allocator_.Produced(out->thruster, out->produced);
+      out->status = ToAllocStatus(s.status);
     }
     for (int i = 0; i < allocator_.thrusters(); ++i) out->theta_cmd[i] = out->thruster[i].theta;
   }
@@ -75,7 +79,7 @@ class QpAllocator final : public DpAllocator {
   AllocationModel model_;
   NodeSolver solver_;
   Allocator allocator_;
-  qp::ActiveSet active_ = 0;
+  qp::ActiveSet active_;
 };
 
 }  // namespace

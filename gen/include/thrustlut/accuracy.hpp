@@ -11,7 +11,7 @@ namespace thrustlut {
 struct AccuracyOptions {
   long samples = 10000;     ///< random tau, uniform in the grid box
   std::uint64_t seed = 1;   ///< fixed seed: the same report every run
-  double outside = 0.0;     ///< > 0: also sample tau up to (1 + outside) x the box (scaled path)
+  double outside = 0.0;     ///< > 0: also sample tau up to (1 + outside) x the box (scaled / saturated path)
 };
 
 struct AccuracyReport {
@@ -23,8 +23,22 @@ struct AccuracyReport {
   double suboptimality_max = 0.0;
   double max_force_error = 0.0;      ///< max |A T_lut - tau| / |tau|
   double max_sector_violation = 0.0;     ///< max over thrusters of |theta_cmd| - theta_bar, rad
-  double max_halfplane_violation = 0.0;  ///< max (G T~_lut)_i / max(1, |tau|): the raw force's feasibility
+  double max_halfplane_violation = 0.0;  ///< max (G T~_lut - h)_i / max(1, |tau|): the raw force's feasibility
   long infeasible = 0;               ///< samples whose cell touched an infeasible node
+  // Layouts with thrust limits:
+  bool limited = false;
+  long saturated = 0;                ///< samples the table reported saturated
+  long exact_saturated = 0;          ///< samples beyond the attainable set (the exact policy saturates)
+  double max_thrust_excess = 0.0;    ///< max over samples and limited thrusters of (T_i - T_max) / T_max
+  /// Saturated samples: |produced - exact policy target| / |exact target| (mean, p99, max).
+  double saturated_force_error_mean = 0.0;
+  double saturated_force_error_p99 = 0.0;
+  double saturated_force_error_max = 0.0;
+  /// Saturated samples, direction policy: angle between produced and demanded force, rad (max).
+  double saturated_angle_max = 0.0;
+  double saturated_angle_mean = 0.0;
+  /// max |produced - A~ T~ of the commands| / max(1, |tau|): the reported force is what is produced.
+  double produced_report_error = 0.0;
   std::string ToJson() const;
   std::string ToText() const;
 };

@@ -1,5 +1,6 @@
-// The allocation model of ../shared/SPEC.md §1 (paper 001 §2.1–2.2): A~, its SVD, P, V2, and the
-// half-plane matrix G of the angle constraints.
+// The allocation model (docs/allocation.md; paper 001 §2.1–2.2): A~, its SVD, P, V2, and the
+// half-planes G T~ <= h of every thruster's allowed set: the two sector edges, and for a thruster
+// with max_thrust the chords of its inscribed thrust polygon (docs/allocation.md, "thrust limits").
 #pragma once
 
 #include <Eigen/Dense>
@@ -29,19 +30,35 @@ class AllocationModel {
   const RowMatrix& A() const { return A_; }    ///< [3][2n]
   const RowMatrix& P() const { return P_; }    ///< [2n][3]
   const RowMatrix& V2() const { return V2_; }  ///< [2n][2n-3]
-  const RowMatrix& G() const { return G_; }    ///< [2n][2n], rows 2i, 2i+1 for thruster i
+  /// [R][2n]: rows 2i, 2i+1 are thruster i's sector edges (R >= 2n); then the polygon chords of
+  /// every limited thruster, thruster by thruster. G T~ <= h.
+  const RowMatrix& G() const { return G_; }
+  const Eigen::VectorXd& h() const { return h_; }  ///< [R]: 0 for sector rows, T_max cos(pi/k') for chords
+  /// Thruster of row r of G.
+  int thruster_of_g_row(int r) const { return g_thruster_[static_cast<size_t>(r)]; }
+  /// Chords of thruster i's polygon (0 for an unlimited thruster).
+  int chords(int i) const { return chords_[static_cast<size_t>(i)]; }
+  /// Vertices of thruster i's allowed set in its mounting frame (origin, then the polygon's corners
+  /// on the circle of radius max_thrust); empty for an unlimited thruster.
+  std::vector<Eigen::Vector2d> Vertices(int i) const;
+  /// Largest and smallest attainable X, Y, N each on its own (the attainable set's bounding box);
+  /// only meaningful when every thruster is limited.
+  Eigen::Vector3d AttainableMax() const;
+  Eigen::Vector3d AttainableMin() const;
+  bool limited() const { return limited_; }
   const Eigen::Vector3d& singular_values() const { return sigma_; }
 
-  /// The constraints in c-space, G_r (P tau + V2 c) <= 0 written as B c <= D tau, with one row per
+  /// The constraints in c-space, G_r (P tau + V2 c) <= h_r written as B c <= D tau + e, one row per
   /// distinct half-plane (for theta_bar = pi/2 the two rows of a thruster coincide; only one is kept,
   /// since a duplicated active row makes the KKT system singular).
   const RowMatrix& B() const { return B_; }  ///< [rows][2n-3]
   const RowMatrix& D() const { return D_; }  ///< [rows][3]
+  const Eigen::VectorXd& e() const { return e_; }  ///< [rows]: h of the row
   int rows() const { return static_cast<int>(B_.rows()); }
   /// Row of G that constraint row r comes from.
   int g_row(int r) const { return g_row_[static_cast<size_t>(r)]; }
   /// Thruster of constraint row r.
-  int thruster_of_row(int r) const { return g_row_[static_cast<size_t>(r)] / 2; }
+  int thruster_of_row(int r) const { return g_thruster_[static_cast<size_t>(g_row_[static_cast<size_t>(r)])]; }
 
   /// T~ = P tau + V2 c (paper 001 eq. (2)).
   Eigen::VectorXd Thrust(const Eigen::Vector3d& tau, const Eigen::VectorXd& c) const;
@@ -53,10 +70,15 @@ class AllocationModel {
   void BuildAG(const Layout& layout);
   void BuildConstraints();
 
+  Eigen::Vector3d Support(double sign) const;
+
   int n_ = 0;
   RowMatrix A_, P_, V2_, G_, B_, D_;
+  Eigen::VectorXd h_, e_;
   Eigen::Vector3d sigma_ = Eigen::Vector3d::Zero();
-  std::vector<int> g_row_;
+  std::vector<int> g_row_, g_thruster_, chords_;
+  std::vector<double> max_swing_, max_thrust_;
+  bool limited_ = false;
 };
 
 }  // namespace thrustlut

@@ -1,6 +1,8 @@
 // Thruster layout files (YAML): parsing and validation. ../shared/SPEC.md §1, docs/formats.md.
 #pragma once
 
+#include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -21,13 +23,29 @@ struct Thruster {
   double mount_angle = 0.0;         ///< delta_i0, rad, in (-pi, pi]
   double max_swing = 0.0;           ///< theta_bar_i, rad, in (0, pi/2]
   double thrust_coefficient = 0.0;  ///< k_i in T = k n|n|, > 0
+  /// Largest thrust T_max,i (force units, > 0); infinity = unlimited (key absent).
+  double max_thrust = std::numeric_limits<double>::infinity();
+  /// Absolute deadband (force units, >= 0): below it the runtime commands zero thrust, angle held.
+  double idle_thrust = 0.0;
+  bool limited() const { return max_thrust < std::numeric_limits<double>::infinity(); }
 };
+
+/// What a table stores for a demand beyond the attainable set (docs/formats.md, "saturation").
+enum class SaturationPolicy : std::int8_t {
+  kDirection = 0,  ///< s * tau with the largest attainable s in [0, 1]
+  kYawFirst = 1,   ///< keep N when (0, 0, N) is attainable, shrink (X, Y) by the largest factor
+};
+/// "direction", "yaw-first".
+const char* ToString(SaturationPolicy policy);
 
 /// One grid axis: `points` evenly spaced values from `min` to `max` (min < 0 < max).
 struct GridAxis {
   double min = -1.0;
   double max = 1.0;
   int points = 33;
+  /// min and max were left out of the layout: the generator sets them to the attainable set's
+  /// bounding box (only allowed when every thruster is limited).
+  bool automatic = false;
   /// The node values; the first is exactly min and the last exactly max.
   std::vector<double> Values() const;
 };
@@ -36,13 +54,35 @@ struct Grid {
   GridAxis X, Y, N;
 };
 
+inline constexpr int kDefaultPolygonChords = 64;  // loses at most 0.12 % of capacity
+inline constexpr int kMinPolygonChords = 8;
+inline constexpr int kMaxPolygonChords = 1024;
+
 /// A validated layout.
 struct Layout {
   std::string name;         ///< [a-z][a-z0-9_-]*: file stem and (with '-' -> '_') C++ namespace
   std::string description;  ///< free text, may be empty
   std::vector<Thruster> thrusters;
   Grid grid;
+  SaturationPolicy saturation = SaturationPolicy::kDirection;
+  /// Chords of the inscribed thrust polygon per full turn (each limited thruster's arc gets
+  /// ceil(chords * 2 theta_bar / 2 pi) of them); capacity lost at worst: 1 - cos(pi / chords).
+  int polygon_chords = kDefaultPolygonChords;
   std::string source;  ///< file name (without folder) it was read from, for banners and messages
+
+  /// True when some thruster has a max_thrust (the table then saturates).
+  bool limited() const {
+    for (const Thruster& t : thrusters) {
+      if (t.limited()) return true;
+    }
+    return false;
+  }
+  bool all_limited() const {
+    for (const Thruster& t : thrusters) {
+      if (!t.limited()) return false;
+    }
+    return !thrusters.empty();
+  }
 };
 
 inline constexpr int kMinLayoutThrusters = 2;

@@ -35,35 +35,70 @@ struct NodeSolution {
   double max_violation = 0.0;   ///< max_i (G T~)_i, clipped at 0
   double kkt_residual = 0.0;    ///< max(stationarity, complementarity)
   qp::VarVector c;
-  qp::ActiveSet active = 0;     ///< certified active set (0 for infeasible nodes)
+  qp::ActiveSet active;         ///< certified active set (empty for infeasible nodes)
+  /// The force the stored allocation produces: tau for optimal nodes, the saturation policy's
+  /// target for saturated ones (tau itself, unreachable, for infeasible ones).
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();
+  /// Saturated nodes: s of the direction policy, or the (X, Y) factor of yaw-first; 1 otherwise.
+  double scale = 1.0;
 };
+
+/// The saturation policy's answer for a demand (docs/allocation.md, "saturation").
+struct SaturationResult {
+  bool attainable = true;   ///< tau itself is attainable (target = tau, scale = 1)
+  bool reachable = true;    ///< false: no multiple s > 0 of tau's direction is attainable at all
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();
+  double scale = 1.0;       ///< the factor found (s, or the (X, Y) factor of yaw-first)
+  double infeasible_above = 1.0;  ///< the smallest factor proved unattainable (scale < this <= scale + 1e-13)
+  int solves = 0;           ///< exact QP solves spent
+};
+
+/// Finds the policy's target for tau by bisection on the factor, each step decided by the exact
+/// dual active-set method (a certified optimum, or a proof of infeasibility). The bracket closes to
+/// kSaturationBracket: scale is attainable, scale + kSaturationBracket is proved not to be.
+SaturationResult Saturate(const AllocationModel& model, const Eigen::Vector3d& tau, SaturationPolicy policy);
+
+/// Width of the final bisection bracket on the saturation factor (which lies in [0, 1]).
+inline constexpr double kSaturationBracket = 1e-13;
+/// A saturation factor below this means tau's direction is not attainable at all (sector-infeasible).
+inline constexpr double kMinSaturationScale = 1e-12;
 
 /// Solves node problems for one model with one solver. Holds the solver's reusable state (an
 /// IpoptApplication, an NLopt optimizer), so one instance serves a sequence of nodes. Not
 /// thread-safe; Ipopt 3.11 here is not thread-safe even across instances: use processes.
 class NodeSolver {
  public:
-  NodeSolver(const AllocationModel& model, SolverKind kind);
+  NodeSolver(const AllocationModel& model, SolverKind kind,
+             SaturationPolicy policy = SaturationPolicy::kDirection);
   ~NodeSolver();
   NodeSolver(const NodeSolver&) = delete;
   NodeSolver& operator=(const NodeSolver&) = delete;
 
-  /// From scratch: the chosen solver, then qp::Polish. An infeasible node (proved by the exact dual
-  /// method) gets status kInfeasible and the least-violation c. Throws std::runtime_error if no
-  /// certified answer can be found.
+  /// From scratch: the chosen solver, then qp::Polish. A node beyond the attainable set of a layout
+  /// with thrust limits is saturated by the policy (Saturate) and the stored optimum is that of the
+  /// target (status kSaturated). An infeasible node (proved by the exact dual method; sectors that
+  /// cannot produce tau's direction) gets status kInfeasible and the least-violation c. Throws
+  /// std::runtime_error if no certified answer can be found.
   NodeSolution Solve(const Eigen::Vector3d& tau);
 
   /// Continuation: tries each guessed active set (exact KKT, a few fixes, full certificate); the
   /// first certified one wins (path kContinuation). If none certifies, Solve(tau).
   NodeSolution SolveWarm(const Eigen::Vector3d& tau, const qp::ActiveSet* guesses, int count);
 
+  /// The optimum for a tau known to be attainable: guesses first, then the chosen solver.
+  NodeSolution SolveAttainable(const Eigen::Vector3d& tau, const qp::ActiveSet* guesses, int count);
+
   /// Active-set fixes allowed per continuation guess before giving up on it.
   static constexpr int kContinuationFixes = 6;
 
  private:
   struct Impl;
+  NodeSolution SolveWith(const Eigen::Vector3d& tau, const qp::ActiveSet* guesses, int count, bool known_attainable);
+  NodeSolution SolverPath(const qp::Problem& p, const Eigen::Vector3d& tau);
+
   const AllocationModel& model_;
   SolverKind kind_;
+  SaturationPolicy policy_;
   std::unique_ptr<Impl> impl_;
 };
 

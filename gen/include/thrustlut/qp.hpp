@@ -1,8 +1,9 @@
 // The node QP of ../shared/SPEC.md §1 in null-space coordinates, solved exactly:
 //
-//     minimise ||c||^2   subject to   B c <= d,   d = D tau        (B c <= d(t) in paper 001 §2.2)
+//     minimise ||c||^2   subject to   B c <= d,   d = D tau + e    (B c <= d(t) in paper 001 §2.2)
 //
-// with B = G_r V2 and D = -G_r P from AllocationModel. Everything here is exact linear algebra on
+// with B = G_r V2, D = -G_r P and e = h_r from AllocationModel (e = 0 for sector rows, the chord
+// offsets of the thrust polygons otherwise). Everything here is exact linear algebra on
 // an active set W: the KKT solution of the equality-constrained problem on W, and a certificate that
 // checks a point against the full KKT conditions (primal feasibility, stationarity, complementarity,
 // multiplier signs) with named tolerances. Interior-point or SQP answers are turned into certified
@@ -13,19 +14,94 @@
 #include <Eigen/Dense>
 
 #include <cstdint>
+#include <ostream>
 
 #include "thrustlut/allocation_model.hpp"
 #include "thrustlut/table_view.hpp"
 
 namespace thrustlut::qp {
 
-inline constexpr int kMaxRows = 2 * kMaxThrusters;  // constraint rows (<= 32, one bit each)
-inline constexpr int kMaxVars = kMaxNullDim;        // null-space dimension
+inline constexpr int kMaxVars = kMaxNullDim;  // null-space dimension
 
 using VarVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxVars, 1>;
-using RowVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRows, 1>;
-/// Active set: bit r set means constraint row r holds with equality.
-using ActiveSet = std::uint32_t;
+/// One entry per constraint row; with thrust polygons a node has hundreds of rows.
+using RowVector = Eigen::VectorXd;
+
+/// Active set: the constraint rows that hold with equality, as a short sorted list of row indices.
+/// A certified set has linearly independent rows, so at most kMaxVars of them, whatever the number
+/// of rows: the set is a fixed-size value, cheap to copy as a continuation guess.
+class ActiveSet {
+ public:
+  constexpr ActiveSet() = default;
+  int size() const { return count_; }
+  bool empty() const { return count_ == 0; }
+  int operator[](int k) const { return rows_[k]; }
+  bool Has(int r) const {
+    for (int k = 0; k < count_; ++k) {
+      if (rows_[k] == r) return true;
+    }
+    return false;
+  }
+  /// Inserts row r (kept sorted); false when the set is full (more rows than variables).
+  bool Add(int r) {
+    if (Has(r)) return true;
+    if (count_ >= kMaxVars) return false;
+    int k = count_++;
+    for (; k > 0 && rows_[k - 1] > r; --k) rows_[k] = rows_[k - 1];
+    rows_[k] = static_cast<std::int16_t>(r);
+    return true;
+  }
+  void Remove(int r) {
+    int k = 0;
+    while (k < count_ && rows_[k] != r) ++k;
+    if (k == count_) return;
+    for (; k + 1 < count_; ++k) rows_[k] = rows_[k + 1];
+    --count_;
+  }
+  /// Rows below `rows` only (a guess from a problem with more rows).
+  ActiveSet Below(int rows) const {
+    ActiveSet out;
+    for (int k = 0; k < count_; ++k) {
+      if (rows_[k] < rows) out.rows_[out.count_++] = rows_[k];
+    }
+    return out;
+  }
+  bool operator==(const ActiveSet& o) const {
+    if (count_ != o.count_) return false;
+    for (int k = 0; k < count_; ++k) {
+      if (rows_[k] != o.rows_[k]) return false;
+    }
+    return true;
+  }
+  bool operator!=(const ActiveSet& o) const { return !(*this == o); }
+  /// The rows r < 64 whose bit is set (for tests and messages); stops when full.
+  static ActiveSet FromMask(std::uint64_t mask) {
+    ActiveSet out;
+    for (int r = 0; r < 64; ++r) {
+      if (((mask >> r) & 1u) != 0 && !out.Add(r)) break;
+    }
+    return out;
+  }
+  /// Rows as a bit mask (rows >= 64 are left out).
+  std::uint64_t Mask() const {
+    std::uint64_t m = 0;
+    for (int k = 0; k < count_; ++k) {
+      if (rows_[k] < 64) m |= std::uint64_t{1} << rows_[k];
+    }
+    return m;
+  }
+
+ private:
+  std::int16_t count_ = 0;
+  std::int16_t rows_[kMaxVars] = {};
+};
+
+/// Prints "{r1, r2, ...}".
+inline std::ostream& operator<<(std::ostream& out, const ActiveSet& w) {
+  out << "{";
+  for (int k = 0; k < w.size(); ++k) out << (k ? ", " : "") << w[k];
+  return out << "}";
+}
 
 /// Acceptance tolerances of the certificate. Forces are scaled by max(1, |tau|).
 struct Tolerance {
@@ -38,9 +114,11 @@ struct Tolerance {
   static constexpr double kMultiplier = 1e-12;
 };
 
-/// One node problem: B from the model, d = D tau.
+/// One node problem: B from the model, d = D tau + e.
 struct Problem {
   Problem(const AllocationModel& model, const Eigen::Vector3d& tau);
+  /// The same rows for the force s * tau (d = s D tau + e), without copying B.
+  void SetTau(const AllocationModel& model, const Eigen::Vector3d& tau);
   const RowMatrix* B;
   RowVector d;
   double scale;  ///< max(1, |tau|)
@@ -71,7 +149,7 @@ enum class Outcome : std::int8_t { kOptimal = 0, kInfeasible = 1, kFailed = 2 };
 struct Result {
   Outcome outcome = Outcome::kFailed;
   VarVector c;
-  ActiveSet active = 0;
+  ActiveSet active;
   int iterations = 0;
   Certificate certificate;
   double objective() const { return c.squaredNorm(); }

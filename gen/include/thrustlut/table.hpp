@@ -1,5 +1,6 @@
 // An owning allocation table: what the generator builds and the HDF5 loader returns. It exposes a
-// runtime TableData/TableView over its own arrays (format: docs/formats.md, HDF5 format v1).
+// runtime TableData/TableView over its own arrays (format: docs/formats.md, HDF5 format v2; v1
+// files are converted when loaded).
 #pragma once
 
 #include <cstdint>
@@ -15,25 +16,35 @@ namespace thrustlut {
 /// Version string of this build ("0.1.0"), as written into tables and generated headers.
 const char* Version();
 
-/// SHA-256 (hex) of the canonical serialisation of a layout's thrusters (docs/formats.md): names,
-/// positions, angles in rad and coefficients as exact little-endian doubles. The layout name,
-/// description and grid are not part of it; reformatting the YAML does not change it.
+/// SHA-256 (hex) of the canonical serialisation of a layout (docs/formats.md, format v2): names,
+/// positions, angles in rad, coefficients, thrust limits and deadbands as exact little-endian
+/// doubles, then the polygon chords and the saturation policy. The layout name, description and
+/// grid are not part of it; reformatting the YAML does not change it. The domain string differs
+/// from v1's, so a v1 hash never matches a v2 layout.
 std::string LayoutSha256(const Layout& layout);
+/// The format-v1 hash (thrusters' geometry and coefficients only), to verify v1 files.
+std::string LayoutSha256V1(const Layout& layout);
 
 struct Table {
   Layout layout;              ///< thrusters and grid (grid points as in the axes below)
   std::string generator;      ///< "thrustlut <version>"
   std::string solver;         ///< solver that produced the non-continuation nodes
   std::string layout_sha256;  ///< LayoutSha256(layout)
-  RowMatrix A, P, V2, G;      ///< [3][2n], [2n][3], [2n][2n-3], [2n][2n]
+  RowMatrix A, P, V2, G;      ///< [3][2n], [2n][3], [2n][2n-3], [R][2n] (R = sector + chord rows)
+  Eigen::VectorXd h;          ///< [R]: G T~ <= h
+  std::vector<int> chords;    ///< [n] polygon chords per thruster (0 = unlimited)
   std::vector<double> axis_x, axis_y, axis_n;
-  std::vector<double> c;              ///< [nx][ny][nn][m]
+  std::vector<double> T;              ///< [nx][ny][nn][2n] mounting-frame forces (the payload)
+  std::vector<double> c;              ///< [nx][ny][nn][m] null-space coefficients V2^T T~ (not stored in v2)
   std::vector<std::int8_t> status;    ///< [nx][ny][nn] NodeStatus
   std::vector<std::int8_t> path;      ///< [nx][ny][nn] NodePath
   std::vector<std::int32_t> iterations;
-  std::vector<double> objective, max_violation, kkt_residual;
+  std::vector<double> objective, max_violation, kkt_residual;  ///< |T~|^2, max (G T~ - h)_+, KKT
+  std::vector<double> scale;          ///< [nx][ny][nn] saturation factor (1 unless saturated)
+  std::vector<double> target;         ///< [nx][ny][nn][3] the force A~ T~ the node produces
   /// Per-thruster arrays in the order of layout.thrusters (kept for the runtime view).
-  std::vector<double> mount_angle, max_swing, thrust_coefficient;
+  std::vector<double> mount_angle, max_swing, thrust_coefficient, max_thrust, idle_thrust;
+  int loaded_version = 0;  ///< format version of the file it was loaded from (0: built in memory)
 
   int thrusters() const { return static_cast<int>(layout.thrusters.size()); }
   int null_dim() const { return 2 * thrusters() - 3; }
@@ -43,8 +54,12 @@ struct Table {
     return (static_cast<long>(ix) * static_cast<long>(axis_y.size()) + iy) * static_cast<long>(axis_n.size()) + in;
   }
 
-  /// Fills mount_angle, max_swing, thrust_coefficient from layout.
+  /// Grid node tau of flat index k.
+  Eigen::Vector3d TauAt(long k) const;
+  /// Fills the per-thruster arrays from layout.
   void SyncThrusterArrays();
+  /// Recomputes c = V2^T T~ from T (V2 is orthonormal and orthogonal to P's columns).
+  void SyncCoefficients();
   /// Runtime description pointing into this object (valid while it lives and is not resized).
   TableData Data() const;
 };

@@ -26,6 +26,7 @@ struct BuildOptions {
 struct BuildStats {
   long nodes = 0;
   long infeasible = 0;
+  long saturated = 0;  ///< nodes beyond the attainable set (limited layouts)
   long by_continuation = 0;
   long by_solver = 0;
   long by_fallback = 0;
@@ -44,6 +45,10 @@ class InfeasibleLayoutError : public InputError {
 /// Builds the table of `layout` (validated, rank checked by AllocationModel). Throws InputError
 /// (rank, infeasible nodes) or std::runtime_error (a worker failed; the message says how).
 Table BuildTable(const Layout& layout, const BuildOptions& options, BuildStats* stats);
+
+/// The layout with every automatic grid axis (min/max left out) set to the attainable set's
+/// bounding box along that axis. Throws InputError when that range does not contain 0 inside.
+Layout ResolveGrid(const Layout& layout, const AllocationModel& model);
 
 /// Number of online cores (the default job count).
 int DefaultJobs();

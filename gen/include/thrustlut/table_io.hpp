@@ -1,4 +1,4 @@
-// HDF5 table files, format version 1 (docs/formats.md).
+// HDF5 table files, format version 2; version 1 files are read and converted (docs/formats.md).
 #pragma once
 
 #include <string>
@@ -15,7 +15,8 @@ inline constexpr const char* kTableFormatName = "thrustlut-table";
 void WriteTable(const Table& table, const std::string& path);
 
 /// Reads and checks a table file: format and version, every dataset's presence, type and shape,
-/// their consistency, finite data, checksums, layout ranges and the layout hash. Throws InputError
+/// their consistency, finite data, checksums, layout ranges and the layout hash. A version-1 file
+/// (null-space coefficients c) is converted to T~ = P tau + V2 c per node. Throws InputError
 /// "FILE: /dataset: what is wrong" on any failure; a file is never read half.
 Table LoadTable(const std::string& path);
 

@@ -1,10 +1,17 @@
 // thrustlut runtime: tau = (X, Y, N) -> one command per azimuth thruster, from a table.
 //
-// ../shared/SPEC.md §1 (paper 001 §2.2, eq. (2)): T~ = P tau + V2 c. Inside the grid box c is the
-// trilinear interpolation of the tabulated optima; outside it tau is scaled into the box and c scaled
-// back (homogeneity, SPEC §1 fact 2). Every c reproduces tau exactly (A~ V2 = 0), and an interpolated
-// c between exactly feasible nodes is feasible (SPEC §1 fact 1), so the force is exact and every
-// thruster stays inside its sector.
+// A format-v2 table stores the optimal mounting-frame forces T~ at every grid node
+// (docs/allocation.md). Inside the grid box T~(tau) is the trilinear blend of the cell's eight nodes.
+// Why that is exact and feasible (docs/allocation.md, "interpolation"):
+//   - each thruster's allowed set (sector, or sector within its inscribed thrust polygon) is convex
+//     and the same for every tau, and trilinear weights are >= 0 and sum to 1, so the blend of
+//     feasible nodes is feasible: sectors and thrust limits hold everywhere, not just at nodes;
+//   - trilinear weights reproduce affine functions (sum_k w_k tau_k = tau), and A~ is linear, so in a
+//     cell whose nodes all hold their own tau exactly, A~ T~(tau) = tau: the force is exact.
+// A cell touching a saturated node produces the blend of the nodes' targets instead (status
+// kSaturated, the force actually produced is reported). Outside the box a table without thrust
+// limits scales tau in and T~ back (the optimum is homogeneous: still exact, status kScaled); a
+// limited table brings tau into the box by its saturation policy (status kSaturated).
 //
 // Standard library only, C++17, no heap, no exceptions, no I/O, no globals.
 #pragma once
@@ -19,11 +26,18 @@ namespace thrustlut {
 
 /// Outcome of one allocation call.
 enum class AllocStatus : std::int8_t {
-  kOk = 0,          ///< tau inside the grid box, interpolated
-  kScaled = 1,      ///< tau outside the box: scaled in, interpolated, scaled back (still exact)
+  kOk = 0,          ///< tau inside the grid box, interpolated between optimal nodes: force exact
+  kScaled = 1,      ///< table without thrust limits, tau outside the box: scaled in, interpolated,
+                    ///< scaled back (still exact)
   kInvalid = 2,     ///< tau had a NaN or infinity: zero thrust, angles held
-  kInfeasible = 3,  ///< a table node used by this call is infeasible: the force is exact but the
-                    ///< commanded angles were clamped into the sectors
+  kInfeasible = 3,  ///< a table node used by this call is infeasible: the commanded angles were
+                    ///< clamped into the sectors, so the force is not exact (see `produced`)
+  kSaturated = 4,   ///< tau beyond what the thrusters can give (a saturated node was used, or a
+                    ///< limited table's tau was outside the box): every limit held, the force
+                    ///< produced is the policy's best, reported in `produced`
+  kDeadband = 5,    ///< force exact but for thrusters below their idle_thrust, which were commanded
+                    ///< zero: the produced force differs from tau by at most the sum of those
+                    ///< thrusts (reported in `produced`)
 };
 
 /// Status as the word used in CSV and JSON outputs. Never throws, does not allocate.
@@ -33,6 +47,8 @@ constexpr const char* ToString(AllocStatus s) noexcept {
     case AllocStatus::kScaled: return "scaled";
     case AllocStatus::kInvalid: return "invalid";
     case AllocStatus::kInfeasible: return "infeasible";
+    case AllocStatus::kSaturated: return "saturated";
+    case AllocStatus::kDeadband: return "deadband";
   }
   return "unknown";
 }
@@ -46,6 +62,7 @@ struct ThrusterCommand {
   double azimuth = 0.0;  ///< absolute direction delta_0 + theta wrapped to (-pi, pi], rad
   double speed = 0.0;    ///< shaft speed n = sqrt(T / k), rev/s (k's unit decides)
   bool held = false;     ///< true when the angle was held (idle thruster or invalid input)
+  bool idle = false;     ///< true when the thrust was below idle_thrust and commanded 0
 };
 
 /// Options of an Allocator.
@@ -53,11 +70,18 @@ struct AllocatorOptions {
   /// A thruster whose thrust is exactly 0 or below this fraction of the largest thrust in the same
   /// allocation keeps its last angle: its direction is round-off, not a command. Dimensionless.
   double idle_fraction = 1e-9;
+  /// Absolute deadband for every thruster, force units: a thruster whose thrust is below
+  /// max(this, its table idle_thrust) is commanded zero thrust and keeps its angle. Default 0 (none).
+  double idle_thrust = 0.0;
 
   /// Checks every field; on failure *why names the field, its rule. Never throws.
   constexpr bool IsValid(const char** why = nullptr) const noexcept {
     if (!(idle_fraction >= 0.0 && idle_fraction < 1e-3)) {
       if (why != nullptr) *why = "idle_fraction must be in [0, 1e-3)";
+      return false;
+    }
+    if (!(idle_thrust >= 0.0 && idle_thrust < 1e300)) {
+      if (why != nullptr) *why = "idle_thrust must be finite and >= 0";
       return false;
     }
     return true;
@@ -80,6 +104,11 @@ class Allocator {
   constexpr bool ready() const noexcept { return view_.valid(); }
   constexpr const TableView& view() const noexcept { return view_; }
   constexpr int thrusters() const noexcept { return view_.thrusters(); }
+  constexpr const AllocatorOptions& options() const noexcept { return options_; }
+  /// Replaces the options (e.g. the run-time idle_thrust); invalid options are ignored.
+  void SetOptions(const AllocatorOptions& options) noexcept {
+    if (options.IsValid()) options_ = options;
+  }
 
   /// Last commanded swing angle of thruster i (rad, relative to the mount).
   constexpr double last_angle(int i) const noexcept { return last_angle_[i]; }
@@ -88,39 +117,44 @@ class Allocator {
     for (int i = 0; i < thrusters(); ++i) last_angle_[i] = angles[i];
   }
 
-  /// Table allocation: fills commands[0 .. thrusters()-1]. tau = {X, Y, N}.
-  AllocStatus Allocate(const double tau[3], ThrusterCommand* commands) noexcept {
-    if (!ready() || !Finite3(tau)) return Invalid(commands);
+  /// Table allocation: fills commands[0 .. thrusters()-1]. tau = {X, Y, N}. If `produced` is not
+  /// null it receives A~ T~ of the commands (after any deadband): the force the thrusters give,
+  /// equal to tau to round-off when the status is kOk or kScaled, the policy's answer when kSaturated.
+  AllocStatus Allocate(const double tau[3], ThrusterCommand* commands, double* produced = nullptr) noexcept {
+    if (!ready() || !Finite3(tau)) {
+      if (produced != nullptr) produced[0] = produced[1] = produced[2] = 0.0;
+      return Invalid(commands);
+    }
     AllocStatus status = AllocStatus::kOk;
     ForThrusters(view_.thrusters(), [&](auto tag) {
       constexpr int kN = decltype(tag)::value;
-      double c[2 * kN - 3];
-      status = CoefficientsFixed<kN>(tau, c);
       double t[2 * kN];
-      ComposeFixed<kN>(view_.data().P, view_.data().V2, tau, c, t);
-      ConvertFixed<kN>(t, /*sector=*/true, commands);
+      status = ForcesFixed<kN>(tau, t);
+      if (ConvertFixed<kN>(t, /*sector=*/true, commands) && status == AllocStatus::kOk) status = AllocStatus::kDeadband;
+      if (produced != nullptr) ProducedFixed<kN>(commands, produced);
     });
     return status;
   }
 
-  /// Pseudoinverse allocation T~ = P tau (no sector, paper 001 eq. (2) with c = 0) with the same
-  /// command conversion; theta is in (-pi, pi]. Returns kOk or kInvalid.
+  /// Pseudoinverse allocation T~ = P tau (no sector, no thrust limit, paper 001 eq. (2) with c = 0)
+  /// with the same command conversion; theta is in (-pi, pi]. Returns kOk or kInvalid.
   AllocStatus AllocatePinv(const double tau[3], ThrusterCommand* commands) noexcept {
     if (!ready() || !Finite3(tau)) return Invalid(commands);
     ForThrusters(view_.thrusters(), [&](auto tag) {
       constexpr int kN = decltype(tag)::value;
       double t[2 * kN];
-      ComposeFixed<kN>(view_.data().P, view_.data().V2, tau, nullptr, t);
+      PinvFixed<kN>(view_.data().P, tau, t);
       ConvertFixed<kN>(t, /*sector=*/false, commands);
     });
     return AllocStatus::kOk;
   }
 
-  /// The null-space coefficients c(tau) the table gives (interpolated, scaled outside the box),
-  /// c has null_dim() entries. tau must be finite. Does not change the allocator's state.
-  AllocStatus Coefficients(const double tau[3], double* c) const noexcept {
+  /// The mounting-frame forces T~(tau) the table gives (2 * thrusters() entries; interpolated, and
+  /// scaled or saturated outside the box), before the command conversion. tau must be finite.
+  /// Does not change the allocator's state.
+  AllocStatus Forces(const double tau[3], double* t) const noexcept {
     AllocStatus status = AllocStatus::kOk;
-    ForThrusters(view_.thrusters(), [&](auto tag) { status = CoefficientsFixed<decltype(tag)::value>(tau, c); });
+    ForThrusters(view_.thrusters(), [&](auto tag) { status = ForcesFixed<decltype(tag)::value>(tau, t); });
     return status;
   }
 
@@ -128,18 +162,30 @@ class Allocator {
   /// this allocator's idle hold (SPEC §1, "Thruster command"). With `sector`, theta is clamped into
   /// [-theta_bar, theta_bar] (removing round-off); without, theta is in (-pi, pi]. Used by
   /// Allocate(), AllocatePinv() and by external allocations (an online QP) for the same conversion.
-  void ConvertThrust(const double* t, bool sector, ThrusterCommand* out) noexcept {
-    ForThrusters(view_.thrusters(), [&](auto tag) { ConvertFixed<decltype(tag)::value>(t, sector, out); });
+  /// Returns true when the deadband zeroed a thruster that had thrust.
+  bool ConvertThrust(const double* t, bool sector, ThrusterCommand* out) noexcept {
+    bool zeroed = false;
+    ForThrusters(view_.thrusters(), [&](auto tag) { zeroed = ConvertFixed<decltype(tag)::value>(t, sector, out); });
+    return zeroed;
+  }
+
+  /// The force A~ T~ that `commands` (their tx, ty) produce. Never throws, does not allocate.
+  void Produced(const ThrusterCommand* commands, double produced[3]) const noexcept {
+    ForThrusters(view_.thrusters(), [&](auto tag) { ProducedFixed<decltype(tag)::value>(commands, produced); });
   }
 
  private:
-  template <int N>
-  AllocStatus CoefficientsFixed(const double tau[3], double* c) const noexcept {
-    constexpr long m = 2 * N - 3;
-    // Largest alpha in (0, 1] with alpha * tau inside the box (SPEC §1 fact 2).
+  // Brings tau into the grid box: for a table without limits by the largest alpha in (0, 1] with
+  // alpha tau inside (homogeneity, exact once scaled back); for a limited table by its saturation
+  // policy (direction: the same alpha, not scaled back; yaw-first: N kept when it is inside the
+  // box's N range and (X, Y) shrunk by the largest factor that fits). Returns the factor to scale
+  // the blended forces back by (1 when none), and whether tau had to be brought in.
+  double IntoBox(const double tau[3], double in[3], bool* outside) const noexcept {
     double alpha = 1.0;
-    for (int a = 0; a < 3; ++a) {
-      // (tau is finite here, so plain comparisons replace std::fmin, a library call.)
+    // (tau is finite here, so plain comparisons replace std::fmin, a library call.)
+    const bool yaw_first = view_.limited() && view_.saturation() == Saturation::kYawFirst &&
+                           tau[2] <= view_.upper(2) && tau[2] >= view_.lower(2);
+    for (int a = 0; a < (yaw_first ? 2 : 3); ++a) {
       if (tau[a] > view_.upper(a)) {
         const double s = view_.upper(a) / tau[a];
         alpha = s < alpha ? s : alpha;
@@ -149,39 +195,66 @@ class Allocator {
         alpha = s < alpha ? s : alpha;
       }
     }
-    int ix, iy, in;
+    *outside = alpha < 1.0;
+    in[0] = alpha * tau[0];
+    in[1] = alpha * tau[1];
+    in[2] = yaw_first ? tau[2] : alpha * tau[2];
+    return view_.limited() ? 1.0 : alpha;
+  }
+
+  template <int N>
+  AllocStatus ForcesFixed(const double tau[3], double* t) const noexcept {
+    constexpr long kM = 2 * N;
+    bool outside = false;
+    double in[3];
+    const double alpha = IntoBox(tau, in, &outside);
+    int ix, iy, in_;
     double fx, fy, fn;
-    view_.Locate(0, alpha * tau[0], &ix, &fx);
-    view_.Locate(1, alpha * tau[1], &iy, &fy);
-    view_.Locate(2, alpha * tau[2], &in, &fn);
+    view_.Locate(0, in[0], &ix, &fx);
+    view_.Locate(1, in[1], &iy, &fy);
+    view_.Locate(2, in[2], &in_, &fn);
     // Trilinear weights of the cell's 8 corners; corner k = (bx, by, bn) in bits 2, 1, 0.
     const double gx = 1.0 - fx;
     const double gy = 1.0 - fy;
     const double gn = 1.0 - fn;
     const double w[8] = {gx * gy * gn, gx * gy * fn, gx * fy * gn, gx * fy * fn,
                          fx * gy * gn, fx * gy * fn, fx * fy * gn, fx * fy * fn};
-    const long node = view_.NodeIndex(ix, iy, in);
+    const long node = view_.NodeIndex(ix, iy, in_);
     const TableData& d = view_.data();
     bool infeasible = false;
-    if (view_.has_infeasible()) {
+    bool saturated = outside && view_.limited();
+    if (view_.has_nonoptimal()) {
       // A node is "used" when its weight is not zero; only then does its status count.
       for (int k = 0; k < 8; ++k) {
-        const long corner = node + view_.corner_offset(k) / m;
-        infeasible = infeasible || (w[k] != 0.0 && d.status[corner] != static_cast<std::int8_t>(NodeStatus::kOptimal));
+        const long corner = node + view_.corner_offset(k) / kM;
+        const std::int8_t st = w[k] != 0.0 ? d.status[corner] : std::int8_t{0};
+        infeasible = infeasible || st == static_cast<std::int8_t>(NodeStatus::kInfeasible);
+        saturated = saturated || st == static_cast<std::int8_t>(NodeStatus::kSaturated);
       }
     }
-    const double* cell = d.c + node * m;
-    Blend<m>(cell, view_.corner_offsets(), w, c);
+    Blend<kM>(d.T + node * kM, view_.corner_offsets(), w, t);
     if (alpha < 1.0) {
       const double inv = 1.0 / alpha;
-      for (int j = 0; j < m; ++j) c[j] *= inv;
+      for (int j = 0; j < kM; ++j) t[j] *= inv;
     }
     if (infeasible) return AllocStatus::kInfeasible;
-    return alpha < 1.0 ? AllocStatus::kScaled : AllocStatus::kOk;
+    if (saturated) return AllocStatus::kSaturated;
+    return outside ? AllocStatus::kScaled : AllocStatus::kOk;
   }
 
   template <int N>
-  void ConvertFixed(const double* t, bool sector, ThrusterCommand* out) noexcept {
+  void ProducedFixed(const ThrusterCommand* commands, double produced[3]) const noexcept {
+    const double* A = view_.data().A;
+    for (int a = 0; a < 3; ++a) {
+      double s = 0.0;
+      for (int i = 0; i < N; ++i) s += A[a * 2 * N + 2 * i] * commands[i].tx + A[a * 2 * N + 2 * i + 1] * commands[i].ty;
+      produced[a] = s;
+    }
+  }
+
+  // Returns true when the absolute deadband zeroed a thruster that had thrust.
+  template <int N>
+  bool ConvertFixed(const double* t, bool sector, ThrusterCommand* out) noexcept {
     const TableData& d = view_.data();
     constexpr int n = N;
     double thrust[kMaxThrusters];
@@ -191,11 +264,22 @@ class Allocator {
       largest = thrust[i] > largest ? thrust[i] : largest;
     }
     const double idle = options_.idle_fraction * largest;
+    bool zeroed = false;
     for (int i = 0; i < n; ++i) {
       ThrusterCommand& cmd = out[i];
       cmd.tx = t[2 * i];
       cmd.ty = t[2 * i + 1];
       cmd.thrust = thrust[i];
+      cmd.idle = false;
+      if (view_.has_idle() || options_.idle_thrust > 0.0) {
+        const double own = d.idle_thrust != nullptr ? d.idle_thrust[i] : 0.0;
+        const double floor = own > options_.idle_thrust ? own : options_.idle_thrust;
+        if (thrust[i] > 0.0 && thrust[i] < floor) {
+          cmd.tx = cmd.ty = cmd.thrust = thrust[i] = 0.0;
+          cmd.idle = true;
+          zeroed = true;
+        }
+      }
       cmd.held = thrust[i] == 0.0 || thrust[i] < idle;
       if (!cmd.held) {
         double theta = std::atan2(cmd.ty, cmd.tx);
@@ -211,6 +295,7 @@ class Allocator {
       cmd.azimuth = WrapPi(d.mount_angle[i] + cmd.theta);
       cmd.speed = std::sqrt(thrust[i] / d.thrust_coefficient[i]);
     }
+    return zeroed;
   }
 
   static constexpr double kPi = 3.14159265358979323846;
@@ -242,7 +327,7 @@ class Allocator {
     }
   }
 
-  // c = sum over the 8 corners of w_k * c_k; corner k's coefficients start at cell + offset[k].
+  // t = sum over the 8 corners of w_k * T~_k; corner k's forces start at cell + offset[k].
   template <int M>
   static void Blend(const double* cell, const long* offset, const double* w, double* c) noexcept {
     const double* p[8];
@@ -253,23 +338,14 @@ class Allocator {
     }
   }
 
-  // T~ = P tau + V2 c (paper 001 eq. (2)), or P tau alone when c is null; t has 2n entries.
+  // T~ = P tau (paper 001 eq. (2) with c = 0); t has 2n entries.
   template <int N>
-  static void ComposeFixed(const double* P, const double* V2, const double tau[3], const double* c,
-                           double* t) noexcept {
-    constexpr int kRows = 2 * N;
-    constexpr int kM = 2 * N - 3;
-    for (int r = 0; r < kRows; ++r) {
+  static void PinvFixed(const double* P, const double tau[3], double* t) noexcept {
+    for (int r = 0; r < 2 * N; ++r) {
       const double* p = P + 3 * r;
-      double s = p[0] * tau[0] + p[1] * tau[1] + p[2] * tau[2];
-      if (c != nullptr) {
-        const double* v = V2 + kM * r;
-        for (int j = 0; j < kM; ++j) s += v[j] * c[j];
-      }
-      t[r] = s;
+      t[r] = p[0] * tau[0] + p[1] * tau[1] + p[2] * tau[2];
     }
   }
-
 
   AllocStatus Invalid(ThrusterCommand* out) const noexcept {
     for (int i = 0; i < thrusters(); ++i) {

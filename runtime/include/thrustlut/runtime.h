@@ -3,10 +3,11 @@
  *
  *   thrustlut_allocator alloc;
  *   const char* why;
- *   if (thrustlut_allocator_init(&alloc, &table, &why) != 0) { report(why); }
+ *   if (thrustlut_allocator_init(&alloc, &table, -1.0, &why) != 0) { report(why); }
  *   thrustlut_command cmd[THRUSTLUT_MAX_THRUSTERS];
  *   const double tau[3] = {X, Y, N};
- *   thrustlut_status s = thrustlut_allocate(&alloc, tau, cmd);
+ *   double produced[3];  (the force the commands give; NULL if not wanted)
+ *   thrustlut_status s = thrustlut_allocate(&alloc, tau, cmd, produced);
  *
  * A table comes from a generated C header (`thrustlut generate --c-header`) or from any code that
  * fills thrustlut_table with pointers to the arrays (layout documented in thrustlut/table_view.hpp).
@@ -19,32 +20,36 @@ extern "C" {
 #endif
 
 #define THRUSTLUT_MAX_THRUSTERS 16
-#define THRUSTLUT_TABLE_FORMAT_VERSION 1
+#define THRUSTLUT_TABLE_FORMAT_VERSION 2
 /* Bytes of opaque allocator state; checked against the C++ object at compile time. */
 #define THRUSTLUT_ALLOCATOR_BYTES 512
 
 /* Non-owning description of a table; every array row-major, last index fastest. */
 typedef struct thrustlut_table {
   int thrusters; /* n, 2..16 */
-  int null_dim;  /* m = 2n - 3 */
   int size_x, size_y, size_n;
   const double* axis_x; /* [size_x] strictly increasing */
   const double* axis_y; /* [size_y] */
   const double* axis_n; /* [size_n] */
-  const double* c;      /* [size_x][size_y][size_n][null_dim] */
-  const signed char* status; /* [size_x][size_y][size_n] (0 optimal, 1 infeasible) or NULL */
-  const double* P;           /* [2n][3] */
-  const double* V2;          /* [2n][null_dim] */
+  const double* T;      /* [size_x][size_y][size_n][2n] mounting-frame forces */
+  const signed char* status; /* [size_x][size_y][size_n] (0 optimal, 1 infeasible, 2 saturated) or NULL */
+  const double* A;           /* [3][2n] allocation matrix */
+  const double* P;           /* [2n][3] its pseudoinverse */
   const double* mount_angle; /* [n] rad */
   const double* max_swing;   /* [n] rad */
   const double* thrust_coefficient; /* [n] */
+  const double* max_thrust;  /* [n] > 0, HUGE_VAL = unlimited; or NULL (all unlimited) */
+  const double* idle_thrust; /* [n] >= 0 absolute deadband; or NULL (none) */
+  int saturation;            /* 0 direction, 1 yaw-first */
 } thrustlut_table;
 
 typedef enum thrustlut_status {
-  THRUSTLUT_OK = 0,        /* tau inside the grid box */
-  THRUSTLUT_SCALED = 1,    /* tau outside the box, scaled in and back: still exact */
-  THRUSTLUT_INVALID = 2,   /* NaN or infinity in tau: zero thrust, angles held */
-  THRUSTLUT_INFEASIBLE = 3 /* an infeasible table node was used */
+  THRUSTLUT_OK = 0,         /* tau inside the grid box, optimal nodes: force exact */
+  THRUSTLUT_SCALED = 1,     /* no thrust limits, tau outside the box, scaled in and back: still exact */
+  THRUSTLUT_INVALID = 2,    /* NaN or infinity in tau: zero thrust, angles held */
+  THRUSTLUT_INFEASIBLE = 3, /* an infeasible table node was used */
+  THRUSTLUT_SATURATED = 4,  /* beyond capacity: limits held, the policy's force is in `produced` */
+  THRUSTLUT_DEADBAND = 5    /* a thruster below its idle thrust was commanded 0: see `produced` */
 } thrustlut_status;
 
 typedef struct thrustlut_command {
@@ -54,6 +59,7 @@ typedef struct thrustlut_command {
   double azimuth; /* absolute direction, rad, (-pi, pi] */
   double speed;   /* shaft speed sqrt(T/k) */
   int held;       /* 1 when the angle was held (idle thruster or invalid input) */
+  int idle;       /* 1 when the thrust was below idle_thrust and commanded 0 */
 } thrustlut_command;
 
 /* Opaque, caller-owned allocator state. */
@@ -76,9 +82,11 @@ int thrustlut_table_validate(const thrustlut_table* table, const char** field, c
 int thrustlut_allocator_init(thrustlut_allocator* alloc, const thrustlut_table* table,
                              double idle_fraction, const char** why);
 
-/* Table allocation; fills cmd[0 .. thrusters-1]. */
+/* Table allocation; fills cmd[0 .. thrusters-1]. If `produced` is not NULL it receives the force
+ * (X, Y, N) the commands produce (A~ T~): tau when the status is OK or SCALED, the saturation
+ * policy's answer when SATURATED (for the controller's anti-windup). */
 thrustlut_status thrustlut_allocate(thrustlut_allocator* alloc, const double tau[3],
-                                    thrustlut_command* cmd);
+                                    thrustlut_command* cmd, double produced[3]);
 
 /* Pseudoinverse allocation (no sector) with the same command conversion. */
 thrustlut_status thrustlut_allocate_pinv(thrustlut_allocator* alloc, const double tau[3],
@@ -87,7 +95,11 @@ thrustlut_status thrustlut_allocate_pinv(thrustlut_allocator* alloc, const doubl
 /* Number of thrusters of an initialised allocator (0 if not initialised). */
 int thrustlut_thrusters(const thrustlut_allocator* alloc);
 
-/* "ok", "scaled", "invalid", "infeasible". */
+/* Sets the absolute deadband (force units, >= 0) applied to every thruster beside each one's
+ * idle_thrust. Returns 0, or non-zero (unchanged) when the value is negative or not finite. */
+int thrustlut_set_idle_thrust(thrustlut_allocator* alloc, double idle_thrust);
+
+/* "ok", "scaled", "invalid", "infeasible", "saturated", "deadband". */
 const char* thrustlut_status_name(thrustlut_status status);
 
 #ifdef __cplusplus

@@ -1,21 +1,26 @@
 // thrustlut runtime: a non-owning, validated view of an allocation table.
 //
-// A table (made by `thrustlut generate`, see ../shared/SPEC.md §1) holds the optimal null-space
-// coefficients c*(tau) of the angle-constrained allocation QP at every node of a (X, Y, N) grid, plus
-// the matrices P and V2 it was computed with (SPEC §1, fact 3: the runtime never recomputes them).
+// A table (made by `thrustlut generate`, format v2, docs/formats.md) holds at every node of a
+// (X, Y, N) grid the certified optimal mounting-frame forces T~ of the constrained allocation QP
+// (docs/allocation.md): inside every thruster's sector and, for thrusters with a max_thrust, inside
+// its inscribed thrust polygon. Beyond the attainable set a node holds the optimum for the saturation
+// policy's target instead (status saturated).
 //
 // Memory layout (all arrays row-major, the last index fastest):
-//   c        [size_x][size_y][size_n][null_dim]
+//   T        [size_x][size_y][size_n][2n]       (T~_1x, T~_1y, ..., T~_nx, T~_ny per node)
 //   status   [size_x][size_y][size_n]          (NodeStatus codes; nullptr means all optimal)
-//   P        [2n][3]                            (T~ = P tau + V2 c)
-//   V2       [2n][null_dim]
-//   per thruster [n]: mount_angle (rad), max_swing (rad), thrust_coefficient (T = k n|n|)
+//   A        [3][2n]                            (A~: the force A~ T~ a command produces)
+//   P        [2n][3]                            (pseudoinverse of A~, for AllocatePinv)
+//   per thruster [n]: mount_angle (rad), max_swing (rad), thrust_coefficient (T = k n|n|),
+//                     max_thrust (force units, +inf = unlimited; nullptr: all unlimited),
+//                     idle_thrust (force units; nullptr: all 0)
 //
 // Standard library only, C++17, no heap, no exceptions, no I/O, no globals.
 #pragma once
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 namespace thrustlut {
 
@@ -24,31 +29,43 @@ inline constexpr int kMaxThrusters = 16;
 /// Largest null-space dimension m = 2n - 3.
 inline constexpr int kMaxNullDim = 2 * kMaxThrusters - 3;
 /// Version of the table format this runtime reads (HDF5 `format_version`, generated headers).
-inline constexpr int kTableFormatVersion = 1;
+/// Version 1 files (null-space coefficients c) are converted by the HDF5 loader at load time.
+inline constexpr int kTableFormatVersion = 2;
 
 /// Per-node outcome stored in a table (HDF5 `/table/status`).
 enum class NodeStatus : std::int8_t {
-  kOptimal = 0,     ///< certified optimum of the QP
-  kInfeasible = 1,  ///< no allocation within the sectors produces tau; c minimises the violation
+  kOptimal = 0,     ///< certified optimum of the QP for the node's tau
+  kInfeasible = 1,  ///< no allocation within the sectors produces tau's direction; T~ reproduces tau
+                    ///< but minimises the sector violation
+  kSaturated = 2,   ///< tau is beyond the attainable set: T~ is the certified optimum for the
+                    ///< saturation policy's target (HDF5 /table/target, /table/scale)
+};
+
+/// What a limited table does beyond the attainable set (HDF5 attribute `saturation_policy`).
+enum class Saturation : std::int8_t {
+  kDirection = 0,  ///< s * tau with the largest attainable s in [0, 1]
+  kYawFirst = 1,   ///< keep N if attainable alone, shrink (X, Y) by the largest common factor
 };
 
 /// Raw, non-owning description of a table: what a generated header or the HDF5 loader provides.
 struct TableData {
   int thrusters = 0;  ///< n, 2..kMaxThrusters
-  int null_dim = 0;   ///< m = 2n - 3
   int size_x = 0;     ///< grid points along X
   int size_y = 0;     ///< grid points along Y
   int size_n = 0;     ///< grid points along N
   const double* axis_x = nullptr;  ///< [size_x] strictly increasing, N (force units)
   const double* axis_y = nullptr;  ///< [size_y] strictly increasing
   const double* axis_n = nullptr;  ///< [size_n] strictly increasing, moment units
-  const double* c = nullptr;       ///< [size_x][size_y][size_n][null_dim]
+  const double* T = nullptr;       ///< [size_x][size_y][size_n][2n] mounting-frame forces
   const std::int8_t* status = nullptr;  ///< [size_x][size_y][size_n] or nullptr (all optimal)
-  const double* P = nullptr;            ///< [2n][3]
-  const double* V2 = nullptr;           ///< [2n][null_dim]
+  const double* A = nullptr;            ///< [3][2n] allocation matrix A~
+  const double* P = nullptr;            ///< [2n][3] its pseudoinverse
   const double* mount_angle = nullptr;  ///< [n] delta_i0, rad
   const double* max_swing = nullptr;    ///< [n] theta_bar_i, rad, in (0, pi/2]
   const double* thrust_coefficient = nullptr;  ///< [n] k_i > 0
+  const double* max_thrust = nullptr;   ///< [n] > 0, +inf = unlimited; nullptr: every thruster unlimited
+  const double* idle_thrust = nullptr;  ///< [n] >= 0 absolute deadband; nullptr: none
+  std::int8_t saturation = 0;           ///< Saturation code (used when some max_thrust is finite)
 };
 
 /// Why a TableData cannot be used.
@@ -56,7 +73,6 @@ enum class TableError : std::uint8_t {
   kNone = 0,
   kNullPointer,        ///< a required array is missing
   kThrusterCount,      ///< n outside [2, kMaxThrusters]
-  kNullDim,            ///< null_dim != 2n - 3
   kAxisTooShort,       ///< fewer than 2 points on an axis
   kAxisNotIncreasing,  ///< axis values not finite and strictly increasing
   kAxisExcludesZero,   ///< the grid box does not contain tau = 0
@@ -64,6 +80,10 @@ enum class TableError : std::uint8_t {
   kMaxSwing,           ///< max swing outside (0, pi/2]
   kThrustCoefficient,  ///< thrust coefficient not > 0
   kStatusCode,         ///< a node status code is unknown
+  kMaxThrust,          ///< max thrust not > 0 (or NaN)
+  kIdleThrust,         ///< idle thrust not finite and >= 0
+  kSaturationPolicy,   ///< unknown saturation policy code
+  kSaturatedUnlimited, ///< a node is saturated but no thruster is limited
 };
 
 /// Human-readable rule for a TableError. Never throws, does not allocate.
@@ -72,7 +92,6 @@ constexpr const char* ToString(TableError e) noexcept {
     case TableError::kNone: return "valid";
     case TableError::kNullPointer: return "required array is null";
     case TableError::kThrusterCount: return "thruster count must be in [2, 16]";
-    case TableError::kNullDim: return "null_dim must equal 2n - 3";
     case TableError::kAxisTooShort: return "axis must have at least 2 points";
     case TableError::kAxisNotIncreasing: return "axis must be finite and strictly increasing";
     case TableError::kAxisExcludesZero: return "axis range must contain 0 (min <= 0 <= max)";
@@ -80,6 +99,10 @@ constexpr const char* ToString(TableError e) noexcept {
     case TableError::kMaxSwing: return "max swing must be in (0, pi/2]";
     case TableError::kThrustCoefficient: return "thrust coefficient must be > 0";
     case TableError::kStatusCode: return "unknown node status code";
+    case TableError::kMaxThrust: return "max thrust must be > 0 (+inf for unlimited)";
+    case TableError::kIdleThrust: return "idle thrust must be finite and >= 0";
+    case TableError::kSaturationPolicy: return "saturation policy must be 0 (direction) or 1 (yaw-first)";
+    case TableError::kSaturatedUnlimited: return "saturated node in a table without thrust limits";
   }
   return "unknown error";
 }
@@ -87,7 +110,7 @@ constexpr const char* ToString(TableError e) noexcept {
 /// Result of validating a TableData: which rule failed, in which array, at which flat index.
 struct TableCheck {
   TableError error = TableError::kNone;
-  const char* field = "";  ///< array name, as in the HDF5 format ("table/c", "grid/X", ...)
+  const char* field = "";  ///< array name, as in the HDF5 format ("table/T", "grid/X", ...)
   long index = -1;         ///< flat index of the offending element, -1 when not element-specific
   constexpr bool ok() const noexcept { return error == TableError::kNone; }
 };
@@ -112,21 +135,27 @@ class TableView {
     const double* axes[3] = {data.axis_x, data.axis_y, data.axis_n};
     const int sizes[3] = {data.size_x, data.size_y, data.size_n};
     for (int a = 0; a < 3; ++a) view.axes_[a] = MakeAxis(axes[a], sizes[a]);
-    const long stride_n = data.null_dim;
+    const long stride_n = 2L * data.thrusters;
     const long stride_y = static_cast<long>(data.size_n) * stride_n;
     const long stride_x = static_cast<long>(data.size_y) * stride_y;
     for (int k = 0; k < 8; ++k) {
       view.corner_offset_[k] = (k >> 2) * stride_x + ((k >> 1) & 1) * stride_y + (k & 1) * stride_n;
     }
-    view.has_infeasible_ = false;
+    view.has_nonoptimal_ = false;
     if (data.status != nullptr) {
       const long nodes = view.nodes();
       for (long k = 0; k < nodes; ++k) {
         if (data.status[k] != static_cast<std::int8_t>(NodeStatus::kOptimal)) {
-          view.has_infeasible_ = true;
+          view.has_nonoptimal_ = true;
           break;
         }
       }
+    }
+    view.limited_ = false;
+    view.has_idle_ = false;
+    for (int i = 0; i < data.thrusters; ++i) {
+      view.limited_ = view.limited_ || (data.max_thrust != nullptr && data.max_thrust[i] < kInfinity);
+      view.has_idle_ = view.has_idle_ || (data.idle_thrust != nullptr && data.idle_thrust[i] > 0.0);
     }
     return view;
   }
@@ -141,7 +170,6 @@ class TableView {
       return c;
     };
     if (d.thrusters < 2 || d.thrusters > kMaxThrusters) return fail(TableError::kThrusterCount, "layout");
-    if (d.null_dim != 2 * d.thrusters - 3) return fail(TableError::kNullDim, "allocation/V2");
     const double* axes[3] = {d.axis_x, d.axis_y, d.axis_n};
     const int sizes[3] = {d.size_x, d.size_y, d.size_n};
     const char* names[3] = {"grid/X", "grid/Y", "grid/N"};
@@ -154,16 +182,16 @@ class TableView {
       }
       if (!(axes[a][0] <= 0.0 && axes[a][sizes[a] - 1] >= 0.0)) return fail(TableError::kAxisExcludesZero, names[a]);
     }
-    if (d.c == nullptr) return fail(TableError::kNullPointer, "table/c");
+    if (d.T == nullptr) return fail(TableError::kNullPointer, "table/T");
+    if (d.A == nullptr) return fail(TableError::kNullPointer, "allocation/A");
     if (d.P == nullptr) return fail(TableError::kNullPointer, "allocation/P");
-    if (d.V2 == nullptr) return fail(TableError::kNullPointer, "allocation/V2");
     if (d.mount_angle == nullptr) return fail(TableError::kNullPointer, "layout/mount_angle");
     if (d.max_swing == nullptr) return fail(TableError::kNullPointer, "layout/max_swing");
     if (d.thrust_coefficient == nullptr) return fail(TableError::kNullPointer, "layout/thrust_coefficient");
     const long nodes = static_cast<long>(d.size_x) * d.size_y * d.size_n;
-    if (const long k = FirstNonFinite(d.c, nodes * d.null_dim); k >= 0) return fail(TableError::kNotFinite, "table/c", k);
+    if (const long k = FirstNonFinite(d.T, nodes * 2L * d.thrusters); k >= 0) return fail(TableError::kNotFinite, "table/T", k);
+    if (const long k = FirstNonFinite(d.A, 3L * 2 * d.thrusters); k >= 0) return fail(TableError::kNotFinite, "allocation/A", k);
     if (const long k = FirstNonFinite(d.P, 2L * d.thrusters * 3); k >= 0) return fail(TableError::kNotFinite, "allocation/P", k);
-    if (const long k = FirstNonFinite(d.V2, 2L * d.thrusters * d.null_dim); k >= 0) return fail(TableError::kNotFinite, "allocation/V2", k);
     if (const long k = FirstNonFinite(d.mount_angle, d.thrusters); k >= 0) return fail(TableError::kNotFinite, "layout/mount_angle", k);
     constexpr double kHalfPi = 1.57079632679489661923;
     for (int i = 0; i < d.thrusters; ++i) {
@@ -171,10 +199,18 @@ class TableView {
       if (!(d.thrust_coefficient[i] > 0.0 && std::isfinite(d.thrust_coefficient[i]))) {
         return fail(TableError::kThrustCoefficient, "layout/thrust_coefficient", i);
       }
+      if (d.max_thrust != nullptr && !(d.max_thrust[i] > 0.0)) return fail(TableError::kMaxThrust, "layout/max_thrust", i);
+      if (d.idle_thrust != nullptr && !(d.idle_thrust[i] >= 0.0 && std::isfinite(d.idle_thrust[i]))) {
+        return fail(TableError::kIdleThrust, "layout/idle_thrust", i);
+      }
     }
+    if (d.saturation != 0 && d.saturation != 1) return fail(TableError::kSaturationPolicy, "saturation_policy");
+    bool limited = false;
+    for (int i = 0; i < d.thrusters; ++i) limited = limited || (d.max_thrust != nullptr && d.max_thrust[i] < kInfinity);
     if (d.status != nullptr) {
       for (long k = 0; k < nodes; ++k) {
-        if (d.status[k] != 0 && d.status[k] != 1) return fail(TableError::kStatusCode, "table/status", k);
+        if (d.status[k] < 0 || d.status[k] > 2) return fail(TableError::kStatusCode, "table/status", k);
+        if (d.status[k] == 2 && !limited) return fail(TableError::kSaturatedUnlimited, "table/status", k);
       }
     }
     return TableCheck{};
@@ -183,10 +219,16 @@ class TableView {
   constexpr bool valid() const noexcept { return valid_; }
   constexpr const TableData& data() const noexcept { return data_; }
   constexpr int thrusters() const noexcept { return data_.thrusters; }
-  constexpr int null_dim() const noexcept { return data_.null_dim; }
   constexpr long nodes() const noexcept { return static_cast<long>(data_.size_x) * data_.size_y * data_.size_n; }
-  /// True when some node is stored as infeasible (then the allocator checks the cell's corners).
-  constexpr bool has_infeasible() const noexcept { return has_infeasible_; }
+  /// True when some node is stored as infeasible or saturated (then the allocator checks the
+  /// status of the cell's corners).
+  constexpr bool has_nonoptimal() const noexcept { return has_nonoptimal_; }
+  /// True when some thruster has a finite max_thrust: tau outside the box is saturated by the
+  /// table's policy instead of scaled.
+  constexpr bool limited() const noexcept { return limited_; }
+  /// True when some thruster has an idle_thrust deadband.
+  constexpr bool has_idle() const noexcept { return has_idle_; }
+  constexpr Saturation saturation() const noexcept { return static_cast<Saturation>(data_.saturation); }
   /// Lower and upper bound of the grid box along axis a (0 = X, 1 = Y, 2 = N).
   constexpr double lower(int a) const noexcept { return axes_[a].lo; }
   constexpr double upper(int a) const noexcept { return axes_[a].hi; }
@@ -197,7 +239,7 @@ class TableView {
   constexpr long NodeIndex(int ix, int iy, int in) const noexcept {
     return (static_cast<long>(ix) * data_.size_y + iy) * data_.size_n + in;
   }
-  /// Offset in doubles, within c, from a cell's lower corner to its corner k = (bx, by, bn) in
+  /// Offset in doubles, within T, from a cell's lower corner to its corner k = (bx, by, bn) in
   /// bits 2, 1, 0.
   constexpr long corner_offset(int k) const noexcept { return corner_offset_[k]; }
   constexpr const long* corner_offsets() const noexcept { return corner_offset_; }
@@ -243,6 +285,8 @@ class TableView {
     bool uniform = false;
   };
 
+  static constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
   static long FirstNonFinite(const double* x, long count) noexcept {
     for (long k = 0; k < count; ++k) {
       if (!std::isfinite(x[k])) return k;
@@ -276,7 +320,9 @@ class TableView {
   Axis axes_[3]{};
   long corner_offset_[8] = {};
   bool valid_ = false;
-  bool has_infeasible_ = false;
+  bool has_nonoptimal_ = false;
+  bool limited_ = false;
+  bool has_idle_ = false;
 };
 
 }  // namespace thrustlut

@@ -73,6 +73,7 @@ struct DpCommand {
   AllocStatus status = AllocStatus::kOk;
   ThrusterCommand thruster[kMaxThrusters];
   double theta_cmd[kMaxThrusters] = {};  ///< angle command for the azimuth servo, rad
+  double produced[3] = {};               ///< force the commands give (A~ T~), as the allocator reports it
 };
 
 /// One allocator behind the simulator's small interface.
