@@ -1,4 +1,4 @@
-# thrustlut::model — layouts, the allocation model (SPEC §1), owning tables, layout hash, atomic files.
+# thrustlut::model — layouts, the allocation model (docs/allocation.md), owning tables, layout hash, atomic files.
 add_library(thrustlut_model STATIC src/layout.cpp src/allocation_model.cpp src/table.cpp src/atomic_file.cpp)
 add_library(thrustlut::model ALIAS thrustlut_model)
 set_target_properties(thrustlut_model PROPERTIES EXPORT_NAME model OUTPUT_NAME thrustlut_model)

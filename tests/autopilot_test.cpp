@@ -139,7 +139,7 @@ TEST(DescribingFunction, WakashioMaruErrorIsTheExactCyclesNotThePapers) {
   const AutopilotReport r = Study(sim::WakashioMaru());
   const double df_kc = 100.0 * Rel(r.exact_df.Kc, r.analytic.Kc);
   const double df_tc = 100.0 * Rel(r.exact_df.Tc, r.analytic.Tc);
-  // SPEC §3: about -3.6 % in Kc and +2.5 % in Tc for this T_r/T.
+  // docs/autopilot.md#describing-function-error: about -3.6 % in Kc and +2.5 % in Tc for this T_r/T.
   EXPECT_NEAR(df_kc, -3.6, 0.1);
   EXPECT_NEAR(df_tc, 2.5, 0.1);
   // The simulated relay shows that error (plus only the small discretisation effect), not the
@@ -162,7 +162,7 @@ TEST_P(EveryShip, RelayErrorEqualsDescribingFunctionError) {
 
 TEST(DescribingFunction, ErrorDependsOnlyOnTrOverT) {
   // Scaling M scales the cycle; scaling time (T, Tr by a, K by 1/a) scales the period: the DF
-  // error stays (SPEC §3: "whatever M is", "depends only on T_r/T").
+  // error stays (docs/autopilot.md#describing-function-error: it does not depend on M, only on T_r/T).
   const NomotoShip w = sim::WakashioMaru();
   auto df_errors = [](const NomotoShip& s, double M) {
     const sim::ExactRelayCycle c = sim::ComputeExactRelayCycle(s, M, 0.0);

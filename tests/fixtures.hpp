@@ -1,7 +1,7 @@
 // Shared fixtures of the generator tests (issue 2): layouts, broken layouts, and an independent
-// reference implementation of the allocation model and the node QP (SPEC §1) that the tests hold
-// the generator against. Nothing here calls the code under test except ParseLayout to turn YAML
-// text into a Layout.
+// reference implementation of the allocation model and the node QP (docs/allocation.md) that the
+// tests hold the generator against. Nothing here calls the code under test except ParseLayout to
+// turn YAML text into a Layout.
 #pragma once
 
 #include <Eigen/Dense>
@@ -20,8 +20,8 @@ inline constexpr double kPi = 3.14159265358979323846;
 
 // ------------------------------------------------------------------------------------ layouts
 
-/// The paper layout of SPEC §1 (paper 001 §3.1), written from the SPEC table, not copied from
-/// tables/layouts/kajiwara2009.yaml (a test checks that the two hash alike).
+/// The paper layout (paper 001 §3.1), written from the table in docs/allocation.md#paper-layout,
+/// not copied from tables/layouts/kajiwara2009.yaml (a test checks that the two hash alike).
 inline const char* kPaperYaml = R"(name: kajiwara2009
 thrusters:
   - {name: aft-starboard, x: -0.8660254037844386, y: 0.5, mount_angle_deg: 120, max_swing_deg: 60, thrust_coefficient: 10}
@@ -258,9 +258,10 @@ inline std::vector<BadLayout> BadLayouts() {
 using Matrix = Eigen::MatrixXd;
 using Vector = Eigen::VectorXd;
 
-/// A~ from SPEC §1, written per column from the physics rather than as [I; -y x] R: a unit force
-/// along the mount direction delta_i0 (column 2i) or across it (2i+1) gives the body force
-/// (cos a, sin a) and the yaw moment x F_y - y F_x, with a = delta_i0 or delta_i0 + pi/2.
+/// A~ (docs/allocation.md#allocation-matrix), written per column from the physics rather than as
+/// [I; -y x] R: a unit force along the mount direction delta_i0 (column 2i) or across it (2i+1)
+/// gives the body force (cos a, sin a) and the yaw moment x F_y - y F_x, with a = delta_i0 or
+/// delta_i0 + pi/2.
 inline Matrix ReferenceA(const Layout& l) {
   const int n = static_cast<int>(l.thrusters.size());
   Matrix A(3, 2 * n);
@@ -278,8 +279,8 @@ inline Matrix ReferenceA(const Layout& l) {
   return A;
 }
 
-/// The sector half-planes of SPEC §1, both rows for every thruster (2n rows; for theta_bar = pi/2
-/// they coincide up to cos(pi/2) = 6e-17).
+/// The sector half-planes (docs/allocation.md#sectors), both rows for every thruster (2n rows; for
+/// theta_bar = pi/2 they coincide up to cos(pi/2) = 6e-17).
 inline Matrix ReferenceG(const Layout& l) {
   const int n = static_cast<int>(l.thrusters.size());
   Matrix G = Matrix::Zero(2 * n, 2 * n);

@@ -1,4 +1,4 @@
-// The allocation model (SPEC §1, paper 001 §2.1-2.2): A~, its SVD, P, V2, G and the c-space
+// The allocation model (docs/allocation.md, paper 001 §2.1-2.2): A~, its SVD, P, V2, G and the c-space
 // constraints B c <= D tau, held against the independent formulas in fixtures.hpp.
 #include <gtest/gtest.h>
 
@@ -18,7 +18,7 @@ using test::Matrix;
 constexpr double kEntryTolerance = 1e-15;
 // Identities of an SVD-based pseudoinverse and basis (A P = I, A V2 = 0, V2^T V2 = I): issue 2.
 constexpr double kIdentityTolerance = 1e-12;
-// The SPEC prints the paper's singular values to 6 significant digits.
+// docs/allocation.md#paper-layout prints the paper layout's singular values to 6 significant digits.
 constexpr double kPrintedDigits = 5e-6;
 constexpr double kHalfPi = 1.57079632679489661923;
 
@@ -95,7 +95,7 @@ TEST_P(GenModel, V2IsAnOrthonormalNullSpaceBasis) {
   EXPECT_LE((A * V2).lpNorm<Eigen::Infinity>(), kIdentityTolerance) << "A~ V2 = 0";
   EXPECT_LE((V2.transpose() * V2 - Matrix::Identity(m, m)).lpNorm<Eigen::Infinity>(), kIdentityTolerance)
       << "V2^T V2 = I";
-  // P tau is orthogonal to every V2 c, so |T~|^2 = |P tau|^2 + |c|^2 (SPEC §1).
+  // P tau is orthogonal to every V2 c, so |T~|^2 = |P tau|^2 + |c|^2 (docs/allocation.md#null-space).
   EXPECT_LE((Matrix(model.P()).transpose() * V2).lpNorm<Eigen::Infinity>(), kIdentityTolerance) << "P^T V2 = 0";
 }
 
@@ -137,7 +137,7 @@ TEST_P(GenModel, ThrustIsPTauPlusV2C) {
 
 TEST_P(GenModel, StoredPAndV2AreKeptAsGiven) {
   const AllocationModel fresh(layout_);
-  // A basis rotated inside the null space is as valid as the SVD's (SPEC §1 fact 3): a model
+  // A basis rotated inside the null space is as valid as the SVD's (docs/allocation.md#facts, fact 3): a model
   // built from stored matrices must use them, not recompute them.
   RowMatrix V2 = fresh.V2();
   V2.col(0).swap(V2.col(1));
@@ -181,7 +181,7 @@ TEST(GenModelPaper, CommittedLayoutFileIsTheSpecTable) {
   ASSERT_EQ(file.thrusters.size(), 3u);
   EXPECT_EQ(file.name, "kajiwara2009");
   EXPECT_EQ(LayoutSha256(file), LayoutSha256(spec)) << "same thrusters, same hash";
-  // SPEC §1: (-sqrt3/2, +-0.5), delta0 = +-2pi/3, theta_bar = pi/3; (1, 0), 0, pi/2; k = 10.
+  // docs/allocation.md#paper-layout: (-sqrt3/2, +-0.5), delta0 = +-2pi/3, theta_bar = pi/3; (1, 0), 0, pi/2; k = 10.
   EXPECT_DOUBLE_EQ(file.thrusters[0].x, -std::sqrt(3.0) / 2.0);
   EXPECT_DOUBLE_EQ(file.thrusters[0].mount_angle, 2.0 * test::kPi / 3.0);
   EXPECT_DOUBLE_EQ(file.thrusters[1].mount_angle, -2.0 * test::kPi / 3.0);

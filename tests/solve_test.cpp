@@ -183,7 +183,7 @@ TEST_P(GenNodeSolve, WarmStartWithUselessGuessesStillGivesTheOptimum) {
 }
 
 TEST_P(GenNodeSolve, SolutionIsHomogeneousInTau) {
-  // SPEC §1 fact 2: with angle constraints only, c*(alpha tau) = alpha c*(tau), alpha >= 0.
+  // docs/allocation.md#facts, fact 2: with angle constraints only, c*(alpha tau) = alpha c*(tau), alpha >= 0.
   const AllocationModel model(layout_);
   NodeSolver solver(model, GetParam().solver);
   const Eigen::Vector3d tau(0.7, -0.4, 0.25);

@@ -57,8 +57,8 @@ void AllocationModel::BuildAG(const Layout& layout) {
     const double sa = std::sin(t.mount_angle);
     R << ca, -sa, sa, ca;
     A_.block<3, 2>(0, 2 * i) = arm * R;
-    // |theta_i| <= theta_bar_i as two half-planes in the mounting frame (SPEC §1). cos(pi/2) is
-    // taken as exactly 0 so that the two rows coincide and one can be dropped.
+    // |theta_i| <= theta_bar_i as two half-planes in the mounting frame (docs/allocation.md#sectors).
+    // cos(pi/2) is taken as exactly 0 so that the two rows coincide and one can be dropped.
     const double s = std::sin(t.max_swing);
     const double c = t.max_swing == kHalfPi ? 0.0 : std::cos(t.max_swing);
     G_(2 * i, 2 * i) = -s;

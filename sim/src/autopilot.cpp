@@ -1,4 +1,4 @@
-// The relay-tuned autopilot study (paper 000, ../shared/SPEC.md §3): plant, noise, exact relay cycle,
+// The relay-tuned autopilot study (paper 000, docs/autopilot.md): plant, noise, exact relay cycle,
 // relay experiment, PID course change.
 #include "thrustlut/sim/autopilot.hpp"
 

@@ -1,5 +1,6 @@
 # Paper layout of Kajiwara et al., "On dynamically optimal thrust allocation under the azimuth
-# thrusters' angle constraints" (paper 001 §3.1; ../shared/SPEC.md §1). Virtual unit-size vessel.
+# thrusters' angle constraints" (paper 001 §3.1; docs/allocation.md#paper-layout). Virtual unit-size
+# vessel.
 name: kajiwara2009
 description: >-
   Kajiwara, Ueda, Nakamura, Kimura: three azimuth thrusters, two aft at +-120 deg swinging 60 deg,

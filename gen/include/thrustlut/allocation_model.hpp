@@ -1,4 +1,4 @@
-// The allocation model of ../shared/SPEC.md §1 (paper 001 §2.1–2.2): A~, its SVD, P, V2, and the
+// The allocation model of docs/allocation.md (paper 001 §2.1–2.2): A~, its SVD, P, V2, and the
 // half-plane matrix G of the angle constraints.
 #pragma once
 
@@ -19,8 +19,8 @@ class AllocationModel {
   /// rank < 3 (the message gives the singular values).
   explicit AllocationModel(const Layout& layout);
 
-  /// Same A~ and G, but with P and V2 as stored in a table (SPEC §1 fact 3: a table is meaningful
-  /// only with the V2 it was made with). Sizes must match; the caller checks the values.
+  /// Same A~ and G, but with P and V2 as stored in a table (docs/allocation.md#facts, fact 3: a table
+  /// is meaningful only with the V2 it was made with). Sizes must match; the caller checks the values.
   AllocationModel(const Layout& layout, const RowMatrix& P, const RowMatrix& V2);
 
   int thrusters() const { return n_; }

@@ -1,4 +1,4 @@
-// Thruster layout files (YAML): parsing and validation. ../shared/SPEC.md §1, docs/formats.md.
+// Thruster layout files (YAML): parsing and validation. docs/allocation.md#frame, docs/formats.md.
 #pragma once
 
 #include <stdexcept>

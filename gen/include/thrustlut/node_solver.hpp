@@ -1,4 +1,4 @@
-// Solving the node QP (../shared/SPEC.md §1) with Ipopt or NLopt, then polishing to a certified
+// Solving the node QP (docs/allocation.md#node-qp) with Ipopt or NLopt, then polishing to a certified
 // exact optimum; or by warm-started active sets (continuation) when a neighbour's answer is known.
 #pragma once
 

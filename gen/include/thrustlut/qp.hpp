@@ -1,4 +1,4 @@
-// The node QP of ../shared/SPEC.md §1 in null-space coordinates, solved exactly:
+// The node QP of docs/allocation.md#node-qp in null-space coordinates, solved exactly:
 //
 //     minimise ||c||^2   subject to   B c <= d,   d = D tau        (B c <= d(t) in paper 001 §2.2)
 //

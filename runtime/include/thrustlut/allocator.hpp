@@ -1,10 +1,10 @@
 // thrustlut runtime: tau = (X, Y, N) -> one command per azimuth thruster, from a table.
 //
-// ../shared/SPEC.md §1 (paper 001 §2.2, eq. (2)): T~ = P tau + V2 c. Inside the grid box c is the
+// docs/allocation.md (paper 001 §2.2, eq. (2)): T~ = P tau + V2 c. Inside the grid box c is the
 // trilinear interpolation of the tabulated optima; outside it tau is scaled into the box and c scaled
-// back (homogeneity, SPEC §1 fact 2). Every c reproduces tau exactly (A~ V2 = 0), and an interpolated
-// c between exactly feasible nodes is feasible (SPEC §1 fact 1), so the force is exact and every
-// thruster stays inside its sector.
+// back (homogeneity, docs/allocation.md#facts, fact 2). Every c reproduces tau exactly (A~ V2 = 0),
+// and an interpolated c between exactly feasible nodes is feasible (docs/allocation.md#facts,
+// fact 1), so the force is exact and every thruster stays inside its sector.
 //
 // Standard library only, C++17, no heap, no exceptions, no I/O, no globals.
 #pragma once
@@ -125,7 +125,7 @@ class Allocator {
   }
 
   /// Mounting-frame forces t = (T~1x, T~1y, ..., T~nx, T~ny) -> thrust, angle, azimuth, speed, with
-  /// this allocator's idle hold (SPEC §1, "Thruster command"). With `sector`, theta is clamped into
+  /// this allocator's idle hold (docs/allocation.md#thruster-command). With `sector`, theta is clamped into
   /// [-theta_bar, theta_bar] (removing round-off); without, theta is in (-pi, pi]. Used by
   /// Allocate(), AllocatePinv() and by external allocations (an online QP) for the same conversion.
   void ConvertThrust(const double* t, bool sector, ThrusterCommand* out) noexcept {
@@ -136,7 +136,7 @@ class Allocator {
   template <int N>
   AllocStatus CoefficientsFixed(const double tau[3], double* c) const noexcept {
     constexpr long m = 2 * N - 3;
-    // Largest alpha in (0, 1] with alpha * tau inside the box (SPEC §1 fact 2).
+    // Largest alpha in (0, 1] with alpha * tau inside the box (docs/allocation.md#facts, fact 2).
     double alpha = 1.0;
     for (int a = 0; a < 3; ++a) {
       // (tau is finite here, so plain comparisons replace std::fmin, a library call.)

@@ -1,6 +1,6 @@
 // thrustlut runtime: step-wise relay (limit-cycle) tuner for a ship's heading autopilot.
 //
-// ../shared/SPEC.md §3 (paper 000 §4.2, §5). Each sample the tuner takes (t, heading error e) and
+// docs/autopilot.md#relay-method (paper 000 §4.2, §5). Each sample the tuner takes (t, heading error e) and
 // returns the rudder command M0 + M or M0 - M: a relay with optional hysteresis eps (switch to -M when
 // e < -eps, to +M when e > +eps). The limit cycle it provokes gives
 //   - the describing-function estimate Kc = 4M / (pi X), Tc = period (paper 000 eq. (6));
@@ -278,9 +278,10 @@ bool BracketedRoot(F& f, double a, double b, double fa, double fb, double xtol, 
 
 }  // namespace relay_detail
 
-/// Model-based estimate (beyond the paper, SPEC §3): from a symmetric relay cycle of half period
-/// `half_period` (s) and heading-error amplitude `amplitude` X (half peak-to-peak) produced by a relay
-/// of amplitude M with hysteresis eps, on K/(s (T s + 1)(Tr s + 1)) with Tr known.
+/// Model-based estimate (beyond the paper, docs/autopilot.md#model-based-estimate): from a symmetric
+/// relay cycle of half period `half_period` (s) and heading-error amplitude `amplitude` X (half
+/// peak-to-peak) produced by a relay of amplitude M with hysteresis eps, on K/(s (T s + 1)(Tr s + 1))
+/// with Tr known.
 /// The exact cycle (relay_detail::SymmetricCycle, scaled by K M) switches at heading -eps and +eps, so
 ///   K M p(h; T) = 2 eps          (half-period relation)
 ///   K M q(h; T) = X - eps        (amplitude relation, q = -min_t p(t))

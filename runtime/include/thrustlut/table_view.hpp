@@ -1,8 +1,9 @@
 // thrustlut runtime: a non-owning, validated view of an allocation table.
 //
-// A table (made by `thrustlut generate`, see ../shared/SPEC.md §1) holds the optimal null-space
+// A table (made by `thrustlut generate`, see docs/allocation.md#table) holds the optimal null-space
 // coefficients c*(tau) of the angle-constrained allocation QP at every node of a (X, Y, N) grid, plus
-// the matrices P and V2 it was computed with (SPEC §1, fact 3: the runtime never recomputes them).
+// the matrices P and V2 it was computed with (docs/allocation.md#facts, fact 3: the runtime never
+// recomputes them).
 //
 // Memory layout (all arrays row-major, the last index fastest):
 //   c        [size_x][size_y][size_n][null_dim]

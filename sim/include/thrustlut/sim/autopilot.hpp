@@ -1,4 +1,4 @@
-// thrustlut sim: the relay-tuned ship autopilot of paper 000 (../shared/SPEC.md §3, issue 5).
+// thrustlut sim: the relay-tuned ship autopilot of paper 000 (docs/autopilot.md, issue 5).
 //
 // Plant: Nomoto first-order ship T r' + r = K (delta + d), psi' = r, with a first-order steering gear
 // T_r delta' + delta = delta_cmd and a constant rudder-equivalent disturbance d (degrees of rudder).
@@ -23,7 +23,7 @@
 
 namespace thrustlut::sim {
 
-/// A ship: Nomoto first-order model and steering gear (SPEC §3).
+/// A ship: Nomoto first-order model and steering gear (docs/autopilot.md#ship-model).
 struct NomotoShip {
   std::string name = "wakashio-maru";
   double T = 7.38;   ///< ship time constant, s

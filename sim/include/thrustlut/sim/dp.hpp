@@ -1,4 +1,4 @@
-// DP closed-loop simulator: the paper's cases 1-4 (paper 001 §3; ../shared/SPEC.md §2).
+// DP closed-loop simulator: the paper's cases 1-4 (paper 001 §3; docs/dp.md).
 //
 // Vessel (Fossen 3-DOF): eta' = R(psi) nu, M nu' + D nu = tau_produced. Controller: PID per axis on
 // the earth-frame error, rotated into the body frame, every control step (zero-order hold); the
@@ -15,7 +15,7 @@
 
 namespace thrustlut::sim {
 
-/// Every model parameter and decision of SPEC §2, with its default.
+/// Every model parameter and decision of docs/dp.md, with its default.
 struct DpOptions {
   int case_id = 2;  ///< paper case 1..4 (reported in the metrics)
   double duration = 60.0;    ///< s
@@ -33,7 +33,7 @@ struct DpOptions {
   double ki[3] = {0.0, 0.0, 0.0};
   bool rotate_to_body = true;  ///< rotate the earth-frame PID output by R(psi)^T
 
-  // Thrusters (paper: T_n = 0.1 s, zeta = 1/sqrt 2; omega = 10 rad/s, see SPEC §2 for 0.1).
+  // Thrusters (paper: T_n = 0.1 s, zeta = 1/sqrt 2; omega = 10 rad/s, see docs/dp.md#decisions for 0.1).
   double shaft_time_constant = 0.1;     ///< s
   double azimuth_omega = 10.0;          ///< rad/s
   double azimuth_zeta = 0.70710678118654752;
@@ -45,8 +45,8 @@ struct DpOptions {
 
   // Case 4: first-order low-pass on each control-force component, then a dead zone on each.
   bool force_filter = false;
-  double filter_time_constant = 0.5;  ///< s (see docs/dp.md for the choice)
-  double dead_zone[3] = {0.01, 0.01, 0.005};  ///< N, N, N m (see docs/dp.md)
+  double filter_time_constant = 0.5;  ///< s (see docs/dp.md#case-4-filter for the choice)
+  double dead_zone[3] = {0.01, 0.01, 0.005};  ///< N, N, N m (see docs/dp.md#case-4-filter)
 
   // Divergence: the run stops and reports diverged when the state turns non-finite or the error
   // exceeds these bounds.
