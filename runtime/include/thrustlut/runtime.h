@@ -3,7 +3,8 @@
  *
  *   thrustlut_allocator alloc;
  *   const char* why;
- *   if (thrustlut_allocator_init(&alloc, &table, &why) != 0) { report(why); }
+ *   const double idle_fraction = -1.0;  // < 0: the default, 1e-9 (docs/allocation.md#thruster-command)
+ *   if (thrustlut_allocator_init(&alloc, &table, idle_fraction, &why) != 0) { report(why); }
  *   thrustlut_command cmd[THRUSTLUT_MAX_THRUSTERS];
  *   const double tau[3] = {X, Y, N};
  *   thrustlut_status s = thrustlut_allocate(&alloc, tau, cmd);
