@@ -204,8 +204,8 @@ def main():
     # ------------------------------------------------------------------ DP
     r.w("## DP closed loop: the paper's cases 1-4")
     r.w()
-    r.w("Paper 001 §3; model, parameters and decisions in ../shared/SPEC.md §2 and the main README "
-        "(omega = 10 rad/s; the literal 0.1 rad/s diverges).")
+    r.w("Kajiwara et al. §3 (paper 001); model, parameters and decisions in [docs/dp.md](../docs/dp.md) "
+        "and the main README (omega = 10 rad/s; the literal 0.1 rad/s diverges).")
     r.w()
     rows = []
     for m in dp:
@@ -227,7 +227,9 @@ def main():
     r.figure(os.path.join(runs, "dp", "comparison.png"), "dp_comparison.png", "cases compared")
 
     # ------------------------------------------------------------------ autopilot
-    r.w("## Relay-tuned autopilot (paper 000), training ship Wakashio-maru")
+    r.w("## Relay-tuned autopilot (Nakatani et al., paper 000), training ship Wakashio-maru")
+    r.w()
+    r.w("Model, relay method and estimates: [docs/autopilot.md](../docs/autopilot.md).")
     r.w()
     ship = ap0["ship"]
     r.w("Nomoto T = %s s, K = %s 1/s, steering gear T_r = %s s." % (ship["T"], ship["K"], ship["Tr"]))
@@ -262,6 +264,9 @@ def main():
 
     # ------------------------------------------------------------------ claims
     r.w("## The papers' claims, checked")
+    r.w()
+    r.w("001: Kajiwara et al., thrust allocation and the DP loop; 000: Nakatani et al., the relay-tuned "
+        "autopilot (sources: [docs/design.md](../docs/design.md#sources)).")
     r.w()
     by = {m["case"]: m for m in dp}
     t = {c: dp_totals(by[c]) for c in by}
@@ -303,7 +308,7 @@ def main():
                  yes(acc["max_relative_force_error"] <= 1e-12 and acc["max_sector_violation_rad"] <= 1e-12)])
     rows.append(["001 §3.1: the printed parameters (omega = 0.1 rad/s) reproduce the phenomena",
                  "read literally the loop diverges (`thrustlut simulate dp --azimuth-omega 0.1`); omega = 10 rad/s used",
-                 "**does not hold** as printed (SPEC §2: 0.1 read as the 0.1 s time scale)"])
+                 "**does not hold** as printed (docs/dp.md#decisions: 0.1 read as the 0.1 s time scale)"])
     an = ap0["analytic"]
     rows.append(["000 eq. (4), (5): K_c = (T + T_r)/(T K T_r) = 3.332, T_c = 2 pi sqrt(T T_r) = 31.29 s",
                  "K_c = %s, T_c = %s s" % (f(an["Kc"]), f(an["Tc"], 3)),
@@ -313,7 +318,8 @@ def main():
                  "describing-function errors %s %% and %s %%; the exact relay oscillation itself differs from "
                  "the DF by that much" % (f(e["relay_Kc"], 2), f(e["relay_Tc"], 2)),
                  "**does not hold**: an ideal relay on this plant gives about -3.6 %/+2.5 % whatever M is "
-                 "(SPEC §3); the paper's figures carry discretisation or measurement effects"])
+                 "(docs/autopilot.md#describing-function-error); the paper's figures carry discretisation or "
+                 "measurement effects"])
     e2 = ap2["error_pct"]
     rows.append(["000 §5: under a constant disturbance, after bias correction, errors 5.62 % and 2.21 %",
                  "with 2 deg: DF errors %s %% and %s %%; bias M0 = %s deg" % (
