@@ -1,6 +1,6 @@
 // thrustlut runtime: a non-owning, validated view of an allocation table.
 //
-// A table (made by `thrustlut generate`, see docs/allocation.md#table) holds the optimal null-space
+// A table (made by `thrustlut generate`, see docs/allocation.md) holds the optimal null-space
 // coefficients c*(tau) of the angle-constrained allocation QP at every node of a (X, Y, N) grid, plus
 // the matrices P and V2 it was computed with (docs/allocation.md#facts, fact 3: the runtime never
 // recomputes them).
