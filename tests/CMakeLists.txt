@@ -84,3 +84,9 @@ set_tests_properties(demo_report PROPERTIES TIMEOUT 300)
 # docs/cli.md is the executable's own --help text (scripts/cli-reference): it must not drift.
 add_test(NAME docs_cli_reference
          COMMAND sh -c "'${PROJECT_SOURCE_DIR}/scripts/cli-reference' '$<TARGET_FILE:thrustlut>' | diff -u '${PROJECT_SOURCE_DIR}/docs/cli.md' - && echo 'docs/cli.md matches --help'")
+
+# The repository stands on its own (issue 11 §5): no file cites the maintainers' pages outside it
+# (the sibling shared folder, its SPEC and ARCHITECTURE pages), and every docs/*.md reference,
+# Markdown link and #anchor resolves.
+add_test(NAME docs_links
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs_links_test.py ${PROJECT_SOURCE_DIR})
