@@ -20,8 +20,8 @@ class AllocationModel {
   /// rank < 3 (the message gives the singular values).
   explicit AllocationModel(const Layout& layout);
 
-  /// Same A~ and G, but with P and V2 as stored in a table (SPEC §1 fact 3: a table is meaningful
-  /// only with the V2 it was made with). Sizes must match; the caller checks the values.
+  /// Same A~ and G, but with P and V2 as stored in a table (docs/allocation.md#facts, fact 3: a table
+  /// is meaningful only with the V2 it was made with). Sizes must match; the caller checks the values.
   AllocationModel(const Layout& layout, const RowMatrix& P, const RowMatrix& V2);
 
   int thrusters() const { return n_; }

@@ -159,7 +159,7 @@ class Allocator {
   }
 
   /// Mounting-frame forces t = (T~1x, T~1y, ..., T~nx, T~ny) -> thrust, angle, azimuth, speed, with
-  /// this allocator's idle hold (SPEC §1, "Thruster command"). With `sector`, theta is clamped into
+  /// this allocator's idle hold (docs/allocation.md#thruster-command). With `sector`, theta is clamped into
   /// [-theta_bar, theta_bar] (removing round-off); without, theta is in (-pi, pi]. Used by
   /// Allocate(), AllocatePinv() and by external allocations (an online QP) for the same conversion.
   /// Returns true when the deadband zeroed a thruster that had thrust.
