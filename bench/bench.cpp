@@ -17,7 +17,9 @@
 #include <vector>
 
 #include "hexa_drillship.hpp"
+#include "hexa_drillship_limited.hpp"
 #include "kajiwara2009.hpp"
+#include "kajiwara2009_limited.hpp"
 #include "thrustlut/allocator.hpp"
 #include "thrustlut/node_solver.hpp"
 #include "thrustlut/sim/builtin_table.hpp"
@@ -44,11 +46,15 @@ struct Trajectory {
 };
 
 thrustlut::Layout LayoutOf(const char* name, const double* x, const double* y, const double* mount,
-                           const double* swing, const double* k, const char* const* names, int n) {
+                           const double* swing, const double* k, const char* const* names, int n,
+                           const double* max_thrust = nullptr) {
   thrustlut::Layout l;
   l.name = name;
   l.source = name;
-  for (int i = 0; i < n; ++i) l.thrusters.push_back({names[i], x[i], y[i], mount[i], swing[i], k[i]});
+  for (int i = 0; i < n; ++i) {
+    l.thrusters.push_back({names[i], x[i], y[i], mount[i], swing[i], k[i]});
+    if (max_thrust != nullptr) l.thrusters.back().max_thrust = max_thrust[i];
+  }
   return l;
 }
 
@@ -84,6 +90,28 @@ const Fixture& Hexa() {
                                 LayoutOf("hexa-drillship", t::kThrusterX, t::kThrusterY, t::kMountAngle, t::kMaxSwing,
                                          t::kThrustCoefficient, t::kThrusterNames, t::kThrusters),
                                 1.8);
+  return f;
+}
+
+// The limited fixtures: the same layouts with max_thrust on every unit; their boxes are the
+// attainable sets' bounding boxes, and the path reaches 1.5x beyond them (saturation included).
+const Fixture& PaperLimited() {
+  namespace t = thrustlut::tables::kajiwara2009_limited;
+  static const Fixture f = Make(t::kTable,
+                                LayoutOf("kajiwara2009-limited", t::kThrusterX, t::kThrusterY, t::kMountAngle,
+                                         t::kMaxSwing, t::kThrustCoefficient, t::kThrusterNames, t::kThrusters,
+                                         t::kMaxThrust),
+                                0.8);
+  return f;
+}
+
+const Fixture& HexaLimited() {
+  namespace t = thrustlut::tables::hexa_drillship_limited;
+  static const Fixture f = Make(t::kTable,
+                                LayoutOf("hexa-drillship-limited", t::kThrusterX, t::kThrusterY, t::kMountAngle,
+                                         t::kMaxSwing, t::kThrustCoefficient, t::kThrusterNames, t::kThrusters,
+                                         t::kMaxThrust),
+                                2.0);
   return f;
 }
 
@@ -147,13 +175,13 @@ void RuntimeLatency(benchmark::State& state, const Fixture& f, RuntimeCall call)
 
 // Exact online QP by the generator's own active-set code, warm-started from the previous call's
 // active set, then the same command conversion.
-void ActiveSetBench(benchmark::State& state, const Fixture& f) {
+void ActiveSetBench(benchmark::State& state, const Fixture& f, long calls = 1000000) {
   thrustlut::NodeSolver solver(*f.model, thrustlut::SolverKind::kActiveSet, f.layout.saturation);
   thrustlut::Allocator a(f.view);
   const Trajectory path(f.amplitude);
   thrustlut::ThrusterCommand cmd[thrustlut::kMaxThrusters];
   thrustlut::qp::ActiveSet active;
-  Latency(state, Calls(1000000), [&](long k) {
+  Latency(state, Calls(calls), [&](long k) {
     const double* tau = path.at(k);
     const Eigen::Vector3d tv(tau[0], tau[1], tau[2]);
     const thrustlut::NodeSolution s = solver.SolveWarm(tv, &active, 1);
@@ -193,6 +221,13 @@ void BM_ipopt_paper_latency(benchmark::State& s) { SolverBench(s, Paper(), thrus
 void BM_lut_hexa_latency(benchmark::State& s) { RuntimeLatency(s, Hexa(), kLut); }
 void BM_pinv_hexa_latency(benchmark::State& s) { RuntimeLatency(s, Hexa(), kPinv); }
 void BM_activeset_hexa_latency(benchmark::State& s) { ActiveSetBench(s, Hexa()); }
+void BM_lut_paper_limited(benchmark::State& s) { RuntimeThroughput(s, PaperLimited(), kLut); }
+void BM_lut_hexa_limited(benchmark::State& s) { RuntimeThroughput(s, HexaLimited(), kLut); }
+void BM_lut_paper_limited_latency(benchmark::State& s) { RuntimeLatency(s, PaperLimited(), kLut); }
+// The exact online QP with the thrust polygons' rows (and the saturation policy's bisection when
+// the path leaves the attainable set): its cost grows with the rows, the table's does not.
+void BM_activeset_paper_limited_latency(benchmark::State& s) { ActiveSetBench(s, PaperLimited(), 20000); }
+void BM_activeset_hexa_limited_latency(benchmark::State& s) { ActiveSetBench(s, HexaLimited(), 20000); }
 
 // One 60 s DP run (case 2) per iteration; counter realtime_factor = simulated / wall seconds.
 void DpBench(benchmark::State& state, const char* allocator) {
@@ -243,6 +278,9 @@ BENCHMARK(BM_ipopt_paper_latency)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_lut_hexa_latency)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_pinv_hexa_latency)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_activeset_hexa_latency)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_lut_paper_limited_latency)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_activeset_paper_limited_latency)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_activeset_hexa_limited_latency)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_dp_case2_lut)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_dp_case2_qp)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_dp_case1_pinv)->Unit(benchmark::kMillisecond);
@@ -259,7 +297,9 @@ int main(int argc, char** argv) {
   }
   // Registered here, after --quick is known (a fixed count makes instruction counts comparable).
   for (auto [name, fn] : {std::pair{"BM_lut_paper", BM_lut_paper}, std::pair{"BM_pinv_paper", BM_pinv_paper},
-                          std::pair{"BM_lut_hexa", BM_lut_hexa}, std::pair{"BM_pinv_hexa", BM_pinv_hexa}}) {
+                          std::pair{"BM_lut_hexa", BM_lut_hexa}, std::pair{"BM_pinv_hexa", BM_pinv_hexa},
+                          std::pair{"BM_lut_paper_limited", BM_lut_paper_limited},
+                          std::pair{"BM_lut_hexa_limited", BM_lut_hexa_limited}}) {
     auto* b = benchmark::RegisterBenchmark(name, fn);
     if (g_quick) b->Iterations(1000);
   }

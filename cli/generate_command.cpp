@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -103,13 +104,23 @@ void RunGenerate(const GenerateOptions& o) {
   std::ostringstream s;
   s << "thrustlut generate: " << layout.name << " (" << table.thrusters() << " thrusters, from " << layout.source
     << ")\n";
-  s << "  grid              X " << AxisText(layout.grid.X) << ", Y " << AxisText(layout.grid.Y) << ", N "
-    << AxisText(layout.grid.N) << "\n";
+  const Grid& grid = table.layout.grid;  // with automatic axes resolved to the attainable box
+  s << "  grid              X " << AxisText(grid.X) << ", Y " << AxisText(grid.Y) << ", N " << AxisText(grid.N);
+  const GridAxis* given[3] = {&layout.grid.X, &layout.grid.Y, &layout.grid.N};
+  bool automatic = false;
+  for (const GridAxis* a : given) automatic = automatic || a->automatic;
+  s << (automatic ? "\n                    (axes without min/max span the attainable set's bounding box)" : "") << "\n";
+  if (table.layout.limited()) {
+    s << "  thrust limits     polygon of " << table.layout.polygon_chords << " chords per turn (capacity loss <= "
+      << std::setprecision(3) << 100.0 * (1.0 - std::cos(3.14159265358979323846 / table.layout.polygon_chords))
+      << " %), saturation policy " << ToString(table.layout.saturation) << "\n";
+    s << "  saturated         " << stats.saturated << " nodes beyond the attainable set\n";
+  }
   s << "  nodes             " << stats.nodes << " (continuation " << stats.by_continuation << ", " << o.solver << " "
     << stats.by_solver << ", exact fallback " << stats.by_fallback << ")\n";
   s << "  infeasible        " << stats.infeasible << "\n";
   s << std::setprecision(3);
-  s << "  worst violation   " << stats.worst_violation << " N (max over optimal nodes of (G T~)_i)\n";
+  s << "  worst violation   " << stats.worst_violation << " N (max over stored nodes of (G T~ - h)_i)\n";
   s << "  worst KKT resid.  " << stats.worst_kkt_residual << "\n";
   s << "  wall time         " << std::fixed << std::setprecision(2) << stats.wall_seconds << " s (" << stats.jobs
     << (stats.jobs == 1 ? " job" : " jobs") << ")\n";

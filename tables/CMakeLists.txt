@@ -3,3 +3,8 @@
 thrustlut_add_table(kajiwara2009 LAYOUT layouts/kajiwara2009.yaml)
 thrustlut_add_table(quad_azimuth LAYOUT layouts/quad-azimuth.yaml)
 thrustlut_add_table(hexa_drillship LAYOUT layouts/hexa-drillship.yaml)
+# The same layouts with thrust limits (format v2 saturation): the tests' and benchmarks' limited
+# fixtures. Their grid boxes are the attainable sets' bounding boxes.
+thrustlut_add_table(kajiwara2009_limited LAYOUT layouts/kajiwara2009-limited.yaml)
+thrustlut_add_table(quad_azimuth_limited LAYOUT layouts/quad-azimuth-limited.yaml)
+thrustlut_add_table(hexa_drillship_limited LAYOUT layouts/hexa-drillship-limited.yaml)

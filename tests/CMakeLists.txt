@@ -26,6 +26,15 @@ endfunction()
 thrustlut_add_gtest(runtime_test SOURCES runtime_test.cpp
                     LIBS thrustlut_runtime thrustlut_table_io thrustlut_solve kajiwara2009 quad_azimuth)
 
+# ---- thrust limits and saturation (issue 9)
+thrustlut_add_gtest(limits_test SOURCES limits_test.cpp
+                    LIBS thrustlut_runtime thrustlut_table_io thrustlut_solve kajiwara2009_limited
+                         quad_azimuth_limited hexa_drillship_limited)
+target_compile_definitions(limits_test PRIVATE
+  KAJIWARA_LIMITED_H5="$<TARGET_PROPERTY:kajiwara2009_limited,THRUSTLUT_TABLE_H5>"
+  QUAD_LIMITED_H5="$<TARGET_PROPERTY:quad_azimuth_limited,THRUSTLUT_TABLE_H5>"
+  HEXA_LIMITED_H5="$<TARGET_PROPERTY:hexa_drillship_limited,THRUSTLUT_TABLE_H5>")
+
 # No heap: this executable replaces malloc and operator new with counting versions.
 add_executable(runtime_noheap_test noheap_test.cpp alloc_counter.cpp)
 target_link_libraries(runtime_noheap_test PRIVATE thrustlut_runtime thrustlut_runtime_c kajiwara2009

@@ -154,8 +154,12 @@ std::string AccuracyReport::ToText() const {
     s << "  thrust limit     max (T - T_max) / T_max = " << max_thrust_excess << "   (<= 0: never above)\n";
     s << "  saturated force  |produced - exact policy| / |exact|: mean " << saturated_force_error_mean << ", p99 "
       << saturated_force_error_p99 << ", max " << saturated_force_error_max << "\n";
-    s << "  saturated angle  produced vs demanded direction: mean " << saturated_angle_mean << " rad, max "
-      << saturated_angle_max << " rad\n";
+    if (saturated_angle_max > 0.0 || saturated_angle_mean > 0.0) {
+      s << "  saturated angle  produced vs demanded direction: mean " << saturated_angle_mean << " rad, max "
+        << saturated_angle_max << " rad\n";
+    } else {
+      s << "  saturated angle  not measured (yaw-first keeps N, not the direction)\n";
+    }
   }
   return s.str();
 }

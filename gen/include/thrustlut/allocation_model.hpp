@@ -1,6 +1,6 @@
 // The allocation model (docs/allocation.md; paper 001 §2.1–2.2): A~, its SVD, P, V2, and the
 // half-planes G T~ <= h of every thruster's allowed set: the two sector edges, and for a thruster
-// with max_thrust the chords of its inscribed thrust polygon (docs/allocation.md, "thrust limits").
+// with max_thrust the chords of its inscribed thrust polygon (docs/allocation.md#thrust-limits).
 #pragma once
 
 #include <Eigen/Dense>

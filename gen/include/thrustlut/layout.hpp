@@ -30,7 +30,7 @@ struct Thruster {
   bool limited() const { return max_thrust < std::numeric_limits<double>::infinity(); }
 };
 
-/// What a table stores for a demand beyond the attainable set (docs/formats.md, "saturation").
+/// What a table stores for a demand beyond the attainable set (docs/allocation.md#saturation).
 enum class SaturationPolicy : std::int8_t {
   kDirection = 0,  ///< s * tau with the largest attainable s in [0, 1]
   kYawFirst = 1,   ///< keep N when (0, 0, N) is attainable, shrink (X, Y) by the largest factor

@@ -43,7 +43,7 @@ struct NodeSolution {
   double scale = 1.0;
 };
 
-/// The saturation policy's answer for a demand (docs/allocation.md, "saturation").
+/// The saturation policy's answer for a demand (docs/allocation.md#saturation).
 struct SaturationResult {
   bool attainable = true;   ///< tau itself is attainable (target = tau, scale = 1)
   bool reachable = true;    ///< false: no multiple s > 0 of tau's direction is attainable at all

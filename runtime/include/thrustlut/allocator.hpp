@@ -2,7 +2,7 @@
 //
 // A format-v2 table stores the optimal mounting-frame forces T~ at every grid node
 // (docs/allocation.md). Inside the grid box T~(tau) is the trilinear blend of the cell's eight nodes.
-// Why that is exact and feasible (docs/allocation.md, "interpolation"):
+// Why that is exact and feasible (docs/allocation.md#interpolation):
 //   - each thruster's allowed set (sector, or sector within its inscribed thrust polygon) is convex
 //     and the same for every tau, and trilinear weights are >= 0 and sum to 1, so the blend of
 //     feasible nodes is feasible: sectors and thrust limits hold everywhere, not just at nodes;
@@ -264,6 +264,7 @@ class Allocator {
       largest = thrust[i] > largest ? thrust[i] : largest;
     }
     const double idle = options_.idle_fraction * largest;
+    const bool deadband = view_.has_idle() || options_.idle_thrust > 0.0;
     bool zeroed = false;
     for (int i = 0; i < n; ++i) {
       ThrusterCommand& cmd = out[i];
@@ -271,7 +272,7 @@ class Allocator {
       cmd.ty = t[2 * i + 1];
       cmd.thrust = thrust[i];
       cmd.idle = false;
-      if (view_.has_idle() || options_.idle_thrust > 0.0) {
+      if (deadband) {
         const double own = d.idle_thrust != nullptr ? d.idle_thrust[i] : 0.0;
         const double floor = own > options_.idle_thrust ? own : options_.idle_thrust;
         if (thrust[i] > 0.0 && thrust[i] < floor) {

@@ -1,0 +1,14 @@
+# Four azimuth thrusters, two aft and two forward, each swinging 75 deg about a diagonal mount:
+# the test suite's second fixture, here with thrust limits and the yaw-first saturation policy.
+name: quad-azimuth-limited
+description: Four-thruster test layout with thrust limits (two aft, two bow azimuths on diagonal mounts).
+thrusters:
+  - {name: aft-port,       x: -1.0, y: -0.5, mount_angle_deg: -135, max_swing_deg: 75, thrust_coefficient: 8, max_thrust: 0.6}
+  - {name: aft-starboard,  x: -1.0, y:  0.5, mount_angle_deg:  135, max_swing_deg: 75, thrust_coefficient: 8, max_thrust: 0.6}
+  - {name: bow-port,       x:  1.0, y: -0.4, mount_angle_deg:  -45, max_swing_deg: 75, thrust_coefficient: 5, max_thrust: 0.4}
+  - {name: bow-starboard,  x:  1.0, y:  0.4, mount_angle_deg:   45, max_swing_deg: 75, thrust_coefficient: 5, max_thrust: 0.4}
+saturation: {policy: yaw-first}
+grid:
+  X: {points: 13}
+  Y: {points: 13}
+  N: {points: 13}
