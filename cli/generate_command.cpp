@@ -117,7 +117,9 @@ void RunGenerate(const GenerateOptions& o) {
     s << "  saturated         " << stats.saturated << " nodes beyond the attainable set\n";
   }
   s << "  nodes             " << stats.nodes << " (continuation " << stats.by_continuation << ", " << o.solver << " "
-    << stats.by_solver << ", exact fallback " << stats.by_fallback << ")\n";
+    << stats.by_solver << ", exact fallback " << stats.by_fallback;
+  if (stats.by_boundary > 0) s << ", saturation boundary " << stats.by_boundary;
+  s << ")\n";
   s << "  infeasible        " << stats.infeasible << "\n";
   s << std::setprecision(3);
   s << "  worst violation   " << stats.worst_violation << " N (max over stored nodes of (G T~ - h)_i)\n";

@@ -155,6 +155,7 @@ const char* ToString(NodePath path) {
     case NodePath::kContinuation: return "continuation";
     case NodePath::kSolver: return "solver";
     case NodePath::kExactFallback: return "exact-fallback";
+    case NodePath::kBoundary: return "boundary";
   }
   return "unknown";
 }
@@ -214,7 +215,26 @@ NodeSolution NodeSolver::SolveWith(const Eigen::Vector3d& tau, const qp::ActiveS
   if (model_.limited() && !known_attainable) {
     const SaturationResult sat = Saturate(model_, tau, policy_);
     if (!sat.attainable && sat.reachable) {
-      NodeSolution out = SolveWith(sat.target, guesses, count, true);
+      NodeSolution out;
+      const qp::Problem at(model_, sat.target);
+      bool done = false;
+      for (int g = 0; g < count && !done; ++g) {
+        const qp::Result res = qp::SolveFromActiveSet(at, guesses[g], kContinuationFixes);
+        if (res.outcome == qp::Outcome::kOptimal) {
+          out = Certified(res, NodePath::kContinuation, res.iterations);
+          done = true;
+        }
+      }
+      if (!done) {
+        // The bisection's exact solution at the target, re-solved on its active set and certified.
+        const qp::Result res = qp::SolveFromActiveSet(at, sat.at_target.active, kContinuationFixes);
+        const qp::Result& use = res.outcome == qp::Outcome::kOptimal ? res : sat.at_target;
+        if (use.outcome != qp::Outcome::kOptimal) {
+          throw std::runtime_error("no certified solution at the saturation target of " + TauText(tau));
+        }
+        out = Certified(use, NodePath::kBoundary, use.iterations);
+      }
+      out.target = sat.target;
       out.status = NodeStatus::kSaturated;
       out.scale = sat.scale;
       out.iterations += tried + sat.solves;
@@ -322,11 +342,13 @@ SaturationResult Saturate(const AllocationModel& model, const Eigen::Vector3d& t
   auto attainable = [&](const Eigen::Vector3d& t) {
     p.SetTau(model, t);
     ++out.solves;
-    const qp::Result r = qp::SolveDual(p);
+    qp::Result r = qp::SolveDual(p);
     if (r.outcome == qp::Outcome::kFailed) {
       throw std::runtime_error("saturation: the exact dual method failed at " + TauText(t));
     }
-    return r.outcome == qp::Outcome::kOptimal;
+    if (r.outcome != qp::Outcome::kOptimal) return false;
+    out.at_target = std::move(r);
+    return true;
   };
   out.target = tau;
   if (attainable(tau)) return out;
@@ -342,6 +364,8 @@ SaturationResult Saturate(const AllocationModel& model, const Eigen::Vector3d& t
   }
   double lo = 0.0;
   double hi = 1.0;
+  p.SetTau(model, fixed);
+  out.at_target = qp::SolveDual(p);  // the bisection's start, attainable (0 or (0, 0, N))
   while (hi - lo > kSaturationBracket) {
     const double mid = 0.5 * (lo + hi);
     if (mid <= lo || mid >= hi) break;

@@ -277,6 +277,7 @@ Table BuildTable(const Layout& layout_in, const BuildOptions& options, BuildStat
       case NodePath::kContinuation: ++st.by_continuation; break;
       case NodePath::kSolver: ++st.by_solver; break;
       case NodePath::kExactFallback: ++st.by_fallback; break;
+      case NodePath::kBoundary: ++st.by_boundary; break;
     }
   }
   t.SyncCoefficients();

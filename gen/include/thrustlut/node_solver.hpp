@@ -23,6 +23,10 @@ enum class NodePath : std::int8_t {
   kContinuation = 0,   ///< a neighbour's active set, solved exactly and certified
   kSolver = 1,         ///< the chosen solver, then polished from its active set
   kExactFallback = 2,  ///< the solver's answer could not be polished; exact dual active set
+  /// A saturated node's target, on the attainable set's boundary: the exact dual active-set
+  /// solution of the bisection's last attainable step. There the feasible set has (almost) no
+  /// interior, so an interior-point method has nothing to work in; the certificate is the same.
+  kBoundary = 3,
 };
 const char* ToString(NodePath path);
 
@@ -51,6 +55,8 @@ struct SaturationResult {
   double scale = 1.0;       ///< the factor found (s, or the (X, Y) factor of yaw-first)
   double infeasible_above = 1.0;  ///< the smallest factor proved unattainable (scale < this <= scale + 1e-13)
   int solves = 0;           ///< exact QP solves spent
+  /// The exact dual active-set result at the target (certified optimum), when not attainable.
+  qp::Result at_target;
 };
 
 /// Finds the policy's target for tau by bisection on the factor, each step decided by the exact

@@ -30,6 +30,7 @@ struct BuildStats {
   long by_continuation = 0;
   long by_solver = 0;
   long by_fallback = 0;
+  long by_boundary = 0;  ///< saturated targets solved by the bisection's exact method
   double worst_violation = 0.0;  ///< over optimal nodes
   double worst_kkt_residual = 0.0;
   double wall_seconds = 0.0;
