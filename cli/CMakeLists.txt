@@ -8,7 +8,7 @@ target_link_libraries(thrustlut_cli_common
 add_executable(thrustlut-generate generate_main.cpp)
 target_link_libraries(thrustlut-generate PRIVATE thrustlut_cli_common thrustlut_warnings)
 
-add_executable(thrustlut main.cpp check_command.cpp allocate_command.cpp simulate_command.cpp
+add_executable(thrustlut main.cpp check_command.cpp allocate_command.cpp attainable_command.cpp simulate_command.cpp
                simulate_dp_command.cpp simulate_autopilot_command.cpp)
 target_link_libraries(thrustlut PRIVATE thrustlut_cli_common thrustlut_solve thrustlut_table_io thrustlut_sim
                       thrustlut_sim_autopilot nlohmann_json::nlohmann_json thrustlut_warnings)
