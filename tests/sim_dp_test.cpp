@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <map>
 #include <numeric>
 
 #include "test_util.hpp"
@@ -216,6 +217,145 @@ TEST(DpCli, BadInputIsAClearErrorWithExitCode2) {
     EXPECT_EQ(r.exit_code, 2) << b.name << ": " << r.err;
     EXPECT_NE(r.err.find(b.message), std::string::npos) << b.name << ": " << r.err;
   }
+}
+
+// ---- Case 5: thrust limits and saturation (issue 9 §6)
+
+// Commanded thrust within max_thrust to round-off (issue 9 §4: 1e-12 relative).
+constexpr double kThrustExcessRelative = 1e-12;
+// Case 5 must actually saturate: the table and the QP at least this long (measured ~6.5-7.3 s, README).
+// pinv, ignoring the sectors, has more capacity and clips for less (measured 0.66 s): only > 0.
+constexpr double kMinSaturatedTime = 2.0;  // s
+// yaw-first keeps heading: its RMS heading error while saturated at most this fraction of
+// direction's (measured 0.21 vs 0.40 rad).
+constexpr double kYawFirstHeadingGain = 0.8;
+
+struct Case5Run {
+  DpMetrics metrics;
+  std::vector<DpSample> samples;
+};
+
+class SimCase5 : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    // One generated limited table per policy (17^3 nodes, automatic box), the plant also limited.
+    for (const SaturationPolicy policy : {SaturationPolicy::kDirection, SaturationPolicy::kYawFirst}) {
+      const Layout layout = LimitedLayout(BuiltinLayout(), kCase5MaxThrust, kLimitedGridPoints, policy);
+      auto g = GeneratePlant(layout, 1);
+      const DpCase c = PaperCase(5);
+      for (const char* name : {"lut", "qp", "pinv"}) {
+        if (policy == SaturationPolicy::kYawFirst && std::string(name) == "pinv") continue;  // no policy
+        auto a = MakeAllocator(name, g->plant);
+        DpResult r = RunDp(g->plant, *a, c.options);
+        runs_[Key(name, policy)] = Case5Run{r.metrics, std::move(r.samples)};
+      }
+    }
+  }
+  static std::string Key(const std::string& name, SaturationPolicy p) { return name + "/" + ToString(p); }
+  static const Case5Run& Run(const std::string& name, SaturationPolicy p = SaturationPolicy::kDirection) {
+    return runs_.at(Key(name, p));
+  }
+  static std::map<std::string, Case5Run> runs_;
+};
+std::map<std::string, Case5Run> SimCase5::runs_;
+
+TEST_F(SimCase5, EveryAllocatorRunsWithoutDiverging) {
+  for (const auto& [key, run] : runs_) {
+    EXPECT_FALSE(run.metrics.diverged) << key;
+    EXPECT_EQ(run.metrics.case_id, 5) << key;
+    EXPECT_EQ(run.samples.size(), 6001u) << key;
+  }
+}
+
+TEST_F(SimCase5, NoAllocatorCommandsMoreThanMaxThrust) {
+  // lut and qp by construction (inscribed polygon), pinv by its clipping.
+  for (const auto& [key, run] : runs_) {
+    EXPECT_LE(run.metrics.max_thrust_excess, kThrustExcessRelative * kCase5MaxThrust) << key;
+    EXPECT_TRUE(std::isfinite(run.metrics.max_thrust_excess)) << key;
+  }
+}
+
+TEST_F(SimCase5, DemandExceedsCapacityForSeconds) {
+  for (const auto& [key, run] : runs_) {
+    EXPECT_GT(run.metrics.time_saturated, key.rfind("pinv", 0) == 0 ? 0.0 : kMinSaturatedTime) << key;
+    EXPECT_GT(run.metrics.psi_error_max_while_saturated, 0.0) << key;
+    EXPECT_LE(run.metrics.psi_error_rms_while_saturated, run.metrics.psi_error_max_while_saturated) << key;
+  }
+  // The table and the QP say so through the status; pinv only clips.
+  EXPECT_GT(Run("lut").metrics.allocation_status_counts[static_cast<int>(AllocStatus::kSaturated)], 0);
+  EXPECT_GT(Run("qp").metrics.allocation_status_counts[static_cast<int>(AllocStatus::kSaturated)], 0);
+  EXPECT_EQ(Run("pinv").metrics.allocation_status_counts[static_cast<int>(AllocStatus::kSaturated)], 0);
+}
+
+TEST_F(SimCase5, YawFirstKeepsTheHeadingBetterThanDirection) {
+  for (const char* name : {"lut", "qp"}) {
+    const DpMetrics& d = Run(name, SaturationPolicy::kDirection).metrics;
+    const DpMetrics& y = Run(name, SaturationPolicy::kYawFirst).metrics;
+    EXPECT_LT(y.psi_error_rms_while_saturated, kYawFirstHeadingGain * d.psi_error_rms_while_saturated) << name;
+    EXPECT_LT(y.rms_error[2], kYawFirstHeadingGain * d.rms_error[2]) << name;
+  }
+}
+
+TEST_F(SimCase5, PlantThrustNeverExceedsTheLimit) {
+  // The thrust the plant produced (timeseries column), whatever the allocator.
+  const double tol = kThrustExcessRelative * kCase5MaxThrust;
+  for (const auto& [key, run] : runs_) {
+    double largest = 0.0;
+    for (const DpSample& s : run.samples) {
+      for (int i = 0; i < 3; ++i) largest = std::max(largest, std::fabs(s.thrust[i]));
+    }
+    EXPECT_LE(largest, kCase5MaxThrust + tol) << key;
+    EXPECT_GT(largest, 0.9 * kCase5MaxThrust) << key << ": case 5 should drive some thruster near its limit";
+  }
+}
+
+TEST(SimPlant, ThrustIsCappedAtMaxThrust) {
+  Thruster t;
+  t.thrust_coefficient = 10.0;
+  t.max_thrust = 0.5;
+  EXPECT_DOUBLE_EQ(PlantThrust(t, 0.1), 0.1);
+  EXPECT_DOUBLE_EQ(PlantThrust(t, -0.1), -0.1);
+  EXPECT_EQ(PlantThrust(t, 1.0), 0.5);
+  EXPECT_EQ(PlantThrust(t, -1.0), -0.5);
+  Thruster unlimited = t;
+  unlimited.max_thrust = INFINITY;
+  EXPECT_DOUBLE_EQ(PlantThrust(unlimited, 1.0), 10.0);
+}
+
+// Commands every thruster at 10x the shaft speed its limit needs: the plant must clip.
+class Overdrive final : public DpAllocator {
+ public:
+  const char* name() const override { return "overdrive"; }
+  void Allocate(const double*, const double*, DpCommand* out) override {
+    for (int i = 0; i < 3; ++i) {
+      out->thruster[i] = ThrusterCommand{};
+      out->thruster[i].thrust = 100.0 * kCase5MaxThrust;
+      out->thruster[i].speed = std::sqrt(100.0 * kCase5MaxThrust / 10.0);
+      out->theta_cmd[i] = 0.0;
+    }
+  }
+};
+
+TEST(SimPlant, ClosedLoopClipsAnOverdrivingAllocator) {
+  DpPlant plant = BuiltinPlant();
+  for (Thruster& t : plant.layout.thrusters) t.max_thrust = kCase5MaxThrust;
+  DpOptions o = PaperCase(5).options;
+  o.duration = 2.0;
+  Overdrive a;
+  const DpResult r = RunDp(plant, a, o);
+  EXPECT_GT(r.metrics.max_thrust_excess, 10.0) << "the commands exceed the limit";
+  const DpSample& last = r.samples.back();
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(last.thrust[i], kCase5MaxThrust, kThrustExcessRelative) << "thruster " << i;
+  // All three at max_thrust along their mounts: the produced force is that of the limited units.
+  double expect[3] = {0.0, 0.0, 0.0};
+  for (const Thruster& t : plant.layout.thrusters) {
+    const double fx = kCase5MaxThrust * std::cos(t.mount_angle);
+    const double fy = kCase5MaxThrust * std::sin(t.mount_angle);
+    expect[0] += fx;
+    expect[1] += fy;
+    expect[2] += -t.y * fx + t.x * fy;
+  }
+  for (int a3 = 0; a3 < 3; ++a3) EXPECT_NEAR(last.tau_prod[a3], expect[a3], 1e-9) << "axis " << a3;
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "thrustlut/table_builder.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -39,8 +41,7 @@ class Plant {
     tau[0] = tau[1] = tau[2] = 0.0;
     for (int i = 0; i < n_; ++i) {
       const Thruster& t = layout_.thrusters[static_cast<size_t>(i)];
-      const double n = s.v[N(i)];
-      const double thrust = t.thrust_coefficient * n * std::fabs(n);
+      const double thrust = PlantThrust(t, s.v[N(i)]);
       const double delta = t.mount_angle + s.v[Theta(i)];
       const double fx = thrust * std::cos(delta);
       const double fy = thrust * std::sin(delta);
@@ -98,6 +99,35 @@ bool Positive(double v) { return std::isfinite(v) && v > 0.0; }
 
 }  // namespace
 
+double PlantThrust(const Thruster& t, double n) {
+  const double thrust = t.thrust_coefficient * n * std::fabs(n);
+  return std::fabs(thrust) > t.max_thrust ? std::copysign(t.max_thrust, thrust) : thrust;
+}
+
+Layout LimitedLayout(const Layout& layout, double max_thrust, int points, SaturationPolicy policy) {
+  Layout out = layout;
+  for (Thruster& t : out.thrusters) t.max_thrust = max_thrust;
+  for (GridAxis* a : {&out.grid.X, &out.grid.Y, &out.grid.N}) {
+    a->automatic = true;
+    a->points = points;
+  }
+  out.saturation = policy;
+  ValidateLayout(out);
+  return out;
+}
+
+std::unique_ptr<GeneratedPlant> GeneratePlant(const Layout& layout, int jobs) {
+  auto g = std::make_unique<GeneratedPlant>();
+  BuildOptions b;
+  b.jobs = jobs;
+  g->table = BuildTable(layout, b, nullptr);
+  g->plant.layout = g->table.layout;  // with the automatic grid box resolved
+  TableCheck check;
+  g->plant.table = TableView::Create(g->table.Data(), &check);
+  if (!check.ok()) throw InputError("generated table of '" + layout.name + "': " + check.field + ": " + ToString(check.error));
+  return g;
+}
+
 bool DpOptions::IsValid(std::string* why) const {
   auto fail = [why](const std::string& field, double value, const std::string& rule) {
     if (why != nullptr) {
@@ -108,7 +138,8 @@ bool DpOptions::IsValid(std::string* why) const {
     }
     return false;
   };
-  if (case_id < 1 || case_id > 4) return fail("case", case_id, "must be 1, 2, 3 or 4");
+  if (case_id < 1 || case_id > 5) return fail("case", case_id, "must be 1, 2, 3, 4 or 5");
+  if (!Positive(reference_scale)) return fail("reference_scale", reference_scale, "must be > 0");
   if (!Positive(duration)) return fail("duration", duration, "must be > 0 s");
   if (!Positive(control_dt)) return fail("control_dt", control_dt, "must be > 0 s");
   if (!Positive(plant_dt) || plant_dt > control_dt) return fail("plant_dt", plant_dt, "must be in (0, control_dt]");
@@ -143,8 +174,9 @@ DpCase PaperCase(int case_id) {
   DpCase c;
   c.options.case_id = case_id;
   c.allocator = case_id == 1 ? "pinv" : "lut";
-  c.options.noise = case_id >= 3;
+  c.options.noise = case_id == 3 || case_id == 4;
   c.options.force_filter = case_id == 4;
+  if (case_id == 5) c.options.reference_scale = kCase5ReferenceScale;
   return c;
 }
 
@@ -179,6 +211,9 @@ DpResult RunDp(const DpPlant& plant, DpAllocator& allocator, const DpOptions& o)
   for (const Thruster& t : plant.layout.thrusters) m.max_swing.push_back(t.max_swing);
   m.max_angle_excess_commanded = -INFINITY;
   m.max_angle_excess_actual = -INFINITY;
+  m.max_thrust_excess = plant.layout.limited() ? -INFINITY : NAN;
+  long saturated_steps = 0;
+  double saturated_sum_sq = 0.0;
 
   const long steps = std::lround(o.duration / o.control_dt);
   const int substeps = static_cast<int>(std::lround(o.control_dt / o.plant_dt));
@@ -201,6 +236,7 @@ DpResult RunDp(const DpPlant& plant, DpAllocator& allocator, const DpOptions& o)
     const double t = k * o.control_dt;
     double ref[3];
     PaperReference(t, ref);
+    for (double& r : ref) r *= o.reference_scale;
     double meas[3] = {s.v[0], s.v[1], s.v[2]};
     if (o.noise) {
       const double wave = std::sin(2.0 * kPi * o.noise_frequency * t);  // paper 001 §3.2, case 3
@@ -236,8 +272,15 @@ DpResult RunDp(const DpPlant& plant, DpAllocator& allocator, const DpOptions& o)
     for (int i = 0; i < n; ++i) {
       in.speed_cmd[i] = cmd.thruster[i].speed;  // u_n = sqrt(T / k)
       in.theta_cmd[i] = cmd.theta_cmd[i];
-      const double bar = plant.layout.thrusters[static_cast<size_t>(i)].max_swing;
-      m.max_angle_excess_commanded = std::max(m.max_angle_excess_commanded, std::fabs(cmd.theta_cmd[i]) - bar);
+      const Thruster& th = plant.layout.thrusters[static_cast<size_t>(i)];
+      m.max_angle_excess_commanded = std::max(m.max_angle_excess_commanded, std::fabs(cmd.theta_cmd[i]) - th.max_swing);
+      if (th.limited()) m.max_thrust_excess = std::max(m.max_thrust_excess, cmd.thruster[i].thrust - th.max_thrust);
+    }
+    if (cmd.status == AllocStatus::kSaturated || cmd.clipped) {
+      const double e = std::fabs(ref[2] - s.v[2]);
+      ++saturated_steps;
+      saturated_sum_sq += e * e;
+      m.psi_error_max_while_saturated = std::max(m.psi_error_max_while_saturated, e);
     }
 
     DpSample row;
@@ -260,7 +303,7 @@ DpResult RunDp(const DpPlant& plant, DpAllocator& allocator, const DpOptions& o)
       row.theta[i] = s.v[Plant::Theta(i)];
       row.theta_cmd[i] = cmd.theta_cmd[i];
       const Thruster& th = plant.layout.thrusters[static_cast<size_t>(i)];
-      row.thrust[i] = th.thrust_coefficient * row.n[i] * std::fabs(row.n[i]);
+      row.thrust[i] = PlantThrust(th, row.n[i]);
     }
     result.samples.push_back(row);
     ++samples;
@@ -304,6 +347,8 @@ DpResult RunDp(const DpPlant& plant, DpAllocator& allocator, const DpOptions& o)
     m.rms_error[a] = std::sqrt(sum_sq[a] / static_cast<double>(samples));
     m.mean_abs_force_error[a] = sum_force_error[a] / static_cast<double>(samples);
   }
+  m.time_saturated = static_cast<double>(saturated_steps) * o.control_dt;
+  if (saturated_steps > 0) m.psi_error_rms_while_saturated = std::sqrt(saturated_sum_sq / static_cast<double>(saturated_steps));
   return result;
 }
 
@@ -348,7 +393,14 @@ std::string MetricsJson(const DpMetrics& m) {
   j["allocation_status"] = {{"ok", m.allocation_status_counts[0]},
                             {"scaled", m.allocation_status_counts[1]},
                             {"invalid", m.allocation_status_counts[2]},
-                            {"infeasible", m.allocation_status_counts[3]}};
+                            {"infeasible", m.allocation_status_counts[3]},
+                            {"saturated", m.allocation_status_counts[4]},
+                            {"deadband", m.allocation_status_counts[5]}};
+  j["time_saturated_s"] = m.time_saturated;
+  j["psi_error_rms_while_saturated"] = m.psi_error_rms_while_saturated;
+  j["psi_error_max_while_saturated"] = m.psi_error_max_while_saturated;
+  j["max_thrust_excess"] =
+      std::isnan(m.max_thrust_excess) ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(m.max_thrust_excess);
   return j.dump(2);
 }
 

@@ -21,10 +21,24 @@ AllocStatus ToAllocStatus(NodeStatus s) {
 
 class PinvAllocator final : public DpAllocator {
  public:
-  explicit PinvAllocator(const DpPlant& plant) : allocator_(plant.table) {}
+  explicit PinvAllocator(const DpPlant& plant) : allocator_(plant.table) {
+    for (int i = 0; i < allocator_.thrusters(); ++i) max_thrust_[i] = plant.layout.thrusters[static_cast<size_t>(i)].max_thrust;
+  }
   const char* name() const override { return "pinv"; }
   void Allocate(const double tau[3], const double* theta, DpCommand* out) override {
     out->status = allocator_.AllocatePinv(tau, out->thruster);
+    // Per-thruster clipping (the naive practice): a thrust above max_thrust is cut to it, its
+    // direction kept; the other thrusters are not told.
+    out->clipped = false;
+    double t[2 * kMaxThrusters];
+    for (int i = 0; i < allocator_.thrusters(); ++i) {
+      const ThrusterCommand& c = out->thruster[i];
+      const double f = c.thrust > max_thrust_[i] ? max_thrust_[i] / c.thrust : 1.0;
+      out->clipped = out->clipped || f < 1.0;
+      t[2 * i] = f * c.tx;
+      t[2 * i + 1] = f * c.ty;
+    }
+    if (out->clipped) allocator_.ConvertThrust(t, /*sector=*/false, out->thruster);
     allocator_.Produced(out->thruster, out->produced);
     // No sector: turn the shortest way, to the equivalent of the command nearest the present angle.
     for (int i = 0; i < allocator_.thrusters(); ++i) {
@@ -34,6 +48,7 @@ class PinvAllocator final : public DpAllocator {
 
  private:
   Allocator allocator_;
+  double max_thrust_[kMaxThrusters] = {};
 };
 
 class LutAllocator final : public DpAllocator {

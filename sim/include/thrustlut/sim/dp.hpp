@@ -12,12 +12,15 @@
 
 #include "thrustlut/allocator.hpp"
 #include "thrustlut/layout.hpp"
+#include "thrustlut/table.hpp"
 
 namespace thrustlut::sim {
 
 /// Every model parameter and decision of SPEC §2, with its default.
 struct DpOptions {
-  int case_id = 2;  ///< paper case 1..4 (reported in the metrics)
+  int case_id = 2;  ///< paper case 1..4, or 5 (saturation; reported in the metrics)
+  /// Factor on the paper's references x_c, y_c, psi_c (case 5: kCase5ReferenceScale).
+  double reference_scale = 1.0;
   double duration = 60.0;    ///< s
   double control_dt = 0.01;  ///< s, controller and allocation rate (zero-order hold)
   double plant_dt = 0.001;   ///< s, RK4 step of the plant
@@ -60,12 +63,20 @@ struct DpOptions {
   bool IsValid(std::string* why) const;
 };
 
+/// Case 5 (issue 9 §6): the paper's references scaled by this factor, every thruster limited to
+/// kCase5MaxThrust, no sensor signal. README "DP closed loop" gives the measurement behind the factor.
+inline constexpr double kCase5ReferenceScale = 4.0;
+inline constexpr double kCase5MaxThrust = 0.5;  ///< force units, per thruster
+/// Grid points per axis of the table generated in memory for a limited layout (automatic box).
+inline constexpr int kLimitedGridPoints = 17;
+
 /// Options of one of the paper's cases (allocator name and options).
 struct DpCase {
   std::string allocator;  ///< "pinv", "lut" or "qp"
   DpOptions options;
 };
-/// Case 1: pinv; 2: lut; 3: lut + sensor signal; 4: lut + sensor signal + filter and dead zone.
+/// Case 1: pinv; 2: lut; 3: lut + sensor signal; 4: lut + sensor signal + filter and dead zone;
+/// 5: lut, references scaled by kCase5ReferenceScale (the plant must be limited: LimitedPlant).
 DpCase PaperCase(int case_id);
 
 /// Outcome of one allocation for the simulator.
@@ -74,6 +85,7 @@ struct DpCommand {
   ThrusterCommand thruster[kMaxThrusters];
   double theta_cmd[kMaxThrusters] = {};  ///< angle command for the azimuth servo, rad
   double produced[3] = {};               ///< force the commands give (A~ T~), as the allocator reports it
+  bool clipped = false;  ///< pinv: some thruster's thrust was clipped to its max_thrust this step
 };
 
 /// One allocator behind the simulator's small interface.
@@ -87,12 +99,32 @@ class DpAllocator {
 
 /// The tables and layout the allocators work on.
 struct DpPlant {
-  Layout layout;      ///< positions, mounts, sectors, coefficients
+  Layout layout;      ///< positions, mounts, sectors, coefficients, thrust limits
   TableView table;    ///< validated table of this layout (P, V2, c)
 };
 
+/// `layout` with max_thrust on every thruster, every grid axis automatic (the attainable set's
+/// bounding box) with `points` nodes, and `policy` as its saturation policy.
+Layout LimitedLayout(const Layout& layout, double max_thrust, int points, SaturationPolicy policy);
+
+/// A plant whose table was generated in memory (BuildTable with `jobs` workers, 0 = cores).
+/// Not movable: plant.table views `table`.
+struct GeneratedPlant {
+  Table table;
+  DpPlant plant;
+  GeneratedPlant() = default;
+  GeneratedPlant(const GeneratedPlant&) = delete;
+  GeneratedPlant& operator=(const GeneratedPlant&) = delete;
+};
+std::unique_ptr<GeneratedPlant> GeneratePlant(const Layout& layout, int jobs = 0);
+
+/// Thrust the plant's thruster gives at shaft speed n: k n|n|, its magnitude capped at max_thrust
+/// as a real unit saturates (whatever the command).
+double PlantThrust(const Thruster& thruster, double n);
+
 /// "pinv": the runtime's pseudoinverse call, its angle unwrapped to the nearest equivalent of the
-/// present angle. "lut": the runtime on the table; angles stay in the sector, never wrap.
+/// present angle; a thruster above its max_thrust is clipped to it, direction kept (the naive
+/// practice; DpCommand::clipped). "lut": the runtime on the table; angles stay in the sector, never wrap.
 /// "qp": the exact online QP each step (active-set continuation from the previous step, certified,
 /// with the exact dual method as fallback), converted to commands by the runtime.
 std::unique_ptr<DpAllocator> MakeAllocator(const std::string& name, const DpPlant& plant);
@@ -115,7 +147,14 @@ struct DpMetrics {
   std::vector<double> shaft_speed_integral;  ///< integral of n dt
   double mean_abs_force_error[3] = {};       ///< mean |tau_cmd - tau_produced| per axis
   std::vector<double> max_swing;             ///< theta_bar per thruster, rad (for plots)
-  long allocation_status_counts[4] = {};     ///< ok, scaled, invalid, infeasible
+  long allocation_status_counts[6] = {};     ///< ok, scaled, invalid, infeasible, saturated, deadband
+  /// Time the allocator reported saturated (pinv: clipped), at the control rate, s.
+  double time_saturated = 0.0;
+  double psi_error_rms_while_saturated = 0.0;  ///< rad, over those steps (0 when none)
+  double psi_error_max_while_saturated = 0.0;  ///< rad, max |psi_ref - psi| over those steps
+  /// Largest commanded thrust minus max_thrust over limited thrusters and steps (<= 0: within
+  /// the limits); NaN when no thruster is limited.
+  double max_thrust_excess = 0.0;
 };
 
 /// One row of timeseries.csv (controller rate).
@@ -130,7 +169,7 @@ struct DpResult {
   std::vector<DpSample> samples;
 };
 
-/// References of paper 001 §3.1: x_c, y_c, psi_c at time t.
+/// References of paper 001 §3.1: x_c, y_c, psi_c at time t (RunDp multiplies by reference_scale).
 void PaperReference(double t, double ref[3]);
 
 /// Runs one closed loop. Options must be valid (IsValid); throws InputError otherwise.
