@@ -1,6 +1,7 @@
-// thrustlut simulate dp: the paper's DP cases 1-4 (issue 4).
+// thrustlut simulate dp: the paper's DP cases 1-4 (issue 4) and the saturating case 5 (issue 9 §6).
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -35,6 +36,11 @@ struct DpCli {
   double control_dt = kUnset;
   double plant_dt = kUnset;
   double filter_time_constant = kUnset;
+  double max_thrust = kUnset;
+  double reference_scale = kUnset;
+  std::string saturation;
+  int grid_points = 0;  // 0: not given (kLimitedGridPoints)
+  int jobs = 0;
 
   std::vector<double> dead_zone;
   bool no_rotation = false;
@@ -49,7 +55,62 @@ struct Source {
   std::string description;
 };
 
-std::unique_ptr<Source> ResolveTable(const DpCli& o) {
+std::string Num(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+// Thrust limits (issue 9 §6): --max-thrust, or case 5's default, on the layout in use; the table
+// is then generated in memory with the attainable set's bounding box as its grid box.
+std::unique_ptr<Source> ResolveLimited(const DpCli& o, bool case5) {
+  const bool given = !std::isnan(o.max_thrust) || !o.saturation.empty() || o.grid_points != 0;
+  if (!o.table.empty()) {
+    if (given) {
+      throw InputError("--max-thrust, --saturation and --grid-points generate a table in memory: leave out --table = '" +
+                       o.table + "'");
+    }
+    return nullptr;
+  }
+  Layout base = o.layout.empty() ? sim::BuiltinLayout() : LoadLayout(o.layout);
+  const std::string from = o.layout.empty() ? "the paper layout kajiwara2009" : o.layout;
+  double limit = o.max_thrust;
+  if (std::isnan(limit) && case5 && !base.limited()) limit = sim::kCase5MaxThrust;
+  SaturationPolicy policy = base.saturation;
+  if (!o.saturation.empty()) policy = o.saturation == "yaw-first" ? SaturationPolicy::kYawFirst : SaturationPolicy::kDirection;
+  Layout layout;
+  std::string what;
+  if (!std::isnan(limit)) {
+    layout = sim::LimitedLayout(base, limit, o.grid_points == 0 ? sim::kLimitedGridPoints : o.grid_points, policy);
+    what = "max_thrust " + Num(limit) + " on every thruster, ";
+  } else if (base.limited()) {
+    if (o.grid_points != 0) throw InputError("--grid-points needs --max-thrust (the layout's own grid is used otherwise)");
+    layout = base;
+    layout.saturation = policy;
+  } else {
+    if (given) {
+      throw InputError(std::string(o.grid_points != 0 ? "--grid-points" : "--saturation") + " needs thrust limits: give --max-thrust or a layout with max_thrust");
+    }
+    return nullptr;
+  }
+  if (!o.quiet) std::cerr << "simulate dp: generating the limited table of " << from << " in memory\n";
+  std::unique_ptr<sim::GeneratedPlant> g = sim::GeneratePlant(layout, o.jobs);
+  auto src = std::make_unique<Source>();
+  src->table = std::move(g->table);
+  src->plant.layout = src->table.layout;
+  const Grid& grid = src->plant.layout.grid;
+  src->description = "table generated from " + from + " (" + what + "saturation " + ToString(layout.saturation) + ", " +
+                     std::to_string(grid.X.points) + "x" + std::to_string(grid.Y.points) + "x" +
+                     std::to_string(grid.N.points) + " nodes, box X +-" + Num(grid.X.max) + ", Y +-" + Num(grid.Y.max) +
+                     ", N +-" + Num(grid.N.max) + ")";
+  TableCheck check;
+  src->plant.table = TableView::Create(src->table.Data(), &check);
+  if (!check.ok()) throw InputError(src->description + ": " + check.field + ": " + ToString(check.error));
+  return src;
+}
+
+std::unique_ptr<Source> ResolveTable(const DpCli& o, bool case5) {
+  if (std::unique_ptr<Source> limited = ResolveLimited(o, case5)) return limited;
   auto src = std::make_unique<Source>();
   if (!o.table.empty()) {
     src->table = LoadTable(o.table);
@@ -64,10 +125,15 @@ std::unique_ptr<Source> ResolveTable(const DpCli& o) {
     }
     src->plant.layout = src->table.layout;
     src->description = "table " + o.table;
+    if (case5 && !src->plant.layout.limited()) {
+      throw InputError("--case 5 needs thrust limits: --table = '" + o.table +
+                       "' was made for a layout without max_thrust (leave out --table to generate one)");
+    }
   } else if (!o.layout.empty()) {
     const Layout layout = LoadLayout(o.layout);
     if (!o.quiet) std::cerr << "simulate dp: generating the table of " << o.layout << " (use --table to reuse one)\n";
     BuildOptions b;
+    b.jobs = o.jobs;
     src->table = BuildTable(layout, b, nullptr);
     src->plant.layout = layout;
     src->description = "table generated from " + o.layout;
@@ -96,6 +162,7 @@ sim::DpCase CaseFor(const DpCli& o, int case_id) {
   if (!std::isnan(o.control_dt)) p.control_dt = o.control_dt;
   if (!std::isnan(o.plant_dt)) p.plant_dt = o.plant_dt;
   if (!std::isnan(o.filter_time_constant)) p.filter_time_constant = o.filter_time_constant;
+  if (!std::isnan(o.reference_scale)) p.reference_scale = o.reference_scale;
   if (!o.dead_zone.empty()) {
     for (int a = 0; a < 3; ++a) p.dead_zone[a] = o.dead_zone[static_cast<size_t>(a)];
   }
@@ -114,17 +181,17 @@ std::string Row(const sim::DpMetrics& m) {
   for (long v : m.swing_reversals) reversals += v;
   for (double v : m.max_shaft_speed) nmax = std::max(nmax, v);
   for (double v : m.shaft_speed_integral) nint += v;
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "%4d  %-5s %-5s  %8.4f %8.4f %8.4f  %8.2f %6ld  %9.4f %9.4f  %6.3f %8.2f  %s\n", m.case_id,
-                m.allocator.c_str(), m.noise ? "on" : "off", m.rms_error[0], m.rms_error[1], m.rms_error[2], travel,
-                reversals, m.max_angle_excess_commanded, m.max_angle_excess_actual, nmax, nint,
-                m.diverged ? "DIVERGED" : "ok");
+  char buf[320];
+  std::snprintf(buf, sizeof buf, "%4d  %-5s %-5s  %8.4f %8.4f %8.4f  %8.2f %6ld  %9.4f %9.4f  %6.3f %8.2f  %6.2f %8.4f  %s\n",
+                m.case_id, m.allocator.c_str(), m.noise ? "on" : "off", m.rms_error[0], m.rms_error[1], m.rms_error[2],
+                travel, reversals, m.max_angle_excess_commanded, m.max_angle_excess_actual, nmax, nint,
+                m.time_saturated, m.psi_error_rms_while_saturated, m.diverged ? "DIVERGED" : "ok");
   return buf;
 }
 
 const char* kHeader =
-    "case  alloc noise     rms x    rms y  rms psi    travel  revs.  excess-cmd excess-act  max n   int n  run\n"
-    "                        [m]      [m]    [rad]     [rad]            [rad]      [rad]\n";
+    "case  alloc noise     rms x    rms y  rms psi    travel  revs.  excess-cmd excess-act  max n   int n    sat  psi-sat  run\n"
+    "                        [m]      [m]    [rad]     [rad]            [rad]      [rad]                     [s]    [rad]\n";
 
 void RunDpCli(const DpCli& o) {
   if (o.all && o.case_id != 0) throw InputError("--case and --all exclude each other");
@@ -144,7 +211,8 @@ void RunDpCli(const DpCli& o) {
     if (ec) throw InputError("--out = '" + o.out + "': cannot create the folder: " + ec.message());
     RequireWritableFolder(o.out + "/metrics.json", "--out");
   }
-  const std::unique_ptr<Source> src = ResolveTable(o);
+  const bool case5 = std::find(cases.begin(), cases.end(), 5) != cases.end();
+  const std::unique_ptr<Source> src = ResolveTable(o, case5);
 
   nlohmann::ordered_json summary;
   summary["cases"] = nlohmann::ordered_json::array();
@@ -183,9 +251,11 @@ void AddSimulateDpCommand(CLI::App& simulate, Status* /*status*/) {
         return std::isfinite(x) ? std::string() : std::string("must be a finite number");
       },
       "FINITE");
-  CLI::App* sub = simulate.add_subcommand("dp", "DP vessel closed loop: the paper's cases 1-4 (paper 001 §3)");
-  sub->add_option("--case", o->case_id, "Paper case: 1 pinv, 2 table, 3 table + sensor signal, 4 + filter/dead zone (default 2)")
-      ->check(CLI::Range(1, 4));
+  CLI::App* sub = simulate.add_subcommand("dp", "DP vessel closed loop: the paper's cases 1-4 (paper 001 §3), 5 saturation");
+  sub->add_option("--case", o->case_id,
+                  "Paper case: 1 pinv, 2 table, 3 table + sensor signal, 4 + filter/dead zone, 5 references x4 with "
+                  "max_thrust 0.5 (default 2)")
+      ->check(CLI::Range(1, 5));
   sub->add_flag("--all", o->all, "Run cases 1-4 (with --out: DIR/case1..case4 and DIR/summary.json)");
   sub->add_option("--allocator", o->allocator, "Override the case's allocator")->check(CLI::IsMember({"pinv", "lut", "qp"}));
   sub->add_option("--table", o->table, "HDF5 table (default: the built-in paper table)");
@@ -207,6 +277,18 @@ void AddSimulateDpCommand(CLI::App& simulate, Status* /*status*/) {
   sub->add_option("--dead-zone", o->dead_zone, "Case 4 dead zone X,Y,N (default 0.01,0.01,0.005)")
       ->expected(3)
       ->delimiter(',');
+  sub->add_option("--max-thrust", o->max_thrust,
+                  "max_thrust on every thruster; the table is generated in memory with the attainable set's box "
+                  "(case 5 default 0.5)")
+      ->check(kFinite)
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--reference-scale", o->reference_scale, "Factor on the paper's references (default 1; case 5: 4)")
+      ->check(kFinite);
+  sub->add_option("--saturation", o->saturation, "Saturation policy of the limited table and qp (default: the layout's)")
+      ->check(CLI::IsMember({"direction", "yaw-first"}));
+  sub->add_option("--grid-points", o->grid_points, "Grid points per axis of the limited table (default 17)")
+      ->check(CLI::Range(3, 129));
+  sub->add_option("--jobs", o->jobs, "Worker processes generating a table (default: number of cores)")->check(CLI::Range(0, 1024));
   sub->add_flag("--no-frame-rotation", o->no_rotation, "Feed the earth-frame PID output to the allocator unrotated");
   sub->add_option("--out", o->out, "Folder for timeseries.csv and metrics.json");
   sub->add_flag("-q,--quiet", o->quiet, "Print nothing");

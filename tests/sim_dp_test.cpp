@@ -203,7 +203,13 @@ TEST(DpCli, BadInputIsAClearErrorWithExitCode2) {
   test::WriteFile(dir / "corrupt.h5", "this is not an HDF5 file");
   const std::string quad = std::string(THRUSTLUT_SOURCE_DIR) + "/tables/layouts/quad-azimuth.yaml";
   const BadInput cases[] = {
-      {"unknown case", "--case 5", "case"},
+      {"unknown case", "--case 6", "case"},
+      {"zero max thrust", "--max-thrust 0", "--max-thrust"},
+      {"max thrust with a table", std::string("--max-thrust 0.5 --table ") + KAJIWARA_H5, "--table"},
+      {"unknown saturation policy", "--max-thrust 0.5 --saturation heading", "--saturation"},
+      {"saturation without limits", "--saturation yaw-first", "--saturation"},
+      {"case 5 on an unlimited table", std::string("--case 5 --table ") + KAJIWARA_H5, "case 5"},
+      {"zero reference scale", "--reference-scale 0", "reference_scale"},
       {"unknown allocator", "--allocator simplex", "allocator"},
       {"missing table", "--table " + Q(dir / "missing.h5"), "missing.h5"},
       {"corrupt table", "--table " + Q(dir / "corrupt.h5"), "corrupt.h5"},
@@ -229,6 +235,9 @@ constexpr double kMinSaturatedTime = 2.0;  // s
 // yaw-first keeps heading: its RMS heading error while saturated at most this fraction of
 // direction's (measured 0.21 vs 0.40 rad).
 constexpr double kYawFirstHeadingGain = 0.8;
+// A coarser table than the CLI's 17^3 keeps the fixture's two generations to seconds; every property
+// below holds for any grid (limits by the inscribed polygon, saturation by the plant).
+constexpr int kTestGridPoints = 9;
 
 struct Case5Run {
   DpMetrics metrics;
@@ -240,7 +249,7 @@ class SimCase5 : public ::testing::Test {
   static void SetUpTestSuite() {
     // One generated limited table per policy (17^3 nodes, automatic box), the plant also limited.
     for (const SaturationPolicy policy : {SaturationPolicy::kDirection, SaturationPolicy::kYawFirst}) {
-      const Layout layout = LimitedLayout(BuiltinLayout(), kCase5MaxThrust, kLimitedGridPoints, policy);
+      const Layout layout = LimitedLayout(BuiltinLayout(), kCase5MaxThrust, kTestGridPoints, policy);
       auto g = GeneratePlant(layout, 1);
       const DpCase c = PaperCase(5);
       for (const char* name : {"lut", "qp", "pinv"}) {
@@ -259,15 +268,13 @@ class SimCase5 : public ::testing::Test {
 };
 std::map<std::string, Case5Run> SimCase5::runs_;
 
-TEST_F(SimCase5, EveryAllocatorRunsWithoutDiverging) {
+// (Few tests: ctest runs each in its own process, and each process generates the fixture's tables.)
+TEST_F(SimCase5, RunsAndNoAllocatorCommandsMoreThanMaxThrust) {
   for (const auto& [key, run] : runs_) {
     EXPECT_FALSE(run.metrics.diverged) << key;
     EXPECT_EQ(run.metrics.case_id, 5) << key;
     EXPECT_EQ(run.samples.size(), 6001u) << key;
   }
-}
-
-TEST_F(SimCase5, NoAllocatorCommandsMoreThanMaxThrust) {
   // lut and qp by construction (inscribed polygon), pinv by its clipping.
   for (const auto& [key, run] : runs_) {
     EXPECT_LE(run.metrics.max_thrust_excess, kThrustExcessRelative * kCase5MaxThrust) << key;
@@ -275,7 +282,7 @@ TEST_F(SimCase5, NoAllocatorCommandsMoreThanMaxThrust) {
   }
 }
 
-TEST_F(SimCase5, DemandExceedsCapacityForSeconds) {
+TEST_F(SimCase5, SaturatesForSecondsAndYawFirstKeepsTheHeading) {
   for (const auto& [key, run] : runs_) {
     EXPECT_GT(run.metrics.time_saturated, key.rfind("pinv", 0) == 0 ? 0.0 : kMinSaturatedTime) << key;
     EXPECT_GT(run.metrics.psi_error_max_while_saturated, 0.0) << key;
@@ -285,9 +292,7 @@ TEST_F(SimCase5, DemandExceedsCapacityForSeconds) {
   EXPECT_GT(Run("lut").metrics.allocation_status_counts[static_cast<int>(AllocStatus::kSaturated)], 0);
   EXPECT_GT(Run("qp").metrics.allocation_status_counts[static_cast<int>(AllocStatus::kSaturated)], 0);
   EXPECT_EQ(Run("pinv").metrics.allocation_status_counts[static_cast<int>(AllocStatus::kSaturated)], 0);
-}
-
-TEST_F(SimCase5, YawFirstKeepsTheHeadingBetterThanDirection) {
+  // yaw-first keeps the heading better than direction.
   for (const char* name : {"lut", "qp"}) {
     const DpMetrics& d = Run(name, SaturationPolicy::kDirection).metrics;
     const DpMetrics& y = Run(name, SaturationPolicy::kYawFirst).metrics;
@@ -297,7 +302,8 @@ TEST_F(SimCase5, YawFirstKeepsTheHeadingBetterThanDirection) {
 }
 
 TEST_F(SimCase5, PlantThrustNeverExceedsTheLimit) {
-  // The thrust the plant produced (timeseries column), whatever the allocator.
+  // The thrust the plant produced (timeseries column), whatever the allocator; the commands of
+  // this fixture are within the limits already, SimPlant below overdrives.
   const double tol = kThrustExcessRelative * kCase5MaxThrust;
   for (const auto& [key, run] : runs_) {
     double largest = 0.0;
@@ -356,6 +362,21 @@ TEST(SimPlant, ClosedLoopClipsAnOverdrivingAllocator) {
     expect[2] += -t.y * fx + t.x * fy;
   }
   for (int a3 = 0; a3 < 3; ++a3) EXPECT_NEAR(last.tau_prod[a3], expect[a3], 1e-9) << "axis " << a3;
+}
+
+TEST(DpCli, Case5WritesTheSaturationMetrics) {
+  TempDir dir;
+  const auto r = RunCommand(Exe() + " simulate dp --case 5 --allocator qp --grid-points 9 --jobs 1 --out " + Q(dir / "c5"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto m = nlohmann::json::parse(test::ReadFile(dir / "c5/metrics.json"));
+  for (const char* key : {"time_saturated_s", "psi_error_rms_while_saturated", "psi_error_max_while_saturated",
+                          "max_thrust_excess", "rms_error", "allocation_status"}) {
+    EXPECT_TRUE(m.contains(key)) << key;
+  }
+  EXPECT_EQ(m["case"], 5);
+  EXPECT_GT(m["time_saturated_s"].get<double>(), kMinSaturatedTime);
+  EXPECT_LE(m["max_thrust_excess"].get<double>(), kThrustExcessRelative * kCase5MaxThrust);
+  EXPECT_NE(r.out.find("max_thrust 0.5"), std::string::npos) << r.out;
 }
 
 }  // namespace
