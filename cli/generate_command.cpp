@@ -24,6 +24,7 @@ struct GenerateOptions {
   std::string cpp;
   std::string c_header;
   std::string solver = "ipopt";
+  std::string saturation;  // empty: the layout's
   int grid_points = 0;
   int jobs = 0;
   bool allow_infeasible = false;
@@ -77,6 +78,9 @@ void RunGenerate(const GenerateOptions& o) {
   if (o.grid_points > 0) {
     layout.grid.X.points = layout.grid.Y.points = layout.grid.N.points = o.grid_points;
     ValidateLayout(layout);
+  }
+  if (!o.saturation.empty()) {
+    layout.saturation = o.saturation == "yaw-first" ? SaturationPolicy::kYawFirst : SaturationPolicy::kDirection;
   }
   const std::string output = o.output.empty() ? layout.name + ".h5" : o.output;
   RequireWritableFolder(output, "-o");
@@ -148,6 +152,8 @@ void AddGenerateCommand(CLI::App& app, Status* /*status*/) {
       ->capture_default_str();
   sub->add_option("--grid-points", o->grid_points, "Points per axis, overriding the layout's grid")
       ->check(CLI::Range(2, 1025));
+  sub->add_option("--saturation", o->saturation, "Saturation policy, overriding the layout's (limited layouts)")
+      ->check(CLI::IsMember({"direction", "yaw-first"}));
   sub->add_option("--jobs", o->jobs, "Worker processes (default: number of cores)")->check(CLI::Range(1, 256));
   sub->add_flag("--allow-infeasible", o->allow_infeasible,
                 "Store infeasible nodes (status 1, least-violation c) instead of failing");

@@ -154,6 +154,10 @@ def main():
         "/usr/bin/python3 sim/plot_dp.py %s/dp" % runs,
         "/usr/bin/python3 sim/plot_autopilot.py %s/autopilot" % runs,
         "/usr/bin/python3 sim/plot_autopilot.py %s/autopilot-disturbed" % runs,
+        "thrustlut generate tables/layouts/kajiwara2009-limited.yaml [--saturation yaw-first] -o %s/limited[-yaw].h5" % runs,
+        "thrustlut attainable %s/limited.h5 -o %s/attainable.csv" % (runs, runs),
+        "thrustlut simulate dp --case 5 --table %s/limited[-yaw].h5 [--allocator qp|pinv] --out %s/case5/..." % (runs, runs),
+        "/usr/bin/python3 sim/plot_saturation.py attainable|case5 ...",
     ]:
         r.w(cmd)
     r.w("```")
@@ -225,6 +229,47 @@ def main():
         r.figure(os.path.join(runs, "dp", "case%d" % c, "thrusters.png"), "dp_case%d_thrusters.png" % c,
                  "case %d: shaft speeds and swing angles with sector limits" % c)
     r.figure(os.path.join(runs, "dp", "comparison.png"), "dp_comparison.png", "cases compared")
+
+    # ------------------------------------------------------------------ thrust limits
+    lim = load(os.path.join(runs, "accuracy-limited.json"))
+    limy = load(os.path.join(runs, "accuracy-limited-yaw.json"))
+    genl = text(os.path.join(runs, "generate-limited.txt"))
+    checkl = text(os.path.join(runs, "check-limited.txt"))
+    r.w("## Thrust limits and saturation (format v2, beyond the papers)")
+    r.w()
+    r.w("The paper layout with max_thrust 0.5 on every unit (`tables/layouts/kajiwara2009-limited.yaml`, "
+        "17^3 nodes, the box left to the generator: the attainable set's bounding box; model in "
+        "[docs/allocation.md](../docs/allocation.md#thrust-limits)). Generation: %s; `thrustlut check`: %s." % (
+            re.search(r"^\s*nodes\s+(.*)", genl, re.M).group(1) + ", wall time " +
+            re.search(r"wall time\s+(.*)", genl).group(1), "all checks pass" if "table OK" in checkl else "**FAILED**"))
+    r.w()
+    rows = []
+    for label, acc_l in [("direction", lim), ("yaw-first", limy)]:
+        sat = acc_l["saturation"]
+        rows.append([label, f(sat["saturated_fraction"], 3), f(sat["max_thrust_excess"]),
+                     f(acc_l["max_relative_force_error"]),
+                     f(acc_l["suboptimality"]["mean"]), f(acc_l["suboptimality"]["max"]),
+                     f(sat["force_error"]["mean"]), f(sat["force_error"]["max"]),
+                     f(sat["angle_rad"]["max"]) if label == "direction" else "-"])
+    r.table(["policy", "saturated fraction", "max (T - T_max)/T_max", "max force error (ok samples)",
+             "sub-optimality mean", "... max", "saturated: force vs exact policy, mean", "... max",
+             "saturated: max angle to demand [rad]"], rows)
+    r.figure(os.path.join(runs, "attainable.png"), "attainable.png",
+             "the attainable set (N = const slices and the X-N slice at Y = 0) with the table's grid box")
+    c5 = {}
+    for name in ("lut-direction", "lut-yaw-first", "qp-direction", "qp-yaw-first", "pinv-clipped"):
+        c5[name] = load(os.path.join(runs, "case5", name, "metrics.json"))
+    r.w("Case 5: the paper's references x4 with max_thrust 0.5 (`thrustlut simulate dp --case 5`); the "
+        "plant caps each thruster's thrust at max_thrust; pinv clips each thruster to its limit:")
+    r.w()
+    rows = []
+    for name, m in c5.items():
+        rows.append([name, f(m["rms_error"]["x"]), f(m["rms_error"]["y"]), f(m["rms_error"]["psi"]),
+                     f(m.get("time_saturated_s"), 2), f(m.get("psi_error_rms_while_saturated")),
+                     f(m.get("psi_error_max_while_saturated")), f(m.get("max_thrust_excess"))])
+    r.table(["allocator", "RMS x [m]", "RMS y [m]", "RMS psi [rad]", "time saturated [s]",
+             "RMS psi error while saturated", "max psi error while saturated", "max thrust excess"], rows)
+    r.figure(os.path.join(runs, "case5.png"), "case5.png", "case 5: heading error; shaded where a thruster runs at max_thrust")
 
     # ------------------------------------------------------------------ autopilot
     r.w("## Relay-tuned autopilot (Nakatani et al., paper 000), training ship Wakashio-maru")
@@ -336,6 +381,18 @@ def main():
                  "model-based errors %s %% and %s %% (with disturbance %s %%, %s %%)" % (
                      f(mb["model_Kc"], 3), f(mb["model_Tc"], 3), f(e2["model_Kc"], 3), f(e2["model_Tc"], 3)),
                  yes(max(abs(mb["model_Kc"]), abs(mb["model_Tc"]), abs(e2["model_Kc"]), abs(e2["model_Tc"])) < 0.5)])
+    lut_ok = all((c5[k].get("max_thrust_excess") or 0.0) <= 1e-12 for k in ("lut-direction", "lut-yaw-first"))
+    yaw_best = c5["lut-yaw-first"]["psi_error_rms_while_saturated"] < c5["lut-direction"]["psi_error_rms_while_saturated"]
+    rows.append(["beyond the papers: with thrust limits the table never commands more than a thruster can give, "
+                 "and yaw-first keeps the heading best while saturated",
+                 "max thrust excess %s (lut, both policies, case 5; %s over 10,000 random tau); RMS psi error while "
+                 "saturated %s (yaw-first) vs %s (direction), exact QP %s" % (
+                     f(max(c5["lut-direction"]["max_thrust_excess"], c5["lut-yaw-first"]["max_thrust_excess"])),
+                     f(lim["saturation"]["max_thrust_excess"]),
+                     f(c5["lut-yaw-first"]["psi_error_rms_while_saturated"]),
+                     f(c5["lut-direction"]["psi_error_rms_while_saturated"]),
+                     f(c5["qp-yaw-first"]["psi_error_rms_while_saturated"])),
+                 yes(lut_ok and yaw_best and lim["saturation"]["max_thrust_excess"] <= 1e-12)])
     r.table(["claim", "measured", "verdict"], rows)
 
     with open(os.path.join(a.out, "README.md"), "w", encoding="utf-8") as out:
