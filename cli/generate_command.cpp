@@ -109,7 +109,15 @@ void RunGenerate(const GenerateOptions& o) {
   s << "thrustlut generate: " << layout.name << " (" << table.thrusters() << " thrusters, from " << layout.source
     << ")\n";
   const Grid& grid = table.layout.grid;  // with automatic axes resolved to the attainable box
-  s << "  grid              X " << AxisText(grid.X) << ", Y " << AxisText(grid.Y) << ", N " << AxisText(grid.N);
+  if (table.is_shells()) {
+    s << "  grid              shells: 6 faces x " << table.face_axis.size() << " x " << table.face_axis.size() << " ("
+      << (grid.equiangular ? "equiangular" : "uniform") << ") x " << table.shells.size() << " shell"
+      << (table.shells.size() == 1 ? " (homogeneous: every magnitude)" : "s up to cube norm ") ;
+    if (table.shells.size() > 1) s << table.shells.back();
+    s << ", S = (" << table.scale_axes[0] << ", " << table.scale_axes[1] << ", " << table.scale_axes[2] << ")";
+  } else {
+    s << "  grid              X " << AxisText(grid.X) << ", Y " << AxisText(grid.Y) << ", N " << AxisText(grid.N);
+  }
   const GridAxis* given[3] = {&layout.grid.X, &layout.grid.Y, &layout.grid.N};
   bool automatic = false;
   for (const GridAxis* a : given) automatic = automatic || a->automatic;

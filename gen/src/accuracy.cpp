@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 #include <vector>
 
@@ -53,11 +54,14 @@ AccuracyReport EvaluateAccuracy(const Table& table, const AccuracyOptions& optio
   rep.max_thrust_excess = rep.limited ? -INFINITY : 0.0;
   ThrusterCommand cmd[kMaxThrusters];
   qp::ActiveSet previous;
+  // The grid box (a shell table stores its layout's box in its axes too).
+  const double lo[3] = {table.axis_x.front(), table.axis_y.front(), table.axis_n.front()};
+  const double hi[3] = {table.axis_x.back(), table.axis_y.back(), table.axis_n.back()};
+  rep.grid_kind = ToString(table.layout.grid.kind);
   for (long s = 0; s < options.samples; ++s) {
     const double widen = 1.0 + options.outside;
-    const double tau[3] = {rng.Uniform(view.lower(0), view.upper(0)) * widen,
-                           rng.Uniform(view.lower(1), view.upper(1)) * widen,
-                           rng.Uniform(view.lower(2), view.upper(2)) * widen};
+    const double tau[3] = {rng.Uniform(lo[0], hi[0]) * widen, rng.Uniform(lo[1], hi[1]) * widen,
+                           rng.Uniform(lo[2], hi[2]) * widen};
     double produced[3];
     const AllocStatus st = allocator.Allocate(tau, cmd, produced);
     if (st == AllocStatus::kInfeasible) ++rep.infeasible;
@@ -112,6 +116,41 @@ AccuracyReport EvaluateAccuracy(const Table& table, const AccuracyOptions& optio
   const Summary sa = Summarise(sat_angle);
   rep.saturated_angle_mean = sa.mean;
   rep.saturated_angle_max = sa.max;
+
+  // Per magnitude: the same comparison at tau = magnitude x (uniform in the box).
+  for (size_t q = 0; q < options.magnitudes.size(); ++q) {
+    MagnitudeRow row;
+    row.magnitude = options.magnitudes[q];
+    Random r2(options.seed + 1000 + q);
+    Allocator a2(view);
+    std::vector<double> sub;
+    qp::ActiveSet prev;
+    for (long s = 0; s < options.samples; ++s) {
+      const double tau[3] = {row.magnitude * r2.Uniform(lo[0], hi[0]), row.magnitude * r2.Uniform(lo[1], hi[1]),
+                             row.magnitude * r2.Uniform(lo[2], hi[2])};
+      const AllocStatus st = a2.Allocate(tau, cmd);
+      if (st == AllocStatus::kSaturated) ++row.saturated;
+      if (st != AllocStatus::kOk && st != AllocStatus::kScaled) continue;
+      Eigen::VectorXd t(2 * n);
+      for (int i = 0; i < n; ++i) {
+        t(2 * i) = cmd[i].tx;
+        t(2 * i + 1) = cmd[i].ty;
+      }
+      const Eigen::Vector3d tv(tau[0], tau[1], tau[2]);
+      if (tv.norm() > 0.0) row.max_force_error = std::max(row.max_force_error, (table.A * t - tv).norm() / tv.norm());
+      const NodeSolution opt = exact.SolveWarm(tv, &prev, 1);
+      prev = opt.active;
+      if (opt.status != NodeStatus::kOptimal) continue;
+      const double t_opt = model.Thrust(opt.target, Eigen::VectorXd(opt.c)).squaredNorm();
+      if (t_opt > 0.0) sub.push_back((t.squaredNorm() - t_opt) / t_opt);
+    }
+    row.samples = static_cast<long>(sub.size());
+    const Summary m = Summarise(sub);
+    row.suboptimality_mean = m.mean;
+    row.suboptimality_p99 = m.p99;
+    row.suboptimality_max = m.max;
+    rep.by_magnitude.push_back(row);
+  }
   return rep;
 }
 
@@ -125,6 +164,14 @@ std::string AccuracyReport::ToJson() const {
   j["max_halfplane_violation"] = max_halfplane_violation;
   j["infeasible_samples"] = infeasible;
   j["max_produced_report_error"] = produced_report_error;
+  j["grid_kind"] = grid_kind;
+  j["by_magnitude"] = nlohmann::ordered_json::array();
+  for (const MagnitudeRow& r : by_magnitude) {
+    j["by_magnitude"].push_back({{"magnitude", r.magnitude}, {"samples", r.samples}, {"saturated", r.saturated},
+                                 {"suboptimality", {{"mean", r.suboptimality_mean}, {"p99", r.suboptimality_p99},
+                                                    {"max", r.suboptimality_max}}},
+                                 {"max_relative_force_error", r.max_force_error}});
+  }
   if (limited) {
     j["saturation"] = {{"table_saturated_samples", saturated},
                        {"exact_saturated_samples", exact_saturated},
@@ -140,13 +187,24 @@ std::string AccuracyReport::ToJson() const {
 std::string AccuracyReport::ToText() const {
   std::ostringstream s;
   s.precision(3);
-  s << "accuracy: " << samples << " random tau in the grid box (seed " << seed << "), table vs exact QP\n";
+  s << "accuracy: " << samples << " random tau in the grid box (seed " << seed << "), " << grid_kind
+    << " table vs exact QP\n";
   s << "  sub-optimality   mean " << suboptimality_mean << ", p99 " << suboptimality_p99 << ", max "
     << suboptimality_max << "   ((|T_lut|^2 - |T_opt|^2) / |T_opt|^2)\n";
   s << "  force error      max " << max_force_error << "   (|A T - tau| / |tau|)\n";
   s << "  sector           max |theta| - theta_bar = " << max_sector_violation << " rad   (negative: always inside)\n";
   s << "  half-planes      max (G T)_i / max(1, |tau|) = " << max_halfplane_violation << "\n";
   if (infeasible > 0) s << "  infeasible       " << infeasible << " samples touched infeasible nodes\n";
+  if (!by_magnitude.empty()) {
+    s << "  per magnitude    tau = m x (uniform in the box), " << samples << " each (sub-optimality of exact-force samples):\n";
+    for (const MagnitudeRow& r : by_magnitude) {
+      s << "    m = " << std::setw(6) << r.magnitude << ":  mean " << std::setw(9) << r.suboptimality_mean << "  p99 "
+        << std::setw(9) << r.suboptimality_p99 << "  max " << std::setw(9) << r.suboptimality_max << "  force "
+        << std::setw(9) << r.max_force_error;
+      if (r.saturated > 0) s << "  (" << r.saturated << " saturated)";
+      s << "\n";
+    }
+  }
   if (limited) {
     s << "  saturation       " << saturated << " of " << samples << " samples saturated by the table ("
       << (samples > 0 ? 100.0 * saturated / samples : 0.0) << " %), " << exact_saturated

@@ -112,17 +112,27 @@ std::string GenerateCppHeader(const Table& t) {
   s << "// A~ [3][2n] (produced force A~ T~) and its pseudoinverse P [2n][3], row-major.\n";
   Array(s, "inline constexpr double kA[3 * 2 * kThrusters]", t.A.data(), 3 * 2 * a.n, 2 * a.n, hex);
   Array(s, "inline constexpr double kP[2 * kThrusters * 3]", t.P.data(), 2 * a.n * 3, 3, hex);
-  s << "// Node status [X][Y][N]: 0 optimal, 1 infeasible, 2 saturated.\n";
+  s << "// Node status [nodes] (box: [X][Y][N]; shells: [face][i][j][shell]): 0 optimal, 1 infeasible, 2 saturated.\n";
   Array(s, "inline constexpr std::int8_t kStatus[kSizeX * kSizeY * kSizeN]", t.status.data(), a.nodes, 33,
         integer);
-  s << "// T~ [X][Y][N][2n] mounting-frame forces, row-major (last index fastest).\n";
+  s << "// T~ [nodes][2n] mounting-frame forces, row-major (last index fastest).\n";
   Array(s, "inline constexpr double kT[kSizeX * kSizeY * kSizeN * 2 * kThrusters]", t.T.data(), a.nodes * 2 * a.n,
         2 * a.n, hex);
+  if (t.is_shells()) {
+    s << "// Shell grid: face coordinates [M], cube-norm shell levels [K], axis scales S [3]; nodes [6][M][M][K].\n";
+    s << "inline constexpr int kFacePoints = " << t.face_axis.size() << ";\n";
+    s << "inline constexpr int kShellCount = " << t.shells.size() << ";\n";
+    Array(s, "inline constexpr double kFaceAxis[kFacePoints]", t.face_axis.data(), t.face_axis.size(), 4, hex);
+    Array(s, "inline constexpr double kShells[kShellCount]", t.shells.data(), t.shells.size(), 4, hex);
+    Array(s, "inline constexpr double kScale[3]", t.scale_axes, 3, 3, hex);
+  }
   s << "\n/// The table, ready for thrustlut::TableView::Create.\n";
   s << "inline constexpr ::thrustlut::TableData kTable = {\n"
        "    kThrusters, kSizeX, kSizeY, kSizeN, kAxisX, kAxisY, kAxisN, kT, kStatus, kA, kP,\n"
        "    kMountAngle, kMaxSwing, kThrustCoefficient, kMaxThrust, kIdleThrust,\n"
-       "    static_cast<std::int8_t>(kSaturation)};\n\n";
+       "    static_cast<std::int8_t>(kSaturation)";
+  if (t.is_shells()) s << ",\n    1, kFacePoints, kFaceAxis, kShellCount, kShells, kScale";
+  s << "};\n\n";
   s << "}  // namespace thrustlut::tables::" << ns << "\n";
   return s.str();
 }
@@ -169,13 +179,28 @@ std::string GenerateCHeader(const Table& t) {
         integer);
   Array(s, "static const double " + p + "T[" + std::to_string(a.nodes * 2 * a.n) + "]", t.T.data(), a.nodes * 2 * a.n,
         2 * a.n, hex);
+  if (t.is_shells()) {
+    Array(s, "static const double " + p + "face_axis[" + std::to_string(t.face_axis.size()) + "]", t.face_axis.data(),
+          t.face_axis.size(), 4, hex);
+    Array(s, "static const double " + p + "shells[" + std::to_string(t.shells.size()) + "]", t.shells.data(),
+          t.shells.size(), 4, hex);
+    Array(s, "static const double " + p + "scale[3]", t.scale_axes, 3, 3, hex);
+  }
   s << "\nstatic inline thrustlut_table " << p << "table(void) {\n"
     << "  thrustlut_table t;\n"
     << "  t.thrusters = " << t.thrusters() << ";\n"
     << "  t.size_x = " << t.axis_x.size() << ";\n"
     << "  t.size_y = " << t.axis_y.size() << ";\n"
     << "  t.size_n = " << t.axis_n.size() << ";\n"
-    << "  t.saturation = " << static_cast<int>(t.layout.saturation) << ";\n";
+    << "  t.saturation = " << static_cast<int>(t.layout.saturation) << ";\n"
+    << "  t.grid_kind = " << (t.is_shells() ? 1 : 0) << ";\n"
+    << "  t.face_points = " << t.face_axis.size() << ";\n"
+    << "  t.shell_count = " << t.shells.size() << ";\n";
+  if (t.is_shells()) {
+    for (const char* f : {"face_axis", "shells", "scale"}) s << "  t." << f << " = " << p << f << ";\n";
+  } else {
+    s << "  t.face_axis = 0;\n  t.shells = 0;\n  t.scale = 0;\n";
+  }
   for (const char* f : {"axis_x", "axis_y", "axis_n", "T", "status", "A", "P", "mount_angle", "max_swing",
                         "thrust_coefficient", "max_thrust", "idle_thrust"}) {
     s << "  t." << f << " = " << p << f << ";\n";

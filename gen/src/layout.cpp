@@ -218,6 +218,34 @@ void ValidateWithLines(const Layout& layout, const Lines& lines, const std::stri
 
 }  // namespace
 
+const char* ToString(GridKind kind) {
+  switch (kind) {
+    case GridKind::kBox: return "box";
+    case GridKind::kShells: return "shells";
+  }
+  return "unknown";
+}
+
+double Grid::Scale(int a) const {
+  const GridAxis& ax = a == 0 ? X : (a == 1 ? Y : N);
+  return std::fmax(std::fabs(ax.min), std::fabs(ax.max));
+}
+
+std::vector<double> Grid::FaceValues() const {
+  std::vector<double> v(static_cast<size_t>(face_points));
+  for (int i = 0; i < face_points; ++i) {
+    const double g = -1.0 + 2.0 * i / (face_points - 1);
+    v[static_cast<size_t>(i)] = equiangular ? std::tan(kPi / 4.0 * g) : g;
+  }
+  // Exact ends and centre: the faces' edges are shared, and u = 0 is the axis direction.
+  v.front() = -1.0;
+  v.back() = 1.0;
+  if (face_points % 2 == 1) v[static_cast<size_t>(face_points / 2)] = 0.0;
+  // Mirror symmetry, exactly: u_i = -u_{M-1-i}.
+  for (int i = 0; i < face_points / 2; ++i) v[static_cast<size_t>(face_points - 1 - i)] = -v[static_cast<size_t>(i)];
+  return v;
+}
+
 const char* ToString(SaturationPolicy policy) {
   switch (policy) {
     case SaturationPolicy::kDirection: return "direction";
@@ -335,19 +363,57 @@ Layout ParseLayout(const std::string& yaml_text, const std::string& source) {
   for (GridAxis* ax : axes) ax->automatic = all_limited;
   if (root["grid"]) {
     const YAML::Node grid = root["grid"];
-    r.CheckKeys(grid, "grid", {"X", "Y", "N"}, {});
+    r.CheckKeys(grid, "grid", {"X", "Y", "N", "kind", "face_points", "shells", "face_spacing"}, {});
+    if (grid["kind"]) {
+      const std::string kind = r.String(grid["kind"], "grid.kind");
+      if (kind == "box") {
+        layout.grid.kind = GridKind::kBox;
+      } else if (kind == "shells") {
+        layout.grid.kind = GridKind::kShells;
+      } else {
+        r.Fail(grid["kind"], "grid.kind = '" + kind + "'", "must be one of box, shells");
+      }
+    }
+    const bool shells = layout.grid.kind == GridKind::kShells;
+    for (const char* key : {"face_points", "shells", "face_spacing"}) {
+      if (grid[key] && !shells) r.Fail(grid[key], std::string("grid.") + key, "applies to grid.kind shells only");
+    }
+    if (grid["face_points"]) {
+      layout.grid.face_points = r.Integer(grid["face_points"], "grid.face_points");
+      if (layout.grid.face_points < 2 || layout.grid.face_points > 257) {
+        r.Fail(grid["face_points"], "grid.face_points = " + grid["face_points"].Scalar(), "must be in [2, 257]");
+      }
+    }
+    if (grid["shells"]) {
+      layout.grid.shells = r.Integer(grid["shells"], "grid.shells");
+      if (layout.grid.shells < 1 || layout.grid.shells > 257) {
+        r.Fail(grid["shells"], "grid.shells = " + grid["shells"].Scalar(), "must be in [1, 257]");
+      }
+    }
+    if (grid["face_spacing"]) {
+      const std::string spacing = r.String(grid["face_spacing"], "grid.face_spacing");
+      if (spacing != "equiangular" && spacing != "uniform") {
+        r.Fail(grid["face_spacing"], "grid.face_spacing = '" + spacing + "'", "must be one of equiangular, uniform");
+      }
+      layout.grid.equiangular = spacing == "equiangular";
+    }
     const char* names[3] = {"X", "Y", "N"};
     for (int a = 0; a < 3; ++a) {
       const YAML::Node ax = grid[names[a]];
       if (!ax) continue;
       const std::string p = std::string("grid.") + names[a];
-      r.CheckKeys(ax, p, {"min", "max", "points"}, {"points"});
+      if (shells && ax.IsMap() && ax["points"]) {
+        r.Fail(ax["points"], p + ".points", "does not apply to grid.kind shells (use grid.face_points, grid.shells)");
+      }
+      r.CheckKeys(ax, p, {"min", "max", "points"}, shells ? std::set<std::string>{} : std::set<std::string>{"points"});
       lines.grid_axis[a] = LineOf(ax);
       if (static_cast<bool>(ax["min"]) != static_cast<bool>(ax["max"])) {
         r.Fail(ax, p, std::string("give both min and max, or neither (") + (ax["min"] ? "max" : "min") + " missing)");
       }
-      axes[a]->points = r.Integer(ax["points"], p + ".points");
-      lines.grid[a][2] = LineOf(ax["points"]);
+      if (!shells) {
+        axes[a]->points = r.Integer(ax["points"], p + ".points");
+        lines.grid[a][2] = LineOf(ax["points"]);
+      }
       axes[a]->automatic = !ax["min"];
       if (axes[a]->automatic) continue;
       axes[a]->min = r.Number(ax["min"], p + ".min");

@@ -81,7 +81,29 @@ std::string LayoutSha256V1(const Layout& layout) {
   return Sha256Hex(bytes);
 }
 
+Eigen::Vector3d Table::FaceDirection(int face, int i, int j) const {
+  const int a = face / 2;
+  const int first = a == 0 ? 1 : 0;
+  const int second = a == 2 ? 1 : 2;
+  Eigen::Vector3d p;
+  p(a) = face % 2 == 0 ? 1.0 : -1.0;
+  p(first) = face_axis[static_cast<size_t>(i)];
+  p(second) = face_axis[static_cast<size_t>(j)];
+  return p;
+}
+
 Eigen::Vector3d Table::TauAt(long k) const {
+  if (is_shells()) {
+    const long K = static_cast<long>(shells.size());
+    const long m = static_cast<long>(face_axis.size());
+    const long shell = k % K;
+    const long j = (k / K) % m;
+    const long i = (k / (K * m)) % m;
+    const long face = k / (K * m * m);
+    const Eigen::Vector3d p = FaceDirection(static_cast<int>(face), static_cast<int>(i), static_cast<int>(j));
+    const double s = shells[static_cast<size_t>(shell)];
+    return {s * scale_axes[0] * p(0), s * scale_axes[1] * p(1), s * scale_axes[2] * p(2)};
+  }
   const long ny = static_cast<long>(axis_y.size());
   const long nn = static_cast<long>(axis_n.size());
   return {axis_x[static_cast<size_t>(k / (ny * nn))], axis_y[static_cast<size_t>((k / nn) % ny)],
@@ -117,6 +139,14 @@ void Table::SyncCoefficients() {
 TableData Table::Data() const {
   TableData d;
   d.thrusters = thrusters();
+  if (is_shells()) {
+    d.grid_kind = 1;
+    d.face_points = static_cast<int>(face_axis.size());
+    d.face_axis = face_axis.data();
+    d.shell_count = static_cast<int>(shells.size());
+    d.shells = shells.data();
+    d.scale = scale_axes;
+  }
   d.size_x = static_cast<int>(axis_x.size());
   d.size_y = static_cast<int>(axis_y.size());
   d.size_n = static_cast<int>(axis_n.size());

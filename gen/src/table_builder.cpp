@@ -59,6 +59,23 @@ class SharedMemory {
   void* ptr_ = nullptr;
 };
 
+// One solved node into its shared-memory record.
+void Record(const AllocationModel& model, const NodeSolution& s, NodeRecord* out) {
+  NodeRecord& r = *out;
+  // T~ = P tau_s + V2 c (paper 001 eq. (2)) for the node's target tau_s (tau unless saturated).
+  const Eigen::VectorXd thrust = model.Thrust(s.target, Eigen::VectorXd(s.c));
+  for (int k = 0; k < 2 * model.thrusters(); ++k) r.T[k] = thrust(k);
+  for (int a = 0; a < 3; ++a) r.target[a] = s.target(a);
+  r.scale = s.scale;
+  r.objective = thrust.squaredNorm();
+  r.max_violation = s.max_violation;
+  r.kkt_residual = s.kkt_residual;
+  r.iterations = s.iterations;
+  r.status = static_cast<std::int8_t>(s.status);
+  r.path = static_cast<std::int8_t>(s.path);
+  r.done = 1;
+}
+
 // Solves X-slice ix, serpentine over (iy, in), from a fresh solver so the result depends on the
 // slice alone.
 void SolveSlice(const AllocationModel& model, const Table& t, int ix, const BuildOptions& options,
@@ -86,20 +103,67 @@ void SolveSlice(const AllocationModel& model, const Table& t, int ix, const Buil
       active[static_cast<size_t>(iy) * nn + in] = s.active;
       previous = s.active;
       have_previous = true;
-      NodeRecord& r = records[t.Index(ix, iy, in)];
-      // T~ = P tau_s + V2 c (paper 001 eq. (2)) for the node's target tau_s (tau unless saturated).
-      const Eigen::VectorXd thrust = model.Thrust(s.target, Eigen::VectorXd(s.c));
-      for (int k = 0; k < 2 * model.thrusters(); ++k) r.T[k] = thrust(k);
-      for (int a = 0; a < 3; ++a) r.target[a] = s.target(a);
-      r.scale = s.scale;
-      r.objective = thrust.squaredNorm();
-      r.max_violation = s.max_violation;
-      r.kkt_residual = s.kkt_residual;
-      r.iterations = s.iterations;
-      r.status = static_cast<std::int8_t>(s.status);
-      r.path = static_cast<std::int8_t>(s.path);
-      r.done = 1;
+      Record(model, s, &records[t.Index(ix, iy, in)]);
       done->fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+}
+
+// The owner of a shell node: the first face (in face order) whose grid holds the same direction.
+// Edges and corners of the cube belong to two or three faces; their nodes are copied from the
+// owner, so the duplicates are bit-identical whatever the continuation did on each face.
+long ShellOwner(const Table& t, int face, int i, int j, int k) {
+  const Eigen::Vector3d p = t.FaceDirection(face, i, j);
+  const int m = static_cast<int>(t.face_axis.size());
+  auto index_of = [&](double u) {
+    for (int q = 0; q < m; ++q) {
+      if (t.face_axis[static_cast<size_t>(q)] == u) return q;
+    }
+    return -1;
+  };
+  for (int f = 0; f < face; ++f) {
+    const int a = f / 2;
+    if (p(a) != (f % 2 == 0 ? 1.0 : -1.0)) continue;
+    const int b = a == 0 ? 1 : 0;
+    const int c = a == 2 ? 1 : 2;
+    const int fi = index_of(p(b));
+    const int fj = index_of(p(c));
+    if (fi >= 0 && fj >= 0) return t.ShellIndex(f, fi, fj, k);
+  }
+  return t.ShellIndex(face, i, j, k);
+}
+
+// Solves face f of a shell table: rows i, serpentine over j, shell by shell outwards; each node's
+// guesses are the previous node's active set and the one of the same (j, k) in the previous row.
+void SolveFace(const AllocationModel& model, const Table& t, int face, const BuildOptions& options,
+               NodeRecord* records, std::atomic<long>* done) {
+  NodeSolver solver(model, options.solver, t.layout.saturation);
+  const int m = static_cast<int>(t.face_axis.size());
+  const int K = static_cast<int>(t.shells.size());
+  std::vector<qp::ActiveSet> row(static_cast<size_t>(m) * K);
+  bool have_previous = false;
+  qp::ActiveSet previous;
+  for (int i = 0; i < m; ++i) {
+    for (int jj = 0; jj < m; ++jj) {
+      const int j = (i % 2 == 0) ? jj : m - 1 - jj;
+      for (int k = 0; k < K; ++k) {
+        const long index = t.ShellIndex(face, i, j, k);
+        const Eigen::Vector3d tau = t.TauAt(index);
+        NodeSolution s;
+        if (options.continuation && have_previous) {
+          qp::ActiveSet guesses[2] = {previous, qp::ActiveSet()};
+          int count = 1;
+          if (i > 0) guesses[count++] = row[static_cast<size_t>(j) * K + k];
+          s = solver.SolveWarm(tau, guesses, count);
+        } else {
+          s = solver.Solve(tau);
+        }
+        row[static_cast<size_t>(j) * K + k] = s.active;
+        previous = s.active;
+        have_previous = true;
+        Record(model, s, &records[index]);
+        done->fetch_add(1, std::memory_order_relaxed);
+      }
     }
   }
 }
@@ -161,14 +225,41 @@ Table BuildTable(const Layout& layout_in, const BuildOptions& options, BuildStat
   t.G = model.G();
   t.h = model.h();
   for (int i = 0; i < model.thrusters(); ++i) t.chords.push_back(model.chords(i));
-  t.axis_x = layout.grid.X.Values();
-  t.axis_y = layout.grid.Y.Values();
-  t.axis_n = layout.grid.N.Values();
+  if (t.is_shells()) {
+    // Directions on the cube's faces; without limits one shell at s = 1 (homogeneity), with limits
+    // K shells up to the attainable set's largest cube norm, graded towards it.
+    t.face_axis = layout.grid.FaceValues();
+    const GridAxis* axes[3] = {&layout.grid.X, &layout.grid.Y, &layout.grid.N};
+    for (int a = 0; a < 3; ++a) t.scale_axes[a] = layout.grid.Scale(a);
+    t.axis_x = {axes[0]->min, axes[0]->max};
+    t.axis_y = {axes[1]->min, axes[1]->max};
+    t.axis_n = {axes[2]->min, axes[2]->max};
+    if (!layout.limited()) {
+      t.shells = {1.0};
+    } else {
+      double top = 0.0;
+      if (layout.all_limited()) {
+        const Eigen::Vector3d lo = model.AttainableMin(), hi = model.AttainableMax();
+        for (int a = 0; a < 3; ++a) top = std::max(top, std::max(-lo(a), hi(a)) / t.scale_axes[a]);
+      } else {
+        top = 1.0;  // unbounded attainable set: the shells cover the box given in the layout
+      }
+      const int K = layout.grid.shells;
+      for (int k = 1; k <= K; ++k) {
+        const double g = 1.0 - static_cast<double>(K - k) / K;
+        t.shells.push_back(k == K ? top : top * (1.0 - (1.0 - g) * (1.0 - g)));
+      }
+    }
+  } else {
+    t.axis_x = layout.grid.X.Values();
+    t.axis_y = layout.grid.Y.Values();
+    t.axis_n = layout.grid.N.Values();
+  }
   t.SyncThrusterArrays();
   const long nodes = t.nodes();
   const int w2 = 2 * t.thrusters();
 
-  const int nx = static_cast<int>(t.axis_x.size());
+  const int nx = t.is_shells() ? 6 : static_cast<int>(t.axis_x.size());  // slices
   int jobs = options.jobs > 0 ? options.jobs : DefaultJobs();
   if (jobs > nx) jobs = nx;
 
@@ -197,7 +288,13 @@ Table BuildTable(const Layout& layout_in, const BuildOptions& options, BuildStat
       mallopt(M_TRIM_THRESHOLD, 256 << 20);
       mallopt(M_TOP_PAD, 16 << 20);
       try {
-        for (int ix = w; ix < nx; ix += jobs) SolveSlice(model, t, ix, options, records, &header->done_nodes);
+        for (int ix = w; ix < nx; ix += jobs) {
+          if (t.is_shells()) {
+            SolveFace(model, t, ix, options, records, &header->done_nodes);
+          } else {
+            SolveSlice(model, t, ix, options, records, &header->done_nodes);
+          }
+        }
       } catch (const std::exception& e) {
         if (header->failed.exchange(1) == 0) std::snprintf(header->error, sizeof header->error, "%s", e.what());
         _exit(3);
@@ -241,6 +338,22 @@ Table BuildTable(const Layout& layout_in, const BuildOptions& options, BuildStat
     throw std::runtime_error(s.str());
   }
 
+  if (t.is_shells()) {
+    // Shared edges and corners: every duplicate takes its owner face's record, bit for bit.
+    const int m = static_cast<int>(t.face_axis.size());
+    const int K = static_cast<int>(t.shells.size());
+    for (int f = 0; f < 6; ++f) {
+      for (int i = 0; i < m; ++i) {
+        for (int j = 0; j < m; ++j) {
+          for (int k = 0; k < K; ++k) {
+            const long self = t.ShellIndex(f, i, j, k);
+            const long owner = ShellOwner(t, f, i, j, k);
+            if (owner != self) records[self] = records[owner];
+          }
+        }
+      }
+    }
+  }
   t.T.resize(static_cast<size_t>(nodes) * w2);
   t.target.resize(static_cast<size_t>(nodes) * 3);
   t.scale.resize(static_cast<size_t>(nodes));
@@ -285,17 +398,12 @@ Table BuildTable(const Layout& layout_in, const BuildOptions& options, BuildStat
   if (stats != nullptr) *stats = st;
 
   if (st.infeasible > 0 && !options.allow_infeasible) {
-    const long ny = static_cast<long>(t.axis_y.size());
-    const long nn = static_cast<long>(t.axis_n.size());
-    const long ix = first_infeasible / (ny * nn);
-    const long iy = (first_infeasible / nn) % ny;
-    const long in = first_infeasible % nn;
+    const Eigen::Vector3d bad = t.TauAt(first_infeasible);
     std::ostringstream s;
     s.precision(17);
     s << layout.source << ": " << st.infeasible << " of " << nodes
       << " grid nodes are infeasible (no allocation within the sectors produces them), e.g. (X, Y, N) = ("
-      << t.axis_x[static_cast<size_t>(ix)] << ", " << t.axis_y[static_cast<size_t>(iy)] << ", "
-      << t.axis_n[static_cast<size_t>(in)]
+      << bad(0) << ", " << bad(1) << ", " << bad(2)
       << "); widen max_swing_deg, add or turn thrusters, shrink the grid, or pass --allow-infeasible to store "
          "them with status infeasible";
     throw InfeasibleLayoutError(s.str());

@@ -144,24 +144,28 @@ class Reader {
     throw InputError(path_ + (object.empty() ? "" : ": " + object) + ": " + what);
   }
 
-  std::string StringAttribute(const char* name) const {
-    if (H5Aexists(file_.get(), name) <= 0) Fail(std::string("attribute '") + name + "'", "missing");
-    Handle attr(H5Aopen(file_.get(), name, H5P_DEFAULT), H5Aclose);
+  std::string StringAttribute(const char* name, const char* group = nullptr) const {
+    Handle g(group != nullptr ? H5Gopen2(file_.get(), group, H5P_DEFAULT) : -1, H5Gclose);
+    if (group != nullptr && !g.ok()) Fail(group, "group missing");
+    const hid_t obj = group != nullptr ? g.get() : file_.get();
+    const std::string where = group != nullptr ? std::string(group) + " " : std::string();
+    if (H5Aexists(obj, name) <= 0) Fail(where + "attribute '" + name + "'", "missing");
+    Handle attr(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
     Handle type(H5Aget_type(attr.get()), H5Tclose);
-    if (H5Tget_class(type.get()) != H5T_STRING) Fail(std::string("attribute '") + name + "'", "must be a string");
+    if (H5Tget_class(type.get()) != H5T_STRING) Fail(where + "attribute '" + name + "'", "must be a string");
     std::string value;
     if (H5Tis_variable_str(type.get()) > 0) {
       Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
       H5Tset_size(mem.get(), H5T_VARIABLE);
       H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
       char* p = nullptr;
-      if (H5Aread(attr.get(), mem.get(), &p) < 0) Fail(std::string("attribute '") + name + "'", "cannot be read");
+      if (H5Aread(attr.get(), mem.get(), &p) < 0) Fail(where + "attribute '" + name + "'", "cannot be read");
       value = p != nullptr ? p : "";
       H5free_memory(p);
     } else {
       const size_t size = H5Tget_size(type.get());
       std::vector<char> buf(size + 1, '\0');
-      if (H5Aread(attr.get(), type.get(), buf.data()) < 0) Fail(std::string("attribute '") + name + "'", "cannot be read");
+      if (H5Aread(attr.get(), type.get(), buf.data()) < 0) Fail(where + "attribute '" + name + "'", "cannot be read");
       value.assign(buf.data());
     }
     return value;
@@ -360,14 +364,22 @@ void WriteTable(const Table& t, const std::string& path) {
     w.Group("/grid");
     {
       Handle g(H5Gopen2(root, "/grid", H5P_DEFAULT), H5Gclose);
-      w.StringAttribute(g.get(), "kind", "box");
+      w.StringAttribute(g.get(), "kind", ToString(t.layout.grid.kind));
+      if (t.is_shells()) w.StringAttribute(g.get(), "face_spacing", t.layout.grid.equiangular ? "equiangular" : "uniform");
     }
+    // Box: the node values; shells: the layout's {min, max} per axis (the scale is max(|min|, max)).
     w.Doubles("/grid/X", {t.axis_x.size()}, t.axis_x.data(), "N");
     w.Doubles("/grid/Y", {t.axis_y.size()}, t.axis_y.data(), "N");
     w.Doubles("/grid/N", {t.axis_n.size()}, t.axis_n.data(), "N m");
+    Dims nodes = {t.axis_x.size(), t.axis_y.size(), t.axis_n.size()};
+    if (t.is_shells()) {
+      w.Doubles("/grid/face", {t.face_axis.size()}, t.face_axis.data(), nullptr);
+      w.Doubles("/grid/shells", {t.shells.size()}, t.shells.data(), nullptr);
+      w.Doubles("/grid/scale", {3}, t.scale_axes, "N, N, N m");
+      nodes = {6, t.face_axis.size(), t.face_axis.size(), t.shells.size()};
+    }
 
     w.Group("/table");
-    const Dims nodes = {t.axis_x.size(), t.axis_y.size(), t.axis_n.size()};
     Dims tdims = nodes;
     tdims.push_back(2 * n);
     Dims targetdims = nodes;
@@ -484,6 +496,12 @@ Table LoadTable(const std::string& path) {
     }
   }
 
+  const std::string kind = v2 ? r.StringAttribute("kind", "/grid") : "box";
+  if (kind == "shells") {
+    t.layout.grid.kind = GridKind::kShells;
+  } else if (kind != "box") {
+    r.Fail("/grid attribute 'kind'", "is '" + kind + "', must be box or shells");
+  }
   t.axis_x = r.Doubles("/grid/X", {}, "");
   t.axis_y = r.Doubles("/grid/Y", {}, "");
   t.axis_n = r.Doubles("/grid/N", {}, "");
@@ -499,9 +517,44 @@ Table LoadTable(const std::string& path) {
   t.layout.grid.X = AxisOf(t.axis_x);
   t.layout.grid.Y = AxisOf(t.axis_y);
   t.layout.grid.N = AxisOf(t.axis_n);
+  if (t.is_shells()) {
+    for (const auto& [name, v] : axes) {
+      if (v->size() != 2) r.Fail(name, "has " + std::to_string(v->size()) + " values; a shell table stores {min, max}");
+    }
+    t.face_axis = r.Doubles("/grid/face", {}, "");
+    if (t.face_axis.size() < 2) r.Fail("/grid/face", "has " + std::to_string(t.face_axis.size()) + " points: M must be >= 2");
+    if (t.face_axis.front() != -1.0 || t.face_axis.back() != 1.0) {
+      r.Fail("/grid/face", "must run from exactly -1 to exactly 1 (the faces' edges are shared)");
+    }
+    for (size_t i = 1; i < t.face_axis.size(); ++i) {
+      if (!(t.face_axis[i] > t.face_axis[i - 1])) {
+        r.Fail("/grid/face", "must be strictly increasing (element " + std::to_string(i) + ")");
+      }
+    }
+    t.shells = r.Doubles("/grid/shells", {}, "");
+    if (t.shells.empty()) r.Fail("/grid/shells", "must hold at least one shell level");
+    for (size_t q = 0; q < t.shells.size(); ++q) {
+      if (!(t.shells[q] > (q == 0 ? 0.0 : t.shells[q - 1]))) {
+        r.Fail("/grid/shells", "levels must be > 0 and strictly increasing (element " + std::to_string(q) + ")");
+      }
+    }
+    const std::vector<double> scale = r.Doubles("/grid/scale", {3}, "S_X, S_Y, S_N");
+    for (int a = 0; a < 3; ++a) {
+      t.scale_axes[a] = scale[static_cast<size_t>(a)];
+      if (!(t.scale_axes[a] > 0.0)) r.Fail("/grid/scale", "element " + std::to_string(a) + " must be > 0");
+      if (t.scale_axes[a] != t.layout.grid.Scale(a)) {
+        r.Fail("/grid/scale", "element " + std::to_string(a) + " is not max(|min|, max) of its /grid axis");
+      }
+    }
+    t.layout.grid.face_points = static_cast<int>(t.face_axis.size());
+    t.layout.grid.shells = static_cast<int>(t.shells.size());
+    t.layout.grid.equiangular = r.StringAttribute("face_spacing", "/grid") == "equiangular";
+  }
 
-  const Dims nodes = {t.axis_x.size(), t.axis_y.size(), t.axis_n.size()};
-  const std::string grid_why = "the grid sizes from /grid/X, /grid/Y, /grid/N";
+  const Dims nodes = t.is_shells() ? Dims{6, t.face_axis.size(), t.face_axis.size(), t.shells.size()}
+                                    : Dims{t.axis_x.size(), t.axis_y.size(), t.axis_n.size()};
+  const std::string grid_why = t.is_shells() ? "6 faces, M x M face points from /grid/face, K shells from /grid/shells"
+                                             : "the grid sizes from /grid/X, /grid/Y, /grid/N";
   const size_t count = static_cast<size_t>(t.nodes());
   if (v2) {
     Dims tdims = nodes;

@@ -46,6 +46,12 @@ thrustlut::TableData ToData(const thrustlut_table& t) noexcept {
   d.idle_thrust = t.idle_thrust;
   // An out-of-range code must fail validation, not wrap into a valid one.
   d.saturation = (t.saturation == 0 || t.saturation == 1) ? static_cast<std::int8_t>(t.saturation) : std::int8_t{-1};
+  d.grid_kind = (t.grid_kind == 0 || t.grid_kind == 1) ? static_cast<std::int8_t>(t.grid_kind) : std::int8_t{-1};
+  d.face_points = t.face_points;
+  d.face_axis = t.face_axis;
+  d.shell_count = t.shell_count;
+  d.shells = t.shells;
+  d.scale = t.scale;
   return d;
 }
 

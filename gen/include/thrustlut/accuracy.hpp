@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "thrustlut/table.hpp"
 
@@ -12,6 +13,17 @@ struct AccuracyOptions {
   long samples = 10000;     ///< random tau, uniform in the grid box
   std::uint64_t seed = 1;   ///< fixed seed: the same report every run
   double outside = 0.0;     ///< > 0: also sample tau up to (1 + outside) x the box (scaled / saturated path)
+  /// Magnitudes (fractions of the box) of the per-magnitude rows, `samples` each.
+  std::vector<double> magnitudes = {1.0, 0.1, 0.01, 0.001, 3.0};
+};
+
+/// Accuracy of the samples drawn at one magnitude: tau = magnitude x (uniform in the grid box).
+struct MagnitudeRow {
+  double magnitude = 1.0;   ///< fraction of the box (1 = the box itself, > 1 beyond it)
+  long samples = 0;         ///< samples with an exact-force status (ok, scaled) that were compared
+  long saturated = 0;       ///< samples the table saturated (not in the sub-optimality figures)
+  double suboptimality_mean = 0.0, suboptimality_p99 = 0.0, suboptimality_max = 0.0;
+  double max_force_error = 0.0;
 };
 
 struct AccuracyReport {
@@ -39,6 +51,10 @@ struct AccuracyReport {
   double saturated_angle_mean = 0.0;
   /// max |produced - A~ T~ of the commands| / max(1, |tau|): the reported force is what is produced.
   double produced_report_error = 0.0;
+  /// Sub-optimality per magnitude of tau (AccuracyOptions::magnitudes), so that no average over the
+  /// box's volume hides the small demands where a DP vessel lives.
+  std::vector<MagnitudeRow> by_magnitude;
+  std::string grid_kind = "box";
   std::string ToJson() const;
   std::string ToText() const;
 };

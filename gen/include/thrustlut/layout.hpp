@@ -50,8 +50,28 @@ struct GridAxis {
   std::vector<double> Values() const;
 };
 
+/// How the table's nodes are laid out (docs/formats.md, "grid kinds").
+enum class GridKind : std::int8_t {
+  kBox = 0,     ///< tensor grid in (X, Y, N): `points` per axis
+  kShells = 1,  ///< directions on the faces of the cube |tau_a| / S_a <= 1 times cube-norm shells
+};
+/// "box", "shells".
+const char* ToString(GridKind kind);
+
 struct Grid {
   GridAxis X, Y, N;
+  GridKind kind = GridKind::kBox;
+  /// Shells: points per face coordinate (M x M per face), in [2, 257].
+  int face_points = 17;
+  /// Shells with thrust limits: cube-norm levels s_1 < ... < s_K (K in [1, 257]); without limits one
+  /// shell at s = 1 and homogeneity serve every magnitude.
+  int shells = 8;
+  /// Shells: face coordinates u = tan(pi g / 4), g uniform in [-1, 1] (equiangular), or u uniform.
+  bool equiangular = true;
+  /// Shells: the scale S_a = max(|min_a|, |max_a|) of each axis.
+  double Scale(int a) const;
+  /// Shells: the face coordinate values, -1 .. 1.
+  std::vector<double> FaceValues() const;
 };
 
 inline constexpr int kDefaultPolygonChords = 64;  // loses at most 0.12 % of capacity

@@ -33,8 +33,11 @@ struct Table {
   RowMatrix A, P, V2, G;      ///< [3][2n], [2n][3], [2n][2n-3], [R][2n] (R = sector + chord rows)
   Eigen::VectorXd h;          ///< [R]: G T~ <= h
   std::vector<int> chords;    ///< [n] polygon chords per thruster (0 = unlimited)
-  std::vector<double> axis_x, axis_y, axis_n;
-  std::vector<double> T;              ///< [nx][ny][nn][2n] mounting-frame forces (the payload)
+  std::vector<double> axis_x, axis_y, axis_n;  ///< box: the node values; shells: {min, max} per axis
+  /// Shells (layout.grid.kind): face coordinates [M], shell levels [K], axis scales S [3].
+  std::vector<double> face_axis, shells;
+  double scale_axes[3] = {1.0, 1.0, 1.0};
+  std::vector<double> T;              ///< [nodes][2n] mounting-frame forces (the payload)
   std::vector<double> c;              ///< [nx][ny][nn][m] null-space coefficients V2^T T~ (not stored in v2)
   std::vector<std::int8_t> status;    ///< [nx][ny][nn] NodeStatus
   std::vector<std::int8_t> path;      ///< [nx][ny][nn] NodePath
@@ -48,7 +51,18 @@ struct Table {
 
   int thrusters() const { return static_cast<int>(layout.thrusters.size()); }
   int null_dim() const { return 2 * thrusters() - 3; }
-  long nodes() const { return static_cast<long>(axis_x.size() * axis_y.size() * axis_n.size()); }
+  bool is_shells() const { return layout.grid.kind == GridKind::kShells; }
+  long nodes() const {
+    return is_shells() ? 6L * static_cast<long>(face_axis.size() * face_axis.size() * shells.size())
+                       : static_cast<long>(axis_x.size() * axis_y.size() * axis_n.size());
+  }
+  /// Shells: flat node index of (face, i, j, shell k).
+  long ShellIndex(int face, int i, int j, int k) const {
+    const long m = static_cast<long>(face_axis.size());
+    return ((static_cast<long>(face) * m + i) * m + j) * static_cast<long>(shells.size()) + k;
+  }
+  /// Shells: the unit-cube direction p of face f at face indices (i, j) (exact: +-1 and face values).
+  Eigen::Vector3d FaceDirection(int face, int i, int j) const;
   /// Flat node index of (ix, iy, in), row-major.
   long Index(int ix, int iy, int in) const {
     return (static_cast<long>(ix) * static_cast<long>(axis_y.size()) + iy) * static_cast<long>(axis_n.size()) + in;

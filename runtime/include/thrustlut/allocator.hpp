@@ -204,6 +204,113 @@ class Allocator {
 
   template <int N>
   AllocStatus ForcesFixed(const double tau[3], double* t) const noexcept {
+    if (view_.shells()) return ShellForcesFixed<N>(tau, t);
+    return BoxForcesFixed<N>(tau, t);
+  }
+
+  // Shell tables (docs/allocation.md#shell-tables). tau = s * S (.) p with s the cube norm
+  // max_a |tau_a| / S_a and p on the face of the unit cube that the largest ratio picks (the first
+  // axis on a tie: the same nodes either way, since edges are shared). Bilinear weights on the face
+  // reproduce p exactly, so without limits s * blend(T~ at s_1 = 1) produces s * S (.) p = tau at
+  // every magnitude; with limits the blend is also linear in s between shells (s_0 = 0 is the zero
+  // allocation), and the weights are a tensor product, so sum w tau_node = (sum_k w_k s_k) S (.)
+  // (sum_ij w_ij p_ij) = tau wherever the used nodes are attainable.
+  template <int N>
+  AllocStatus ShellForcesFixed(const double tau_in[3], double* t) const noexcept {
+    constexpr long kM = 2 * N;
+    const TableData& d = view_.data();
+    double tau[3] = {tau_in[0], tau_in[1], tau_in[2]};
+    double q[3];
+    for (int a = 0; a < 3; ++a) q[a] = std::fabs(tau[a]) * view_.inv_scale(a);
+    double s = q[0] > q[1] ? (q[0] > q[2] ? q[0] : q[2]) : (q[1] > q[2] ? q[1] : q[2]);
+    if (s == 0.0) {
+      for (int j = 0; j < kM; ++j) t[j] = 0.0;
+      return AllocStatus::kOk;
+    }
+    const bool limited = view_.limited();
+    const double top = d.shells[d.shell_count - 1];
+    bool outside = false;
+    if (limited && s > top) {
+      // Beyond the outermost shell: the saturation policy brings tau in (as a box table does).
+      outside = true;
+      if (view_.saturation() == Saturation::kYawFirst && q[2] <= top) {
+        const double f = top / (q[0] > q[1] ? q[0] : q[1]);
+        tau[0] *= f;
+        tau[1] *= f;
+      } else {
+        const double f = top / s;
+        for (double& x : tau) x *= f;
+      }
+      for (int a = 0; a < 3; ++a) q[a] = std::fabs(tau[a]) * view_.inv_scale(a);
+      s = q[0] > q[1] ? (q[0] > q[2] ? q[0] : q[2]) : (q[1] > q[2] ? q[1] : q[2]);
+    }
+    const int a = q[0] >= q[1] && q[0] >= q[2] ? 0 : (q[1] >= q[2] ? 1 : 2);
+    const int face = 2 * a + (tau[a] < 0.0 ? 1 : 0);
+    const int b = a == 0 ? 1 : 0;
+    const int c = a == 2 ? 1 : 2;
+    const double inv_s = 1.0 / s;
+    double u = tau[b] * view_.inv_scale(b) * inv_s;
+    double v = tau[c] * view_.inv_scale(c) * inv_s;
+    u = u > 1.0 ? 1.0 : (u < -1.0 ? -1.0 : u);
+    v = v > 1.0 ? 1.0 : (v < -1.0 ? -1.0 : v);
+    int i, j;
+    double fu, fv;
+    view_.Locate(0, u, &i, &fu);
+    view_.Locate(0, v, &j, &fv);
+    const double gu = 1.0 - fu;
+    const double gv = 1.0 - fv;
+    // Radial position: between shell k - 1 (or the zero allocation when k = 0) and shell k.
+    int k = 0;
+    double fs = 1.0;
+    double radial = 1.0;  // without limits: homogeneity, T~ = (s / s_1) * T~(s_1 p)
+    if (!limited) {
+      radial = s / d.shells[0];
+    } else if (s <= d.shells[0]) {
+      fs = s / d.shells[0];
+    } else {
+      int lo = 0;
+      int hi = d.shell_count - 1;  // shells[lo] < s <= shells[hi]
+      while (hi - lo > 1) {
+        const int mid = (lo + hi) / 2;
+        if (d.shells[mid] < s) lo = mid; else hi = mid;
+      }
+      k = hi;
+      fs = (s - d.shells[lo]) / (d.shells[hi] - d.shells[lo]);
+      fs = fs > 1.0 ? 1.0 : fs;
+    }
+    const bool lower = limited && k > 0;  // the lower shell is a stored one
+    const double gs = 1.0 - fs;
+    // Corner bits (bi, bj, bk): bk = 1 is shell k, bk = 0 shell k - 1 (absent when k = 0).
+    const double w[8] = {lower ? gu * gv * gs : 0.0, gu * gv * fs, lower ? gu * fv * gs : 0.0, gu * fv * fs,
+                         lower ? fu * gv * gs : 0.0, fu * gv * fs, lower ? fu * fv * gs : 0.0, fu * fv * fs};
+    const long node = view_.ShellNodeIndex(face, i, j, lower ? k - 1 : k);
+    const long* offsets = view_.corner_offsets();
+    long shifted[8];
+    for (int q8 = 0; q8 < 8; ++q8) {
+      // Without a stored lower shell, bit 0 selects nothing extra: both halves read shell k.
+      shifted[q8] = lower ? offsets[q8] : offsets[q8 & 6];
+    }
+    bool infeasible = false;
+    bool saturated = outside;
+    if (view_.has_nonoptimal()) {
+      for (int q8 = 0; q8 < 8; ++q8) {
+        const long corner = node + shifted[q8] / kM;
+        const std::int8_t st = w[q8] != 0.0 ? d.status[corner] : std::int8_t{0};
+        infeasible = infeasible || st == static_cast<std::int8_t>(NodeStatus::kInfeasible);
+        saturated = saturated || st == static_cast<std::int8_t>(NodeStatus::kSaturated);
+      }
+    }
+    Blend<kM>(d.T + node * kM, shifted, w, t);
+    if (radial != 1.0) {
+      for (int jj = 0; jj < kM; ++jj) t[jj] *= radial;
+    }
+    if (infeasible) return AllocStatus::kInfeasible;
+    if (saturated) return AllocStatus::kSaturated;
+    return AllocStatus::kOk;
+  }
+
+  template <int N>
+  AllocStatus BoxForcesFixed(const double tau[3], double* t) const noexcept {
     constexpr long kM = 2 * N;
     bool outside = false;
     double in[3];

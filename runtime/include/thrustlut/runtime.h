@@ -22,7 +22,7 @@ extern "C" {
 #define THRUSTLUT_MAX_THRUSTERS 16
 #define THRUSTLUT_TABLE_FORMAT_VERSION 2
 /* Bytes of opaque allocator state; checked against the C++ object at compile time. */
-#define THRUSTLUT_ALLOCATOR_BYTES 512
+#define THRUSTLUT_ALLOCATOR_BYTES 1024
 
 /* Non-owning description of a table; every array row-major, last index fastest. */
 typedef struct thrustlut_table {
@@ -41,6 +41,14 @@ typedef struct thrustlut_table {
   const double* max_thrust;  /* [n] > 0, HUGE_VAL = unlimited; or NULL (all unlimited) */
   const double* idle_thrust; /* [n] >= 0 absolute deadband; or NULL (none) */
   int saturation;            /* 0 direction, 1 yaw-first */
+  /* Grid kind shells (grid_kind 1): nodes [6][face_points][face_points][shell_count]; size_x/y/n
+   * and axis_x/y/n are then not used. Box tables: grid_kind 0 and the rest 0 / NULL. */
+  int grid_kind;
+  int face_points;
+  const double* face_axis;   /* [face_points], -1 .. 1 */
+  int shell_count;
+  const double* shells;      /* [shell_count] cube-norm levels */
+  const double* scale;       /* [3] S_X, S_Y, S_N */
 } thrustlut_table;
 
 typedef enum thrustlut_status {

@@ -6,9 +6,16 @@
 // its inscribed thrust polygon. Beyond the attainable set a node holds the optimum for the saturation
 // policy's target instead (status saturated).
 //
+// Two grid kinds (docs/formats.md, "grid kinds"):
+//   box    (grid_kind 0): a tensor grid in (X, Y, N), nodes [size_x][size_y][size_n];
+//   shells (grid_kind 1): directions p on the six faces of the cube max_a |tau_a| / S_a = 1, an
+//          M x M grid of face coordinates per face, times cube-norm shells s_1 < ... < s_K; node
+//          (f, i, j, k) has tau = s_k * S (.) p(f, face_axis[i], face_axis[j]), nodes [6][M][M][K].
+//          Face f = 2a + (0 for +, 1 for -) has coordinate a at +-1 and (u, v) the other two axes in
+//          increasing order (X face: (Y, N); Y face: (X, N); N face: (X, Y)).
 // Memory layout (all arrays row-major, the last index fastest):
-//   T        [size_x][size_y][size_n][2n]       (T~_1x, T~_1y, ..., T~_nx, T~_ny per node)
-//   status   [size_x][size_y][size_n]          (NodeStatus codes; nullptr means all optimal)
+//   T        [nodes][2n]                        (T~_1x, T~_1y, ..., T~_nx, T~_ny per node)
+//   status   [nodes]                            (NodeStatus codes; nullptr means all optimal)
 //   A        [3][2n]                            (A~: the force A~ T~ a command produces)
 //   P        [2n][3]                            (pseudoinverse of A~, for AllocatePinv)
 //   per thruster [n]: mount_angle (rad), max_swing (rad), thrust_coefficient (T = k n|n|),
@@ -66,6 +73,13 @@ struct TableData {
   const double* max_thrust = nullptr;   ///< [n] > 0, +inf = unlimited; nullptr: every thruster unlimited
   const double* idle_thrust = nullptr;  ///< [n] >= 0 absolute deadband; nullptr: none
   std::int8_t saturation = 0;           ///< Saturation code (used when some max_thrust is finite)
+  // Grid kind shells (grid_kind 1): size_x/y/n and axis_x/y/n are not used.
+  std::int8_t grid_kind = 0;            ///< 0 box, 1 shells
+  int face_points = 0;                  ///< M
+  const double* face_axis = nullptr;    ///< [M] face coordinates, strictly increasing, -1 .. 1
+  int shell_count = 0;                  ///< K
+  const double* shells = nullptr;       ///< [K] cube-norm levels s_1 < ... < s_K
+  const double* scale = nullptr;        ///< [3] S_X, S_Y, S_N > 0
 };
 
 /// Why a TableData cannot be used.
@@ -84,6 +98,11 @@ enum class TableError : std::uint8_t {
   kIdleThrust,         ///< idle thrust not finite and >= 0
   kSaturationPolicy,   ///< unknown saturation policy code
   kSaturatedUnlimited, ///< a node is saturated but no thruster is limited
+  kGridKind,           ///< unknown grid kind
+  kFacePoints,         ///< shells: fewer than 2 face points
+  kFaceAxis,           ///< shells: face axis not finite, strictly increasing from exactly -1 to exactly 1
+  kShellLevels,        ///< shells: levels not finite, > 0 and strictly increasing, or none
+  kScale,              ///< shells: an axis scale S_a is not finite and > 0
 };
 
 /// Human-readable rule for a TableError. Never throws, does not allocate.
@@ -103,6 +122,11 @@ constexpr const char* ToString(TableError e) noexcept {
     case TableError::kIdleThrust: return "idle thrust must be finite and >= 0";
     case TableError::kSaturationPolicy: return "saturation policy must be 0 (direction) or 1 (yaw-first)";
     case TableError::kSaturatedUnlimited: return "saturated node in a table without thrust limits";
+    case TableError::kGridKind: return "grid kind must be 0 (box) or 1 (shells)";
+    case TableError::kFacePoints: return "shells: face points must be at least 2";
+    case TableError::kFaceAxis: return "shells: face axis must be finite and strictly increasing from -1 to 1";
+    case TableError::kShellLevels: return "shells: levels must be finite, > 0 and strictly increasing (at least one)";
+    case TableError::kScale: return "shells: axis scales must be finite and > 0";
   }
   return "unknown error";
 }
@@ -132,14 +156,27 @@ class TableView {
     if (!result.ok()) return view;
     view.data_ = data;
     view.valid_ = true;
-    const double* axes[3] = {data.axis_x, data.axis_y, data.axis_n};
-    const int sizes[3] = {data.size_x, data.size_y, data.size_n};
-    for (int a = 0; a < 3; ++a) view.axes_[a] = MakeAxis(axes[a], sizes[a]);
-    const long stride_n = 2L * data.thrusters;
-    const long stride_y = static_cast<long>(data.size_n) * stride_n;
-    const long stride_x = static_cast<long>(data.size_y) * stride_y;
-    for (int k = 0; k < 8; ++k) {
-      view.corner_offset_[k] = (k >> 2) * stride_x + ((k >> 1) & 1) * stride_y + (k & 1) * stride_n;
+    view.shells_ = data.grid_kind == 1;
+    if (view.shells_) {
+      view.axes_[0] = MakeAxis(data.face_axis, data.face_points);
+      // Corner k = (bi, bj, bk) in bits 2, 1, 0 of a face cell (i, j) between shells k and k + 1.
+      const long stride_k = 2L * data.thrusters;
+      const long stride_j = static_cast<long>(data.shell_count) * stride_k;
+      const long stride_i = static_cast<long>(data.face_points) * stride_j;
+      for (int k = 0; k < 8; ++k) {
+        view.corner_offset_[k] = (k >> 2) * stride_i + ((k >> 1) & 1) * stride_j + (k & 1) * stride_k;
+      }
+      for (int a = 0; a < 3; ++a) view.inv_scale_[a] = 1.0 / data.scale[a];
+    } else {
+      const double* axes[3] = {data.axis_x, data.axis_y, data.axis_n};
+      const int sizes[3] = {data.size_x, data.size_y, data.size_n};
+      for (int a = 0; a < 3; ++a) view.axes_[a] = MakeAxis(axes[a], sizes[a]);
+      const long stride_n = 2L * data.thrusters;
+      const long stride_y = static_cast<long>(data.size_n) * stride_n;
+      const long stride_x = static_cast<long>(data.size_y) * stride_y;
+      for (int k = 0; k < 8; ++k) {
+        view.corner_offset_[k] = (k >> 2) * stride_x + ((k >> 1) & 1) * stride_y + (k & 1) * stride_n;
+      }
     }
     view.has_nonoptimal_ = false;
     if (data.status != nullptr) {
@@ -170,10 +207,29 @@ class TableView {
       return c;
     };
     if (d.thrusters < 2 || d.thrusters > kMaxThrusters) return fail(TableError::kThrusterCount, "layout");
+    if (d.grid_kind != 0 && d.grid_kind != 1) return fail(TableError::kGridKind, "grid/kind");
+    if (d.grid_kind == 1) {
+      if (d.face_axis == nullptr) return fail(TableError::kNullPointer, "grid/face");
+      if (d.shells == nullptr) return fail(TableError::kNullPointer, "grid/shells");
+      if (d.scale == nullptr) return fail(TableError::kNullPointer, "grid/scale");
+      if (d.face_points < 2) return fail(TableError::kFacePoints, "grid/face");
+      if (!(d.face_axis[0] == -1.0 && d.face_axis[d.face_points - 1] == 1.0)) return fail(TableError::kFaceAxis, "grid/face");
+      for (int i = 1; i < d.face_points; ++i) {
+        if (!(d.face_axis[i] > d.face_axis[i - 1])) return fail(TableError::kFaceAxis, "grid/face", i);
+      }
+      if (d.shell_count < 1) return fail(TableError::kShellLevels, "grid/shells");
+      for (int k = 0; k < d.shell_count; ++k) {
+        const bool up = k == 0 ? d.shells[0] > 0.0 : d.shells[k] > d.shells[k - 1];
+        if (!(up && std::isfinite(d.shells[k]))) return fail(TableError::kShellLevels, "grid/shells", k);
+      }
+      for (int a = 0; a < 3; ++a) {
+        if (!(d.scale[a] > 0.0 && std::isfinite(d.scale[a]))) return fail(TableError::kScale, "grid/scale", a);
+      }
+    }
     const double* axes[3] = {d.axis_x, d.axis_y, d.axis_n};
     const int sizes[3] = {d.size_x, d.size_y, d.size_n};
     const char* names[3] = {"grid/X", "grid/Y", "grid/N"};
-    for (int a = 0; a < 3; ++a) {
+    for (int a = 0; a < (d.grid_kind == 1 ? 0 : 3); ++a) {
       if (axes[a] == nullptr) return fail(TableError::kNullPointer, names[a]);
       if (sizes[a] < 2) return fail(TableError::kAxisTooShort, names[a]);
       for (int i = 0; i < sizes[a]; ++i) {
@@ -188,7 +244,7 @@ class TableView {
     if (d.mount_angle == nullptr) return fail(TableError::kNullPointer, "layout/mount_angle");
     if (d.max_swing == nullptr) return fail(TableError::kNullPointer, "layout/max_swing");
     if (d.thrust_coefficient == nullptr) return fail(TableError::kNullPointer, "layout/thrust_coefficient");
-    const long nodes = static_cast<long>(d.size_x) * d.size_y * d.size_n;
+    const long nodes = NodeCount(d);
     if (const long k = FirstNonFinite(d.T, nodes * 2L * d.thrusters); k >= 0) return fail(TableError::kNotFinite, "table/T", k);
     if (const long k = FirstNonFinite(d.A, 3L * 2 * d.thrusters); k >= 0) return fail(TableError::kNotFinite, "allocation/A", k);
     if (const long k = FirstNonFinite(d.P, 2L * d.thrusters * 3); k >= 0) return fail(TableError::kNotFinite, "allocation/P", k);
@@ -219,7 +275,20 @@ class TableView {
   constexpr bool valid() const noexcept { return valid_; }
   constexpr const TableData& data() const noexcept { return data_; }
   constexpr int thrusters() const noexcept { return data_.thrusters; }
-  constexpr long nodes() const noexcept { return static_cast<long>(data_.size_x) * data_.size_y * data_.size_n; }
+  constexpr long nodes() const noexcept { return NodeCount(data_); }
+  /// Number of nodes a TableData describes (box: size_x size_y size_n; shells: 6 M M K).
+  static constexpr long NodeCount(const TableData& d) noexcept {
+    return d.grid_kind == 1 ? 6L * d.face_points * d.face_points * d.shell_count
+                            : static_cast<long>(d.size_x) * d.size_y * d.size_n;
+  }
+  /// True for a shell table (grid kind 1).
+  constexpr bool shells() const noexcept { return shells_; }
+  /// Shells: 1 / S_a.
+  constexpr double inv_scale(int a) const noexcept { return inv_scale_[a]; }
+  /// Shells: flat node index of (face, i, j, shell k).
+  constexpr long ShellNodeIndex(int face, int i, int j, int k) const noexcept {
+    return ((static_cast<long>(face) * data_.face_points + i) * data_.face_points + j) * data_.shell_count + k;
+  }
   /// True when some node is stored as infeasible or saturated (then the allocator checks the
   /// status of the cell's corners).
   constexpr bool has_nonoptimal() const noexcept { return has_nonoptimal_; }
@@ -317,7 +386,9 @@ class TableView {
   }
 
   TableData data_{};
-  Axis axes_[3]{};
+  Axis axes_[3]{};  // box: X, Y, N; shells: [0] is the face axis
+  double inv_scale_[3] = {};
+  bool shells_ = false;
   long corner_offset_[8] = {};
   bool valid_ = false;
   bool has_nonoptimal_ = false;
