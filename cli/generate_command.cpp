@@ -25,6 +25,7 @@ struct GenerateOptions {
   std::string c_header;
   std::string solver = "ipopt";
   std::string saturation;  // empty: the layout's
+  std::string grid_kind;   // empty: the layout's
   int grid_points = 0;
   int jobs = 0;
   bool allow_infeasible = false;
@@ -77,6 +78,10 @@ void RunGenerate(const GenerateOptions& o) {
   Layout layout = LoadLayout(o.layout);
   if (o.grid_points > 0) {
     layout.grid.X.points = layout.grid.Y.points = layout.grid.N.points = o.grid_points;
+    ValidateLayout(layout);
+  }
+  if (!o.grid_kind.empty()) {
+    layout.grid.kind = o.grid_kind == "shells" ? GridKind::kShells : GridKind::kBox;
     ValidateLayout(layout);
   }
   if (!o.saturation.empty()) {
@@ -160,6 +165,10 @@ void AddGenerateCommand(CLI::App& app, Status* /*status*/) {
       ->capture_default_str();
   sub->add_option("--grid-points", o->grid_points, "Points per axis, overriding the layout's grid")
       ->check(CLI::Range(2, 1025));
+  sub->add_option("--grid-kind", o->grid_kind,
+                  "Grid kind, overriding the layout's: box (points per axis) or shells (face_points x "
+                  "face_points directions per cube face, shells levels; docs/allocation.md#shell-tables)")
+      ->check(CLI::IsMember({"box", "shells"}));
   sub->add_option("--saturation", o->saturation, "Saturation policy, overriding the layout's (limited layouts)")
       ->check(CLI::IsMember({"direction", "yaw-first"}));
   sub->add_option("--jobs", o->jobs, "Worker processes (default: number of cores)")->check(CLI::Range(1, 256));

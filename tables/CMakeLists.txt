@@ -8,3 +8,8 @@ thrustlut_add_table(hexa_drillship LAYOUT layouts/hexa-drillship.yaml)
 thrustlut_add_table(kajiwara2009_limited LAYOUT layouts/kajiwara2009-limited.yaml)
 thrustlut_add_table(quad_azimuth_limited LAYOUT layouts/quad-azimuth-limited.yaml)
 thrustlut_add_table(hexa_drillship_limited LAYOUT layouts/hexa-drillship-limited.yaml)
+# Shell tables (grid kind shells, docs/allocation.md#shell-tables): the paper layout with as many
+# nodes as its 33^3 box, the quad fixture, and the quad fixture with limits and yaw-first.
+thrustlut_add_table(kajiwara2009_shells LAYOUT layouts/kajiwara2009-shells.yaml)
+thrustlut_add_table(quad_azimuth_shells LAYOUT layouts/quad-azimuth-shells.yaml)
+thrustlut_add_table(quad_azimuth_limited_shells LAYOUT layouts/quad-azimuth-limited-shells.yaml)

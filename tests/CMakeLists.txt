@@ -35,6 +35,15 @@ target_compile_definitions(limits_test PRIVATE
   QUAD_LIMITED_H5="$<TARGET_PROPERTY:quad_azimuth_limited,THRUSTLUT_TABLE_H5>"
   HEXA_LIMITED_H5="$<TARGET_PROPERTY:hexa_drillship_limited,THRUSTLUT_TABLE_H5>")
 
+# ---- shell tables (issue 10)
+thrustlut_add_gtest(shells_test SOURCES shells_test.cpp
+                    LIBS thrustlut_runtime thrustlut_table_io thrustlut_solve hdf5::hdf5 kajiwara2009_shells
+                         quad_azimuth_shells quad_azimuth_limited_shells)
+target_compile_definitions(shells_test PRIVATE
+  KAJIWARA_SHELLS_H5="$<TARGET_PROPERTY:kajiwara2009_shells,THRUSTLUT_TABLE_H5>"
+  QUAD_SHELLS_H5="$<TARGET_PROPERTY:quad_azimuth_shells,THRUSTLUT_TABLE_H5>"
+  QUAD_LIMITED_SHELLS_H5="$<TARGET_PROPERTY:quad_azimuth_limited_shells,THRUSTLUT_TABLE_H5>")
+
 # No heap: this executable replaces malloc and operator new with counting versions.
 add_executable(runtime_noheap_test noheap_test.cpp alloc_counter.cpp)
 target_link_libraries(runtime_noheap_test PRIVATE thrustlut_runtime thrustlut_runtime_c kajiwara2009

@@ -86,6 +86,7 @@ std::string GenerateCppHeader(const Table& t) {
   s << "inline constexpr int kSizeX = " << t.axis_x.size() << ";\n";
   s << "inline constexpr int kSizeY = " << t.axis_y.size() << ";\n";
   s << "inline constexpr int kSizeN = " << t.axis_n.size() << ";\n";
+  s << "inline constexpr long kNodes = " << t.nodes() << ";  // box: kSizeX kSizeY kSizeN; shells: 6 M M K\n";
   s << "// Units: X, Y in N; N in N m; T~ and thrust in N; angles in rad.\n\n";
   auto hex = [](double v) { return Hex(v); };
   auto integer = [](std::int8_t v) { return std::to_string(static_cast<int>(v)); };
@@ -113,10 +114,10 @@ std::string GenerateCppHeader(const Table& t) {
   Array(s, "inline constexpr double kA[3 * 2 * kThrusters]", t.A.data(), 3 * 2 * a.n, 2 * a.n, hex);
   Array(s, "inline constexpr double kP[2 * kThrusters * 3]", t.P.data(), 2 * a.n * 3, 3, hex);
   s << "// Node status [nodes] (box: [X][Y][N]; shells: [face][i][j][shell]): 0 optimal, 1 infeasible, 2 saturated.\n";
-  Array(s, "inline constexpr std::int8_t kStatus[kSizeX * kSizeY * kSizeN]", t.status.data(), a.nodes, 33,
+  Array(s, "inline constexpr std::int8_t kStatus[kNodes]", t.status.data(), a.nodes, 33,
         integer);
   s << "// T~ [nodes][2n] mounting-frame forces, row-major (last index fastest).\n";
-  Array(s, "inline constexpr double kT[kSizeX * kSizeY * kSizeN * 2 * kThrusters]", t.T.data(), a.nodes * 2 * a.n,
+  Array(s, "inline constexpr double kT[kNodes * 2 * kThrusters]", t.T.data(), a.nodes * 2 * a.n,
         2 * a.n, hex);
   if (t.is_shells()) {
     s << "// Shell grid: face coordinates [M], cube-norm shell levels [K], axis scales S [3]; nodes [6][M][M][K].\n";

@@ -248,9 +248,9 @@ class Allocator {
     const int face = 2 * a + (tau[a] < 0.0 ? 1 : 0);
     const int b = a == 0 ? 1 : 0;
     const int c = a == 2 ? 1 : 2;
-    const double inv_s = 1.0 / s;
-    double u = tau[b] * view_.inv_scale(b) * inv_s;
-    double v = tau[c] * view_.inv_scale(c) * inv_s;
+    // Divisions, not a multiplication by 1 / s: for a subnormal s that inverse overflows.
+    double u = (tau[b] * view_.inv_scale(b)) / s;
+    double v = (tau[c] * view_.inv_scale(c)) / s;
     u = u > 1.0 ? 1.0 : (u < -1.0 ? -1.0 : u);
     v = v > 1.0 ? 1.0 : (v < -1.0 ? -1.0 : v);
     int i, j;
