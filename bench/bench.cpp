@@ -20,6 +20,7 @@
 #include "hexa_drillship_limited.hpp"
 #include "kajiwara2009.hpp"
 #include "kajiwara2009_limited.hpp"
+#include "kajiwara2009_shells.hpp"
 #include "thrustlut/allocator.hpp"
 #include "thrustlut/node_solver.hpp"
 #include "thrustlut/sim/builtin_table.hpp"
@@ -112,6 +113,16 @@ const Fixture& HexaLimited() {
                                          t::kMaxSwing, t::kThrustCoefficient, t::kThrusterNames, t::kThrusters,
                                          t::kMaxThrust),
                                 2.0);
+  return f;
+}
+
+// The paper layout as a shell table with as many nodes as its 33^3 box (77^2 directions per face).
+const Fixture& PaperShells() {
+  namespace t = thrustlut::tables::kajiwara2009_shells;
+  static const Fixture f = Make(t::kTable,
+                                LayoutOf("kajiwara2009-shells", t::kThrusterX, t::kThrusterY, t::kMountAngle,
+                                         t::kMaxSwing, t::kThrustCoefficient, t::kThrusterNames, t::kThrusters),
+                                0.9);
   return f;
 }
 
@@ -222,6 +233,8 @@ void BM_lut_hexa_latency(benchmark::State& s) { RuntimeLatency(s, Hexa(), kLut);
 void BM_pinv_hexa_latency(benchmark::State& s) { RuntimeLatency(s, Hexa(), kPinv); }
 void BM_activeset_hexa_latency(benchmark::State& s) { ActiveSetBench(s, Hexa()); }
 void BM_lut_paper_limited(benchmark::State& s) { RuntimeThroughput(s, PaperLimited(), kLut); }
+void BM_shells_paper(benchmark::State& s) { RuntimeThroughput(s, PaperShells(), kLut); }
+void BM_shells_paper_latency(benchmark::State& s) { RuntimeLatency(s, PaperShells(), kLut); }
 void BM_lut_hexa_limited(benchmark::State& s) { RuntimeThroughput(s, HexaLimited(), kLut); }
 void BM_lut_paper_limited_latency(benchmark::State& s) { RuntimeLatency(s, PaperLimited(), kLut); }
 // The exact online QP with the thrust polygons' rows (and the saturation policy's bisection when
@@ -279,6 +292,7 @@ BENCHMARK(BM_lut_hexa_latency)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_pinv_hexa_latency)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_activeset_hexa_latency)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_lut_paper_limited_latency)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_shells_paper_latency)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_activeset_paper_limited_latency)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_activeset_hexa_limited_latency)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_dp_case2_lut)->Unit(benchmark::kMillisecond);
@@ -299,7 +313,8 @@ int main(int argc, char** argv) {
   for (auto [name, fn] : {std::pair{"BM_lut_paper", BM_lut_paper}, std::pair{"BM_pinv_paper", BM_pinv_paper},
                           std::pair{"BM_lut_hexa", BM_lut_hexa}, std::pair{"BM_pinv_hexa", BM_pinv_hexa},
                           std::pair{"BM_lut_paper_limited", BM_lut_paper_limited},
-                          std::pair{"BM_lut_hexa_limited", BM_lut_hexa_limited}}) {
+                          std::pair{"BM_lut_hexa_limited", BM_lut_hexa_limited},
+                          std::pair{"BM_shells_paper", BM_shells_paper}}) {
     auto* b = benchmark::RegisterBenchmark(name, fn);
     if (g_quick) b->Iterations(1000);
   }

@@ -27,6 +27,7 @@ struct GenerateOptions {
   std::string saturation;  // empty: the layout's
   std::string grid_kind;   // empty: the layout's
   int grid_points = 0;
+  int face_points = 0;
   int jobs = 0;
   bool allow_infeasible = false;
   bool no_continuation = false;
@@ -83,6 +84,10 @@ void RunGenerate(const GenerateOptions& o) {
   if (!o.grid_kind.empty()) {
     layout.grid.kind = o.grid_kind == "shells" ? GridKind::kShells : GridKind::kBox;
     ValidateLayout(layout);
+  }
+  if (o.face_points > 0) {
+    if (layout.grid.kind != GridKind::kShells) throw InputError("--face-points applies to grid kind shells only");
+    layout.grid.face_points = o.face_points;
   }
   if (!o.saturation.empty()) {
     layout.saturation = o.saturation == "yaw-first" ? SaturationPolicy::kYawFirst : SaturationPolicy::kDirection;
@@ -169,6 +174,8 @@ void AddGenerateCommand(CLI::App& app, Status* /*status*/) {
                   "Grid kind, overriding the layout's: box (points per axis) or shells (face_points x "
                   "face_points directions per cube face, shells levels; docs/allocation.md#shell-tables)")
       ->check(CLI::IsMember({"box", "shells"}));
+  sub->add_option("--face-points", o->face_points, "Shells: points per face coordinate, overriding the layout's")
+      ->check(CLI::Range(2, 257));
   sub->add_option("--saturation", o->saturation, "Saturation policy, overriding the layout's (limited layouts)")
       ->check(CLI::IsMember({"direction", "yaw-first"}));
   sub->add_option("--jobs", o->jobs, "Worker processes (default: number of cores)")->check(CLI::Range(1, 256));

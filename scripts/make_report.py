@@ -230,6 +230,50 @@ def main():
                  "case %d: shaft speeds and swing angles with sector limits" % c)
     r.figure(os.path.join(runs, "dp", "comparison.png"), "dp_comparison.png", "cases compared")
 
+    # ------------------------------------------------------------------ shell tables
+    accs = load(os.path.join(runs, "accuracy-shells.json"))
+    dps = load(os.path.join(runs, "dp-shells", "summary.json"))["cases"]
+    r.w("## Shell tables: accurate at every magnitude")
+    r.w()
+    r.w("The paper layout as a shell table (`tables/layouts/kajiwara2009-shells.yaml`: 77 x 77 directions on "
+        "each face of the cube, 35,574 nodes against the box's 35,937; "
+        "[docs/allocation.md](../docs/allocation.md#shell-tables)). Sub-optimality against the exact QP per "
+        "magnitude of tau (fraction of the box), %d samples each:" % accs["samples"])
+    r.w()
+    rows = []
+    box_rows = {round(x["magnitude"], 6): x for x in acc.get("by_magnitude", [])}
+    for x in accs["by_magnitude"]:
+        b = box_rows.get(round(x["magnitude"], 6))
+        rows.append([f(x["magnitude"], 3), f(b["suboptimality"]["mean"]) if b else "-", f(b["suboptimality"]["max"]) if b else "-",
+                     f(x["suboptimality"]["mean"]), f(x["suboptimality"]["max"]), f(x["max_relative_force_error"])])
+    r.table(["magnitude", "box 33^3: mean", "box: max", "shells: mean", "shells: max", "shells: max force error"], rows)
+    rows = []
+    bydp = {m["case"]: m for m in dp}
+    for m in dps:
+        if m["case"] < 2:
+            continue
+        b = bydp[m["case"]]
+        rows.append([m["case"], f(m["rms_error"]["x"]), f(b["rms_error"]["x"]), f(m["rms_error"]["psi"]),
+                     f(b["rms_error"]["psi"]), f(dp_totals(m)["travel"], 1), f(dp_totals(b)["travel"], 1),
+                     f(dp_totals(m)["nint"], 2), f(dp_totals(b)["nint"], 2)])
+    r.table(["DP case", "RMS x shells", "RMS x box", "RMS psi shells", "RMS psi box", "travel shells [rad]",
+             "travel box [rad]", "integral of n shells", "integral of n box"], rows)
+    sweep = os.path.join(runs, "accuracy-sweep", "sweep.csv")
+    if os.path.exists(sweep):
+        import csv
+        worst = {}
+        with open(sweep, encoding="utf-8") as fh:
+            for row in csv.DictReader(fh):
+                key = (row["fixture"], row["kind"], int(row["nodes"]), int(row["bytes"]))
+                worst[key] = max(worst.get(key, 0.0), float(row["max"]))
+        rows = [[k[0], k[1], k[2], k[3], f(v)] for k, v in sorted(worst.items())]
+        r.w("Accuracy against memory (`scripts/accuracy-sweep`): the worst sub-optimality over the magnitudes "
+            "0.1 %, 1 %, 10 %, 100 % and 300 % of the box:")
+        r.w()
+        r.table(["fixture", "kind", "nodes", "file bytes", "worst sub-optimality"], rows)
+        r.figure(os.path.join(runs, "accuracy-sweep", "sweep.png"), "accuracy_sweep.png",
+                 "worst sub-optimality against table size, box vs shells")
+
     # ------------------------------------------------------------------ thrust limits
     lim = load(os.path.join(runs, "accuracy-limited.json"))
     limy = load(os.path.join(runs, "accuracy-limited-yaw.json"))
@@ -393,6 +437,13 @@ def main():
                      f(c5["lut-direction"]["psi_error_rms_while_saturated"]),
                      f(c5["qp-yaw-first"]["psi_error_rms_while_saturated"])),
                  yes(lut_ok and yaw_best and lim["saturation"]["max_thrust_excess"] <= 1e-12)])
+    sb = max(x["suboptimality"]["max"] for x in acc["by_magnitude"])
+    ss = max(x["suboptimality"]["max"] for x in accs["by_magnitude"])
+    rows.append(["beyond the papers: a shell table with the same nodes is exact along every ray and far more "
+                 "accurate at small demands than the box",
+                 "worst sub-optimality over magnitudes 0.1 %% .. 300 %%: shells %s, box %s (x%s lower)" % (
+                     f(ss), f(sb), f(sb / ss, 0)),
+                 yes(ss * 100 <= sb and ss <= 1e-3)])
     r.table(["claim", "measured", "verdict"], rows)
 
     with open(os.path.join(a.out, "README.md"), "w", encoding="utf-8") as out:

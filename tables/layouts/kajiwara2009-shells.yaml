@@ -1,5 +1,6 @@
 # The paper layout of Kajiwara et al. (docs/allocation.md#paper-layout) as a shell table: 77 x 77
-# directions per face of the cube |tau_a| <= 1 (35,574 nodes, as many as the 33^3 box), one shell,
+# directions per face of the cube |tau_a| <= 1 (35,574 nodes, as many as the 33^3 box), uniform face
+# coordinates (the O(1) cell search of a uniform axis), one shell,
 # exact at every magnitude (docs/allocation.md#shell-tables).
 name: kajiwara2009-shells
 description: >-
@@ -27,6 +28,7 @@ thrusters:
 grid:
   kind: shells
   face_points: 77
+  face_spacing: uniform
   X: {min: -1.0, max: 1.0}
   Y: {min: -1.0, max: 1.0}
   N: {min: -1.0, max: 1.0}

@@ -248,9 +248,16 @@ class Allocator {
     const int face = 2 * a + (tau[a] < 0.0 ? 1 : 0);
     const int b = a == 0 ? 1 : 0;
     const int c = a == 2 ? 1 : 2;
-    // Divisions, not a multiplication by 1 / s: for a subnormal s that inverse overflows.
-    double u = (tau[b] * view_.inv_scale(b)) / s;
-    double v = (tau[c] * view_.inv_scale(c)) / s;
+    // 1 / s overflows for a subnormal s: divide then (rare), multiply otherwise.
+    double u, v;
+    if (s > 1e-300) {
+      const double inv_s = 1.0 / s;
+      u = tau[b] * view_.inv_scale(b) * inv_s;
+      v = tau[c] * view_.inv_scale(c) * inv_s;
+    } else {
+      u = (tau[b] * view_.inv_scale(b)) / s;
+      v = (tau[c] * view_.inv_scale(c)) / s;
+    }
     u = u > 1.0 ? 1.0 : (u < -1.0 ? -1.0 : u);
     v = v > 1.0 ? 1.0 : (v < -1.0 ? -1.0 : v);
     int i, j;
@@ -259,13 +266,32 @@ class Allocator {
     view_.Locate(0, v, &j, &fv);
     const double gu = 1.0 - fu;
     const double gv = 1.0 - fv;
+    if (!limited) {
+      // One shell and homogeneity: the 4 corners of the face cell, scaled by s / s_1.
+      const long node = view_.ShellNodeIndex(face, i, j, 0);
+      const long* off = view_.corner_offsets();
+      const double* p0 = d.T + node * kM;
+      const double* p1 = p0 + off[2];
+      const double* p2 = p0 + off[4];
+      const double* p3 = p0 + off[6];
+      const double radial = s * view_.inv_first_shell();
+      const double w0 = gu * gv * radial, w1 = gu * fv * radial, w2 = fu * gv * radial, w3 = fu * fv * radial;
+      for (int jj = 0; jj < kM; ++jj) t[jj] = w0 * p0[jj] + w1 * p1[jj] + w2 * p2[jj] + w3 * p3[jj];
+      if (view_.has_nonoptimal()) {
+        const double wq[4] = {w0, w1, w2, w3};
+        const long corner[4] = {node, node + off[2] / kM, node + off[4] / kM, node + off[6] / kM};
+        for (int q4 = 0; q4 < 4; ++q4) {
+          if (wq[q4] != 0.0 && d.status[corner[q4]] == static_cast<std::int8_t>(NodeStatus::kInfeasible)) {
+            return AllocStatus::kInfeasible;
+          }
+        }
+      }
+      return AllocStatus::kOk;
+    }
     // Radial position: between shell k - 1 (or the zero allocation when k = 0) and shell k.
     int k = 0;
     double fs = 1.0;
-    double radial = 1.0;  // without limits: homogeneity, T~ = (s / s_1) * T~(s_1 p)
-    if (!limited) {
-      radial = s / d.shells[0];
-    } else if (s <= d.shells[0]) {
+    if (s <= d.shells[0]) {
       fs = s / d.shells[0];
     } else {
       int lo = 0;
@@ -278,7 +304,7 @@ class Allocator {
       fs = (s - d.shells[lo]) / (d.shells[hi] - d.shells[lo]);
       fs = fs > 1.0 ? 1.0 : fs;
     }
-    const bool lower = limited && k > 0;  // the lower shell is a stored one
+    const bool lower = k > 0;  // the lower shell is a stored one
     const double gs = 1.0 - fs;
     // Corner bits (bi, bj, bk): bk = 1 is shell k, bk = 0 shell k - 1 (absent when k = 0).
     const double w[8] = {lower ? gu * gv * gs : 0.0, gu * gv * fs, lower ? gu * fv * gs : 0.0, gu * fv * fs,
@@ -301,9 +327,6 @@ class Allocator {
       }
     }
     Blend<kM>(d.T + node * kM, shifted, w, t);
-    if (radial != 1.0) {
-      for (int jj = 0; jj < kM; ++jj) t[jj] *= radial;
-    }
     if (infeasible) return AllocStatus::kInfeasible;
     if (saturated) return AllocStatus::kSaturated;
     return AllocStatus::kOk;

@@ -167,6 +167,7 @@ class TableView {
         view.corner_offset_[k] = (k >> 2) * stride_i + ((k >> 1) & 1) * stride_j + (k & 1) * stride_k;
       }
       for (int a = 0; a < 3; ++a) view.inv_scale_[a] = 1.0 / data.scale[a];
+      view.inv_first_shell_ = 1.0 / data.shells[0];
     } else {
       const double* axes[3] = {data.axis_x, data.axis_y, data.axis_n};
       const int sizes[3] = {data.size_x, data.size_y, data.size_n};
@@ -285,6 +286,8 @@ class TableView {
   constexpr bool shells() const noexcept { return shells_; }
   /// Shells: 1 / S_a.
   constexpr double inv_scale(int a) const noexcept { return inv_scale_[a]; }
+  /// Shells: 1 / s_1 (the first shell level).
+  constexpr double inv_first_shell() const noexcept { return inv_first_shell_; }
   /// Shells: flat node index of (face, i, j, shell k).
   constexpr long ShellNodeIndex(int face, int i, int j, int k) const noexcept {
     return ((static_cast<long>(face) * data_.face_points + i) * data_.face_points + j) * data_.shell_count + k;
@@ -388,6 +391,7 @@ class TableView {
   TableData data_{};
   Axis axes_[3]{};  // box: X, Y, N; shells: [0] is the face axis
   double inv_scale_[3] = {};
+  double inv_first_shell_ = 1.0;
   bool shells_ = false;
   long corner_offset_[8] = {};
   bool valid_ = false;
