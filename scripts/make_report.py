@@ -256,6 +256,9 @@ def main():
         rows.append([m["case"], f(m["rms_error"]["x"]), f(b["rms_error"]["x"]), f(m["rms_error"]["psi"]),
                      f(b["rms_error"]["psi"]), f(dp_totals(m)["travel"], 1), f(dp_totals(b)["travel"], 1),
                      f(dp_totals(m)["nint"], 2), f(dp_totals(b)["nint"], 2)])
+    r.w("The DP cases with either table (sizes: shells %d bytes, box %d bytes):" % (
+        os.path.getsize(os.path.join(runs, "shells.h5")), os.path.getsize(os.path.join(runs, "kajiwara2009.h5"))))
+    r.w()
     r.table(["DP case", "RMS x shells", "RMS x box", "RMS psi shells", "RMS psi box", "travel shells [rad]",
              "travel box [rad]", "integral of n shells", "integral of n box"], rows)
     sweep = os.path.join(runs, "accuracy-sweep", "sweep.csv")

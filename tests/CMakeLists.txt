@@ -47,6 +47,7 @@ target_compile_definitions(shells_test PRIVATE
 # No heap: this executable replaces malloc and operator new with counting versions.
 add_executable(runtime_noheap_test noheap_test.cpp alloc_counter.cpp)
 target_link_libraries(runtime_noheap_test PRIVATE thrustlut_runtime thrustlut_runtime_c kajiwara2009
+                      quad_azimuth_limited_shells
                       GTest::gtest_main thrustlut_warnings)
 target_include_directories(runtime_noheap_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 gtest_discover_tests(runtime_noheap_test PROPERTIES FAIL_REGULAR_EXPRESSION "${THRUSTLUT_TEST_FAIL_REGEX}")
@@ -91,7 +92,8 @@ set_tests_properties(install_staging PROPERTIES TIMEOUT 300)
 # The h5py snippets of docs/formats.md run against a generated table (issue 6).
 add_test(NAME docs_h5py_snippet
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/doc_snippet_test.py
-                 ${PROJECT_SOURCE_DIR}/docs/formats.md $<TARGET_PROPERTY:kajiwara2009,THRUSTLUT_TABLE_H5>)
+                 ${PROJECT_SOURCE_DIR}/docs/formats.md $<TARGET_PROPERTY:kajiwara2009,THRUSTLUT_TABLE_H5>
+                 $<TARGET_PROPERTY:kajiwara2009_shells,THRUSTLUT_TABLE_H5>)
 
 # The main job's pipeline (scripts/demo without build and timing) and its report (issue 6).
 add_test(NAME demo_report

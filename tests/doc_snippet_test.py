@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """Runs the h5py snippet of docs/formats.md on a generated table, so the documentation cannot rot.
 
-usage: doc_snippet_test.py DOCS/formats.md TABLE.h5
+usage: doc_snippet_test.py DOCS/formats.md TABLE.h5 [SHELL_TABLE.h5]
 The snippet must print the node's thrusts and pass its layout-hash assertion on the real table, and
-must fail that assertion on a copy whose layout was altered.
+must fail that assertion on a copy whose layout was altered. With a shell table, the shell snippet
+must evaluate it at seeded tau with a force error below 1e-12.
 """
 import os
 import re
@@ -29,7 +30,7 @@ def run(code, table, tmp):
     return subprocess.run([sys.executable, script, table], capture_output=True, text=True)
 
 
-def main(doc, table):
+def main(doc, table, shells=None):
     text = open(doc, encoding="utf-8").read()
     read = snippet(text, "h5py-snippet")
     check = snippet(text, "h5py-hash-snippet")
@@ -59,9 +60,17 @@ def main(doc, table):
             print("FAIL: the hash snippet accepted an altered layout")
             print(bad.stdout, bad.stderr)
             return 1
+        if shells:
+            code = snippet(text, "h5py-shells-snippet")
+            ok = run(code, shells, tmp)
+            print(ok.stdout, ok.stderr)
+            m = re.search(r"max force error ([0-9.eE+-]+)", ok.stdout)
+            if ok.returncode != 0 or not m or not float(m.group(1)) < 1e-12:
+                print("FAIL: the shell snippet does not evaluate the shell table exactly")
+                return 1
     print("PASS")
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1], sys.argv[2]))
+    sys.exit(main(sys.argv[1], sys.argv[2], sys.argv[3] if len(sys.argv) > 3 else None))

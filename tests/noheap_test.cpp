@@ -9,6 +9,8 @@
 #include "alloc_counter.hpp"
 #include "kajiwara2009.h"
 #include "kajiwara2009.hpp"
+#include "quad_azimuth_limited_shells.h"
+#include "quad_azimuth_limited_shells.hpp"
 #include "thrustlut/allocator.hpp"
 #include "thrustlut/runtime.h"
 
@@ -70,6 +72,34 @@ TEST(NoHeap, AllocatorCallsDoNotAllocate) {
   const long counted = test::AllocationCounter::End();
   EXPECT_TRUE(check.ok());
   EXPECT_EQ(counted, 0) << "runtime calls allocated " << counted << " times";
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+TEST(NoHeap, ShellTablesDoNotAllocateEither) {
+  // A limited shell table exercises every branch of the shell lookup (face, shells, saturation).
+  double sink = 0.0;
+  test::AllocationCounter::Begin();
+  TableCheck check;
+  const TableView view = TableView::Create(tables::quad_azimuth_limited_shells::kTable, &check);
+  Allocator allocator(view);
+  ThrusterCommand cmd[kMaxThrusters];
+  double produced[3];
+  const thrustlut_table table = thrustlut_quad_azimuth_limited_shells_table();
+  thrustlut_allocator alloc;
+  const int rc = thrustlut_allocator_init(&alloc, &table, -1.0, nullptr);
+  thrustlut_command ccmd[THRUSTLUT_MAX_THRUSTERS];
+  for (long k = 0; k < kCalls; ++k) {
+    double tau[3];
+    Tau(k, tau);
+    allocator.Allocate(tau, cmd, produced);
+    sink += cmd[1].thrust + produced[0];
+    thrustlut_allocate(&alloc, tau, ccmd, produced);
+    sink += ccmd[3].speed;
+  }
+  const long counted = test::AllocationCounter::End();
+  EXPECT_TRUE(check.ok());
+  ASSERT_EQ(rc, 0);
+  EXPECT_EQ(counted, 0) << "shell-table calls allocated " << counted << " times";
   EXPECT_TRUE(std::isfinite(sink));
 }
 
