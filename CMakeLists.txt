@@ -6,6 +6,31 @@ project(thrustlut VERSION 0.1.0
 option(THRUSTLUT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(THRUSTLUT_BUILD_BENCH "Build the Google Benchmark executable" ON)
 option(THRUSTLUT_WERROR "Treat warnings as errors" OFF)
+set(THRUSTLUT_SANITIZE "" CACHE STRING
+    "Sanitizers for every project target, a list such as address,undefined (allowed: address, undefined, leak)")
+
+# ---- sanitizers: -fsanitize=<list> on compile and link of every target defined below (libraries,
+# executables, tests, and the build-time table generator, so thrustlut_add_table runs instrumented).
+if(THRUSTLUT_SANITIZE)
+  string(REPLACE "," ";" _thrustlut_sanitizers "${THRUSTLUT_SANITIZE}")
+  if("address" IN_LIST _thrustlut_sanitizers AND "thread" IN_LIST _thrustlut_sanitizers)
+    message(FATAL_ERROR "THRUSTLUT_SANITIZE=${THRUSTLUT_SANITIZE}: address and thread cannot be combined "
+                        "(and thread is not supported here: allowed are address, undefined, leak)")
+  endif()
+  foreach(_s IN LISTS _thrustlut_sanitizers)
+    if(NOT _s MATCHES "^(address|undefined|leak)$")
+      message(FATAL_ERROR "THRUSTLUT_SANITIZE=${THRUSTLUT_SANITIZE}: unknown or unsupported sanitizer '${_s}' "
+                          "(allowed: address, undefined, leak, comma-separated, e.g. address,undefined)")
+    endif()
+  endforeach()
+  list(REMOVE_DUPLICATES _thrustlut_sanitizers)
+  list(JOIN _thrustlut_sanitizers "," _thrustlut_sanitize_list)
+  set(THRUSTLUT_SANITIZE_FLAGS -fsanitize=${_thrustlut_sanitize_list} -fno-sanitize-recover=all
+                               -fno-omit-frame-pointer)
+  add_compile_options(${THRUSTLUT_SANITIZE_FLAGS})
+  add_link_options(${THRUSTLUT_SANITIZE_FLAGS})
+  message(STATUS "thrustlut: sanitizers ${_thrustlut_sanitize_list}")
+endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
