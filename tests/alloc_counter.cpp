@@ -1,19 +1,12 @@
 // Replaces the global allocation functions of the test executable with counting ones. malloc and
 // friends are interposed by symbol (glibc's own implementations stay reachable as __libc_*), so
-// allocations from the C library, libstdc++ and libm are seen too, not only operator new.
+// allocations from the C library, libstdc++ and libm are seen too, not only operator new. Under
+// AddressSanitizer nothing is replaced: ASan's own allocation hook counts the same calls.
 #include "alloc_counter.hpp"
 
 #include <cstddef>
 #include <cstdlib>
 #include <new>
-
-extern "C" {
-void* __libc_malloc(size_t);
-void* __libc_calloc(size_t, size_t);
-void* __libc_realloc(void*, size_t);
-void* __libc_memalign(size_t, size_t);
-void __libc_free(void*);
-}
 
 namespace {
 thread_local bool g_counting = false;
@@ -33,6 +26,26 @@ long AllocationCounter::End() {
   return g_count;
 }
 }  // namespace thrustlut::test
+
+#if defined(__SANITIZE_ADDRESS__)
+// Under AddressSanitizer (THRUSTLUT_SANITIZE=address) the allocation functions must stay ASan's, or
+// its checks would not see this executable's heap: count through ASan's allocation hook instead,
+// which runs for every malloc/calloc/realloc/aligned allocation and every operator new.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*)(const volatile void*, size_t),
+                                                         void (*)(const volatile void*));
+namespace {
+void OnMalloc(const volatile void*, size_t) { Note(); }
+void OnFree(const volatile void*) {}
+[[maybe_unused]] const int g_hooks_installed = __sanitizer_install_malloc_and_free_hooks(OnMalloc, OnFree);
+}  // namespace
+#else
+extern "C" {
+void* __libc_malloc(size_t);
+void* __libc_calloc(size_t, size_t);
+void* __libc_realloc(void*, size_t);
+void* __libc_memalign(size_t, size_t);
+void __libc_free(void*);
+}
 
 extern "C" {
 void* malloc(size_t n) {
@@ -92,3 +105,4 @@ void operator delete(void* p, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete[](void* p, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete(void* p, size_t, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete[](void* p, size_t, std::align_val_t) noexcept { __libc_free(p); }
+#endif  // __SANITIZE_ADDRESS__

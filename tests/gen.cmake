@@ -14,3 +14,9 @@ thrustlut_add_gtest(gen_cli_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/cli_generate_
 # A test compiles a generated header as a controller's build would.
 target_compile_definitions(gen_cli_test PRIVATE THRUSTLUT_CXX_COMPILER="${CMAKE_CXX_COMPILER}"
                            THRUSTLUT_RUNTIME_INCLUDE="${PROJECT_SOURCE_DIR}/runtime/include")
+# GCC's manual (-fsanitize=address): sanitizers raise the rate of false -Wmaybe-uninitialized
+# warnings; GCC 12 gives one inside <regex> (std::function in _State) when this file is built
+# with THRUSTLUT_SANITIZE. The normal build keeps the warning (and -Werror).
+if(THRUSTLUT_SANITIZE)
+  target_compile_options(gen_cli_test PRIVATE -Wno-maybe-uninitialized)
+endif()
