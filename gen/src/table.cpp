@@ -24,7 +24,7 @@ void AppendF64(std::string* out, double v) {
 
 const char* Version() { return kVersionString; }
 
-std::string Sha256Hex(const std::string& bytes) {
+static std::string Sha256Hex(const std::string& bytes) {
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int length = 0;
   if (EVP_Digest(bytes.data(), bytes.size(), digest, &length, EVP_sha256(), nullptr) != 1) {
@@ -39,47 +39,33 @@ std::string Sha256Hex(const std::string& bytes) {
   return hex;
 }
 
-std::string LayoutSha256(const Layout& layout) {
-  // Canonical form (docs/formats.md): "thrustlut-layout-v2\0", u32 n, then per thruster u32 byte
-  // length + UTF-8 name, and x, y, mount_angle, max_swing, thrust_coefficient, max_thrust (+inf
-  // when unlimited), idle_thrust as f64; then u32 polygon_chords and u32 saturation policy code;
-  // all little-endian.
-  std::string bytes("thrustlut-layout-v2", 19);
+// Canonical layout bytes (docs/formats.md), all little-endian: the domain string
+// "thrustlut-layout-v<version>\0", u32 n, then per thruster u32 byte length + UTF-8 name and x, y,
+// mount_angle, max_swing, thrust_coefficient as f64. Version 2 adds max_thrust (+inf when
+// unlimited) and idle_thrust per thruster, then u32 polygon_chords and u32 saturation policy code.
+static std::string CanonicalLayoutHash(const Layout& layout, int version) {
+  std::string bytes(version == 1 ? "thrustlut-layout-v1" : "thrustlut-layout-v2", 19);
   bytes.push_back('\0');
   AppendU32(&bytes, static_cast<std::uint32_t>(layout.thrusters.size()));
   for (const Thruster& t : layout.thrusters) {
     AppendU32(&bytes, static_cast<std::uint32_t>(t.name.size()));
     bytes += t.name;
-    AppendF64(&bytes, t.x);
-    AppendF64(&bytes, t.y);
-    AppendF64(&bytes, t.mount_angle);
-    AppendF64(&bytes, t.max_swing);
-    AppendF64(&bytes, t.thrust_coefficient);
-    AppendF64(&bytes, t.max_thrust);
-    AppendF64(&bytes, t.idle_thrust);
+    for (double v : {t.x, t.y, t.mount_angle, t.max_swing, t.thrust_coefficient}) AppendF64(&bytes, v);
+    if (version == 2) {
+      AppendF64(&bytes, t.max_thrust);
+      AppendF64(&bytes, t.idle_thrust);
+    }
   }
-  AppendU32(&bytes, static_cast<std::uint32_t>(layout.polygon_chords));
-  AppendU32(&bytes, static_cast<std::uint32_t>(layout.saturation));
+  if (version == 2) {
+    AppendU32(&bytes, static_cast<std::uint32_t>(layout.polygon_chords));
+    AppendU32(&bytes, static_cast<std::uint32_t>(layout.saturation));
+  }
   return Sha256Hex(bytes);
 }
 
-std::string LayoutSha256V1(const Layout& layout) {
-  // Format v1: "thrustlut-layout-v1\0", u32 n, then per thruster u32 byte length + UTF-8 name, and
-  // x, y, mount_angle, max_swing, thrust_coefficient as f64; all little-endian.
-  std::string bytes("thrustlut-layout-v1", 19);
-  bytes.push_back('\0');
-  AppendU32(&bytes, static_cast<std::uint32_t>(layout.thrusters.size()));
-  for (const Thruster& t : layout.thrusters) {
-    AppendU32(&bytes, static_cast<std::uint32_t>(t.name.size()));
-    bytes += t.name;
-    AppendF64(&bytes, t.x);
-    AppendF64(&bytes, t.y);
-    AppendF64(&bytes, t.mount_angle);
-    AppendF64(&bytes, t.max_swing);
-    AppendF64(&bytes, t.thrust_coefficient);
-  }
-  return Sha256Hex(bytes);
-}
+std::string LayoutSha256(const Layout& layout) { return CanonicalLayoutHash(layout, 2); }
+
+std::string LayoutSha256V1(const Layout& layout) { return CanonicalLayoutHash(layout, 1); }
 
 Eigen::Vector3d Table::FaceDirection(int face, int i, int j) const {
   const int a = face / 2;
