@@ -20,3 +20,7 @@ target_compile_definitions(gen_cli_test PRIVATE THRUSTLUT_CXX_COMPILER="${CMAKE_
 if(THRUSTLUT_SANITIZE)
   target_compile_options(gen_cli_test PRIVATE -Wno-maybe-uninitialized)
 endif()
+
+# Objectives beyond the paper's (issue 12): layout keys, the bias allocation.
+thrustlut_add_gtest(gen_objective_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/objective_test.cpp
+                    LIBS thrustlut_solve thrustlut_model)

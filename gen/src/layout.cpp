@@ -112,10 +112,13 @@ class Reader {
 // Lines of each field, remembered so that range errors found after parsing can point at them.
 struct Lines {
   int name = 0;
-  std::vector<std::vector<int>> thruster;  // per thruster: name, x, y, mount, swing, k, max, idle
+  std::vector<std::vector<int>> thruster;  // per thruster: name, x, y, mount, swing, k, max, idle, weight
   int grid[3][3] = {};                     // per axis: min, max, points
   int thrusters = 0;
   int polygon_chords = 0;
+  int objective = 0;        // the objective key
+  int objective_bias = 0;   // objective.bias
+  std::string objective_bias_text;
   int grid_axis[3] = {};                   // line of each axis mapping
   // The numbers as written in the file (same order), so that messages quote them rather than a
   // degree-radian round trip (120 -> 119.99999999999999) or a 17-digit rendering (0.1).
@@ -185,6 +188,25 @@ void ValidateWithLines(const Layout& layout, const Lines& lines, const std::stri
             shown(i, 7, t.idle_thrust), "must be finite and >= 0 (force units)");
     Require(!(t.limited() && t.idle_thrust >= t.max_thrust), line_of(i, 7), source, p + ".idle_thrust",
             shown(i, 7, t.idle_thrust), "must be below max_thrust");
+    Require(std::isfinite(t.weight) && t.weight > 0.0, line_of(i, 8), source, p + ".weight",
+            shown(i, 8, t.weight), "must be finite and > 0 (1 = the paper's objective)");
+    Require(t.weight == 1.0 || layout.objective.kind != ObjectiveKind::kPower, line_of(i, 8), source,
+            p + ".weight", shown(i, 8, t.weight),
+            "applies to objective quadratic and biased only (the power objective weighs each unit by its "
+            "thrust coefficient)");
+  }
+  const Objective& objective = layout.objective;
+  if (objective.kind == ObjectiveKind::kBiased) {
+    const std::string bias_text =
+        lines.objective_bias_text.empty() ? FormatValue(objective.bias) : lines.objective_bias_text;
+    Require(std::isfinite(objective.bias) && objective.bias >= 0.0, lines.objective_bias, source, "objective.bias",
+            bias_text, "must be finite and >= 0 (force units: the largest thrust of b B)");
+    Require(objective.pattern.empty() || objective.pattern.size() == 2 * static_cast<size_t>(n), lines.objective,
+            source, "objective.pattern", std::to_string(objective.pattern.size()) + " numbers",
+            "must have 2 numbers (T~x, T~y in the mounting frame) per thruster: " + std::to_string(2 * n));
+    for (double v : objective.pattern) {
+      Require(std::isfinite(v), lines.objective, source, "objective.pattern", FormatValue(v), "must be finite");
+    }
   }
   Require(layout.polygon_chords >= kMinPolygonChords && layout.polygon_chords <= kMaxPolygonChords,
           lines.polygon_chords, source, "polygon_chords", std::to_string(layout.polygon_chords),
@@ -246,6 +268,15 @@ std::vector<double> Grid::FaceValues() const {
   return v;
 }
 
+const char* ToString(ObjectiveKind kind) {
+  switch (kind) {
+    case ObjectiveKind::kQuadratic: return "quadratic";
+    case ObjectiveKind::kBiased: return "biased";
+    case ObjectiveKind::kPower: return "power";
+  }
+  return "unknown";
+}
+
 const char* ToString(SaturationPolicy policy) {
   switch (policy) {
     case SaturationPolicy::kDirection: return "direction";
@@ -294,7 +325,7 @@ Layout ParseLayout(const std::string& yaml_text, const std::string& source) {
     throw InputError(s.str());
   }
   if (!root.IsDefined() || root.IsNull()) throw InputError(source + ": empty layout file");
-  r.CheckKeys(root, "", {"name", "description", "thrusters", "grid", "saturation", "polygon_chords"},
+  r.CheckKeys(root, "", {"name", "description", "thrusters", "grid", "saturation", "polygon_chords", "objective"},
               {"name", "thrusters"});
 
   Layout layout;
@@ -313,7 +344,7 @@ Layout ParseLayout(const std::string& yaml_text, const std::string& source) {
     const std::string p = "thrusters[" + std::to_string(index) + "]";
     const std::set<std::string> keys = {"name", "x", "y", "mount_angle_deg", "max_swing_deg", "thrust_coefficient"};
     std::set<std::string> allowed = keys;
-    allowed.insert({"max_thrust", "idle_thrust"});
+    allowed.insert({"max_thrust", "idle_thrust", "weight"});
     r.CheckKeys(item, p, allowed, keys);
     Thruster t;
     t.name = r.String(item["name"], p + ".name");
@@ -327,16 +358,18 @@ Layout ParseLayout(const std::string& yaml_text, const std::string& source) {
     t.thrust_coefficient = r.Number(item["thrust_coefficient"], q + ".thrust_coefficient");
     if (item["max_thrust"]) t.max_thrust = r.Number(item["max_thrust"], q + ".max_thrust");
     if (item["idle_thrust"]) t.idle_thrust = r.Number(item["idle_thrust"], q + ".idle_thrust");
+    if (item["weight"]) t.weight = r.Number(item["weight"], q + ".weight");
     layout.thrusters.push_back(t);
     lines.thruster.push_back({LineOf(item["name"]), LineOf(item["x"]), LineOf(item["y"]),
                               LineOf(item["mount_angle_deg"]), LineOf(item["max_swing_deg"]),
                               LineOf(item["thrust_coefficient"]), LineOf(item["max_thrust"]),
-                              LineOf(item["idle_thrust"])});
+                              LineOf(item["idle_thrust"]), LineOf(item["weight"])});
     lines.thruster_text.push_back({item["name"].Scalar(), item["x"].Scalar(), item["y"].Scalar(),
                                    item["mount_angle_deg"].Scalar(), item["max_swing_deg"].Scalar(),
                                    item["thrust_coefficient"].Scalar(),
                                    item["max_thrust"] ? item["max_thrust"].Scalar() : "",
-                                   item["idle_thrust"] ? item["idle_thrust"].Scalar() : ""});
+                                   item["idle_thrust"] ? item["idle_thrust"].Scalar() : "",
+                                   item["weight"] ? item["weight"].Scalar() : ""});
     ++index;
   }
 
@@ -350,6 +383,50 @@ Layout ParseLayout(const std::string& yaml_text, const std::string& source) {
       layout.saturation = SaturationPolicy::kYawFirst;
     } else {
       r.Fail(sat["policy"], "saturation.policy = '" + policy + "'", "must be one of direction, yaw-first");
+    }
+  }
+  if (root["objective"]) {
+    const YAML::Node obj = root["objective"];
+    lines.objective = LineOf(obj);
+    std::string kind;
+    if (obj.IsScalar()) {
+      kind = obj.Scalar();
+    } else {
+      r.CheckKeys(obj, "objective", {"kind", "bias", "pattern"}, {"kind"});
+      kind = r.String(obj["kind"], "objective.kind");
+    }
+    if (kind == "quadratic") {
+      layout.objective.kind = ObjectiveKind::kQuadratic;
+    } else if (kind == "power") {
+      layout.objective.kind = ObjectiveKind::kPower;
+    } else if (kind == "biased") {
+      layout.objective.kind = ObjectiveKind::kBiased;
+      if (!obj.IsMap() || !obj["bias"]) {
+        r.Fail(obj, "objective.bias", "missing required key (objective: {kind: biased, bias: <level in force units>})");
+      }
+    } else {
+      r.Fail(obj, std::string(obj.IsScalar() ? "objective" : "objective.kind") + " = '" + kind + "'",
+             "must be one of quadratic, biased, power");
+    }
+    if (obj.IsMap()) {
+      for (const char* key : {"bias", "pattern"}) {
+        if (obj[key] && layout.objective.kind != ObjectiveKind::kBiased) {
+          r.Fail(obj[key], std::string("objective.") + key, "applies to objective kind biased only");
+        }
+      }
+      if (obj["bias"]) {
+        layout.objective.bias = r.Number(obj["bias"], "objective.bias");
+        lines.objective_bias = LineOf(obj["bias"]);
+        lines.objective_bias_text = obj["bias"].Scalar();
+      }
+      if (obj["pattern"]) {
+        const YAML::Node pattern = obj["pattern"];
+        if (!pattern.IsSequence()) r.Fail(pattern, "objective.pattern", "must be a list of numbers");
+        int k = 0;
+        for (const YAML::Node& v : pattern) {
+          layout.objective.pattern.push_back(r.Number(v, "objective.pattern[" + std::to_string(k++) + "]"));
+        }
+      }
     }
   }
   if (root["polygon_chords"]) {

@@ -27,6 +27,9 @@ struct Thruster {
   double max_thrust = std::numeric_limits<double>::infinity();
   /// Absolute deadband (force units, >= 0): below it the runtime commands zero thrust, angle held.
   double idle_thrust = 0.0;
+  /// Weight w_i of the thruster in the quadratic and biased objectives (sum_i w_i |T~_i - b B_i|^2);
+  /// > 0, default 1. A larger weight makes the unit less preferred.
+  double weight = 1.0;
   bool limited() const { return max_thrust < std::numeric_limits<double>::infinity(); }
 };
 
@@ -74,6 +77,26 @@ struct Grid {
   std::vector<double> FaceValues() const;
 };
 
+/// What the node problem minimises (docs/allocation.md#objectives).
+enum class ObjectiveKind : std::int8_t {
+  kQuadratic = 0,  ///< sum_i w_i |T~_i|^2 (paper 001)
+  kBiased = 1,     ///< sum_i w_i |T~_i - b B_i|^2, B a bias allocation (A~ B = 0, inside every sector)
+  kPower = 2,      ///< sum_i |T~_i|^(3/2) / sqrt(k_i), proportional to the shaft power
+};
+/// "quadratic", "biased", "power".
+const char* ToString(ObjectiveKind kind);
+
+struct Objective {
+  ObjectiveKind kind = ObjectiveKind::kQuadratic;
+  /// Biased: the level b (force units, >= 0): b B has largest thrust b, since B is normalised to a
+  /// largest thrust of 1.
+  double bias = 0.0;
+  /// Biased: an explicit bias allocation B in mounting-frame components (T1x, T1y, ..., Tnx, Tny),
+  /// normalised when used; empty = computed from the layout (BiasPattern).
+  std::vector<double> pattern;
+  bool is_default() const { return kind == ObjectiveKind::kQuadratic; }
+};
+
 inline constexpr int kDefaultPolygonChords = 64;  // loses at most 0.12 % of capacity
 inline constexpr int kMinPolygonChords = 8;
 inline constexpr int kMaxPolygonChords = 1024;
@@ -88,12 +111,20 @@ struct Layout {
   /// Chords of the inscribed thrust polygon per full turn (each limited thruster's arc gets
   /// ceil(chords * 2 theta_bar / 2 pi) of them); capacity lost at worst: 1 - cos(pi / chords).
   int polygon_chords = kDefaultPolygonChords;
+  Objective objective;
   std::string source;  ///< file name (without folder) it was read from, for banners and messages
 
   /// True when some thruster has a max_thrust (the table then saturates).
   bool limited() const {
     for (const Thruster& t : thrusters) {
       if (t.limited()) return true;
+    }
+    return false;
+  }
+  /// True when some thruster's weight is not 1.
+  bool weighted() const {
+    for (const Thruster& t : thrusters) {
+      if (t.weight != 1.0) return true;
     }
     return false;
   }

@@ -1,0 +1,188 @@
+// Objectives beyond the paper's quadratic one (issue 12): the layout keys and the bias allocation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "fixtures.hpp"
+#include "thrustlut/allocation_model.hpp"
+#include "thrustlut/objective.hpp"
+
+namespace thrustlut {
+namespace {
+
+using test::kPaperYaml;
+using test::kQuadYaml;
+
+// Appends top-level YAML to a fixture layout.
+std::string With(const char* yaml, const std::string& extra) { return std::string(yaml) + extra; }
+
+// The message of the InputError that parsing (and, with `bias`, computing B) throws; "" if none.
+std::string ErrorOf(const std::string& yaml, bool bias = false) {
+  try {
+    const Layout layout = ParseLayout(yaml, "layout.yaml");
+    if (bias) ComputeBiasAllocation(layout);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(GenObjective, DefaultIsQuadraticWithUnitWeights) {
+  const Layout layout = ParseLayout(kPaperYaml, "paper.yaml");
+  EXPECT_EQ(layout.objective.kind, ObjectiveKind::kQuadratic);
+  EXPECT_FALSE(layout.weighted());
+  for (const Thruster& t : layout.thrusters) EXPECT_EQ(t.weight, 1.0);
+}
+
+TEST(GenObjective, ParsesEveryKind) {
+  EXPECT_EQ(ParseLayout(With(kPaperYaml, "objective: power\n"), "p.yaml").objective.kind, ObjectiveKind::kPower);
+  EXPECT_EQ(ParseLayout(With(kPaperYaml, "objective: quadratic\n"), "p.yaml").objective.kind,
+            ObjectiveKind::kQuadratic);
+  const Layout biased = ParseLayout(With(kPaperYaml, "objective: {kind: biased, bias: 0.05}\n"), "p.yaml");
+  EXPECT_EQ(biased.objective.kind, ObjectiveKind::kBiased);
+  EXPECT_EQ(biased.objective.bias, 0.05);
+  EXPECT_TRUE(biased.objective.pattern.empty());
+  const Layout given =
+      ParseLayout(With(kPaperYaml, "objective: {kind: biased, bias: 0.1, pattern: [1, 0, 1, 0, 1, 0]}\n"), "p.yaml");
+  EXPECT_EQ(given.objective.pattern.size(), 6u);
+}
+
+TEST(GenObjective, RefusesBadObjectives) {
+  struct Case {
+    const char* extra;
+    const char* expected;  // part of the message
+  };
+  const Case cases[] = {
+      {"objective: cubic\n", "layout.yaml:10: objective = 'cubic': must be one of quadratic, biased, power"},
+      {"objective: {kind: fastest}\n", "objective.kind = 'fastest': must be one of quadratic, biased, power"},
+      {"objective: {kind: biased}\n", "objective.bias: missing required key"},
+      {"objective: biased\n", "objective.bias: missing required key"},
+      {"objective: {kind: biased, bias: -0.05}\n", "layout.yaml:10: objective.bias = -0.05: must be finite and >= 0"},
+      {"objective: {kind: biased, bias: .nan}\n", "objective.bias = .nan: must be finite"},
+      {"objective: {kind: biased, bias: 0.1, pattern: [1, 0, 1]}\n",
+       "objective.pattern = 3 numbers: must have 2 numbers (T~x, T~y in the mounting frame) per thruster: 6"},
+      {"objective: {kind: biased, bias: 0.1, pattern: 1}\n", "objective.pattern: must be a list of numbers"},
+      {"objective: {kind: power, bias: 0.1}\n", "objective.bias: applies to objective kind biased only"},
+      {"objective: {kind: biased, bias: 0.1, level: 2}\n", "objective.level: unknown key"},
+  };
+  for (const Case& c : cases) {
+    const std::string message = ErrorOf(With(kPaperYaml, c.extra));
+    EXPECT_NE(message.find(c.expected), std::string::npos) << c.extra << " gave: " << message;
+  }
+}
+
+TEST(GenObjective, RefusesBadWeights) {
+  std::string yaml = kPaperYaml;
+  const std::string bow = "thrust_coefficient: 10}\ngrid";
+  const size_t at = yaml.find(bow);
+  ASSERT_NE(at, std::string::npos);
+  for (const char* w : {"0", "-1", ".inf"}) {
+    std::string bad = yaml;
+    bad.replace(at, bow.size() - 5, std::string("thrust_coefficient: 10, weight: ") + w + "}");
+    const std::string message = ErrorOf(bad);
+    EXPECT_NE(message.find("thrusters[2] (\"bow\").weight"), std::string::npos) << w << ": " << message;
+    EXPECT_NE(message.find("must be finite"), std::string::npos) << w << ": " << message;
+  }
+  std::string power = yaml;
+  power.replace(at, bow.size() - 5, "thrust_coefficient: 10, weight: 2}");
+  power += "objective: power\n";
+  EXPECT_NE(ErrorOf(power).find("applies to objective quadratic and biased only"), std::string::npos)
+      << ErrorOf(power);
+  std::string good = yaml;
+  good.replace(at, bow.size() - 5, "thrust_coefficient: 10, weight: 2.5}");
+  const Layout layout = ParseLayout(good, "w.yaml");
+  EXPECT_EQ(layout.thrusters[2].weight, 2.5);
+  EXPECT_TRUE(layout.weighted());
+}
+
+// Largest thrust of an allocation.
+double Largest(const Eigen::VectorXd& t) {
+  double m = 0.0;
+  for (int i = 0; i < static_cast<int>(t.size()) / 2; ++i) m = std::fmax(m, std::hypot(t(2 * i), t(2 * i + 1)));
+  return m;
+}
+
+// A~ B = 0, inside every sector, largest thrust 1 -- checked against an independent A~.
+void ExpectBiasAllocation(const Layout& layout, const BiasAllocation& b) {
+  const Eigen::MatrixXd A = test::ReferenceA(layout);
+  ASSERT_EQ(b.B.size(), A.cols());
+  EXPECT_LE((A * b.B).cwiseAbs().maxCoeff(), kBiasForceTolerance);
+  EXPECT_NEAR(Largest(b.B), 1.0, 1e-15);
+  for (size_t i = 0; i < layout.thrusters.size(); ++i) {
+    const double theta = std::atan2(b.B(2 * i + 1), b.B(2 * i));
+    EXPECT_LE(std::fabs(theta), layout.thrusters[i].max_swing + 1e-12) << "thruster " << i;
+  }
+}
+
+// Paper layout: the mounts are 120 deg apart and the two aft moments cancel, so equal thrust
+// along every mount produces nothing -- and that is the allocation closest to it.
+TEST(GenObjective, PaperBiasIsEqualThrustAlongEveryMount) {
+  const Layout layout = ParseLayout(With(kPaperYaml, "objective: {kind: biased, bias: 0.05}\n"), "p.yaml");
+  const BiasAllocation b = ComputeBiasAllocation(layout);
+  EXPECT_TRUE(b.computed);
+  ExpectBiasAllocation(layout, b);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(b.B(2 * i), 1.0, 1e-12) << "thruster " << i;
+    EXPECT_NEAR(b.B(2 * i + 1), 0.0, 1e-12) << "thruster " << i;
+  }
+}
+
+// Quad layout: diagonal mounts, symmetric arms: also equal thrust along each mount.
+TEST(GenObjective, QuadBiasIsEqualThrustAlongEveryMount) {
+  const Layout layout = ParseLayout(With(kQuadYaml, "objective: {kind: biased, bias: 0.05}\n"), "q.yaml");
+  const BiasAllocation b = ComputeBiasAllocation(layout);
+  ExpectBiasAllocation(layout, b);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(b.B(2 * i), 1.0, 1e-12) << "thruster " << i;
+}
+
+// An asymmetric layout: B is not U, but still produces nothing and stays inside the sectors.
+TEST(GenObjective, AsymmetricLayoutBiasProducesNothing) {
+  std::string yaml = kQuadYaml;
+  const std::string from = "    x: 1.0\n    y: 0.4\n    mount_angle_deg: 45";
+  const size_t at = yaml.find(from);
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, from.size(), "    x: 1.7\n    y: 0.9\n    mount_angle_deg: 70");
+  const Layout layout = ParseLayout(yaml + "objective: {kind: biased, bias: 0.05}\n", "a.yaml");
+  const BiasAllocation b = ComputeBiasAllocation(layout);
+  ExpectBiasAllocation(layout, b);
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(8);
+  for (int i = 0; i < 4; ++i) u(2 * i) = 1.0;
+  EXPECT_GT((b.B - u).cwiseAbs().maxCoeff(), 1e-3) << "equal thrust along the mounts produces force here";
+  double smallest = 1.0;
+  for (int i = 0; i < 4; ++i) smallest = std::fmin(smallest, std::hypot(b.B(2 * i), b.B(2 * i + 1)));
+  EXPECT_GT(smallest, 0.1) << "every unit should carry part of the bias";
+}
+
+TEST(GenObjective, ExplicitPatternIsProjectedAndNormalised) {
+  // Typed decimals: A~ B = 0 only to ~1e-7; the pattern is projected onto the null space.
+  const Layout layout = ParseLayout(
+      With(kPaperYaml, "objective: {kind: biased, bias: 0.1, pattern: [2, 0, 2.0000001, 0, 2, 0]}\n"), "p.yaml");
+  const BiasAllocation b = ComputeBiasAllocation(layout);
+  EXPECT_FALSE(b.computed);
+  ExpectBiasAllocation(layout, b);
+}
+
+TEST(GenObjective, RefusesPatternsThatProduceForceOrLeaveASector) {
+  const std::string force =
+      ErrorOf(With(kPaperYaml, "objective: {kind: biased, bias: 0.1, pattern: [1, 0, 1, 0, 0, 0]}\n"), true);
+  EXPECT_NE(force.find("layout.yaml: objective.pattern: produces force (X, Y, N) = ("), std::string::npos) << force;
+  EXPECT_NE(force.find("must produce no force and no moment"), std::string::npos) << force;
+  // All three pushing backwards: no force (the sum still cancels) but outside the aft sectors.
+  const std::string sector =
+      ErrorOf(With(kPaperYaml, "objective: {kind: biased, bias: 0.1, pattern: [-1, 0, -1, 0, -1, 0]}\n"), true);
+  EXPECT_NE(sector.find("points at 180 deg from its mount, outside its sector of +-"), std::string::npos)
+      << sector;
+  const std::string zero =
+      ErrorOf(With(kPaperYaml, "objective: {kind: biased, bias: 0.1, pattern: [0, 0, 0, 0, 0, 0]}\n"), true);
+  EXPECT_NE(zero.find("every thrust is 0"), std::string::npos) << zero;
+}
+
+// Two thrusters that can only push forward cannot push against each other.
+TEST(GenObjective, RefusesALayoutWithoutBias) {
+  const std::string message = ErrorOf(With(test::kInfeasibleYaml, "objective: {kind: biased, bias: 0.1}\n"), true);
+  EXPECT_NE(message.find("this layout has no bias allocation"), std::string::npos) << message;
+}
+
+}  // namespace
+}  // namespace thrustlut
