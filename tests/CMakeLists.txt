@@ -110,3 +110,11 @@ add_test(NAME docs_cli_reference
 # Markdown link and #anchor resolves.
 add_test(NAME docs_links
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs_links_test.py ${PROJECT_SOURCE_DIR})
+
+# ---- biased objective (issue 12)
+thrustlut_add_gtest(biased_test SOURCES biased_test.cpp
+                    LIBS thrustlut_runtime thrustlut_runtime_c thrustlut_table_io thrustlut_solve
+                         kajiwara2009_biased kajiwara2009_limited_biased)
+target_compile_definitions(biased_test PRIVATE
+  KAJIWARA_BIASED_H5="$<TARGET_PROPERTY:kajiwara2009_biased,THRUSTLUT_TABLE_H5>"
+  KAJIWARA_LIMITED_BIASED_H5="$<TARGET_PROPERTY:kajiwara2009_limited_biased,THRUSTLUT_TABLE_H5>")

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 namespace thrustlut {
 namespace {
@@ -11,8 +12,12 @@ constexpr double kHalfPi = 1.57079632679489661923;
 
 AllocationModel::AllocationModel(const Layout& layout) {
   BuildAG(layout);
+  // Weights (docs/allocation.md#objectives): with Sigma = diag(w_i^-1/2) per thruster, the SVD of
+  // A~ Sigma gives P_w, V2_w with sum_i w_i |T~_i|^2 = |P_w tau|^2 + |c|^2 for T~ = Sigma (P_w tau +
+  // V2_w c). P = Sigma P_w and V2 = Sigma V2_w keep T~ = P tau + V2 c and the node QP min |c|^2 as
+  // they are; with every weight 1, Sigma = I and nothing changes (bit for bit).
   // One-off SVD on a dynamic matrix (a fixed-size JacobiSVD trips a GCC 12 false warning).
-  const Eigen::MatrixXd A = A_;
+  const Eigen::MatrixXd A = A_ * sigma_w_.asDiagonal();
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
   sigma_ = svd.singularValues().head<3>();
   if (!(sigma_(2) > kRankTolerance * sigma_(0))) {
@@ -26,14 +31,14 @@ AllocationModel::AllocationModel(const Layout& layout) {
   const Eigen::MatrixXd& U = svd.matrixU();
   const Eigen::MatrixXd& V = svd.matrixV();
   // P = V1 S1^-1 U^T (paper 001 §2.2, eq. (2), first term).
-  P_ = V.leftCols(3) * sigma_.cwiseInverse().asDiagonal() * U.transpose();
-  V2_ = V.rightCols(null_dim());
+  P_ = sigma_w_.asDiagonal() * (V.leftCols(3) * sigma_.cwiseInverse().asDiagonal() * U.transpose());
+  V2_ = sigma_w_.asDiagonal() * V.rightCols(null_dim());
   BuildConstraints();
 }
 
 AllocationModel::AllocationModel(const Layout& layout, const RowMatrix& P, const RowMatrix& V2) {
   BuildAG(layout);
-  const Eigen::MatrixXd A = A_;
+  const Eigen::MatrixXd A = A_ * sigma_w_.asDiagonal();
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(A);
   sigma_ = svd.singularValues().head<3>();
   if (P.rows() != 2 * n_ || P.cols() != 3 || V2.rows() != 2 * n_ || V2.cols() != null_dim()) {
@@ -66,12 +71,18 @@ void AllocationModel::BuildAG(const Layout& layout) {
     rows += chords_.back();
   }
   limited_ = layout.limited();
+  weighted_ = layout.weighted();
   G_ = RowMatrix::Zero(rows, 2 * n_);
   h_ = Eigen::VectorXd::Zero(rows);
+  sigma_w_.resize(2 * n_);
+  weight_.resize(2 * n_);
+  bias_ = Eigen::VectorXd::Zero(2 * n_);
   g_thruster_.assign(static_cast<size_t>(rows), 0);
   int next = 2 * n_;
   for (int i = 0; i < n_; ++i) {
     const Thruster& t = layout.thrusters[static_cast<size_t>(i)];
+    weight_(2 * i) = weight_(2 * i + 1) = t.weight;
+    sigma_w_(2 * i) = sigma_w_(2 * i + 1) = t.weight == 1.0 ? 1.0 : 1.0 / std::sqrt(t.weight);
     // Columns 2i, 2i+1: [1 0; 0 1; -y_i x_i] R(delta_i0) (paper 001 §2.1, eq. (1)).
     Eigen::Matrix<double, 3, 2> arm;
     arm << 1.0, 0.0, 0.0, 1.0, -t.y, t.x;
@@ -156,12 +167,32 @@ void AllocationModel::BuildConstraints() {
     const int g = g_row_[static_cast<size_t>(k)];
     B_.row(k) = G_.row(g) * V2_;
     D_.row(k) = -(G_.row(g) * P_);
-    e_(k) = h_(g);
+    // Biased objective: the QP's variable is c of T~ - b B, so each row's offset loses G_r b B.
+    e_(k) = h_(g) - G_.row(g).dot(bias_);
   }
 }
 
+void AllocationModel::SetBias(const Eigen::VectorXd& bias) {
+  if (bias.size() != 2 * n_) throw std::invalid_argument("AllocationModel::SetBias: wrong size");
+  bias_ = bias;
+  biased_ = bias_.cwiseAbs().maxCoeff() > 0.0;
+  BuildConstraints();
+}
+
 Eigen::VectorXd AllocationModel::Thrust(const Eigen::Vector3d& tau, const Eigen::VectorXd& c) const {
-  return P_ * tau + V2_ * c;
+  Eigen::VectorXd t = P_ * tau + V2_ * c;
+  t += bias_;
+  return t;
+}
+
+double AllocationModel::Objective(const Eigen::VectorXd& thrust) const {
+  if (!weighted_ && !biased_) return thrust.squaredNorm();
+  return (thrust - bias_).cwiseAbs2().dot(weight_);
+}
+
+Eigen::VectorXd AllocationModel::Coefficients(const Eigen::VectorXd& thrust) const {
+  // V2^T W V2 = I and V2^T W P = 0 (Sigma^-2 = W), so c = V2^T W (T~ - b B).
+  return V2_.transpose() * (weight_.asDiagonal() * (thrust - bias_));
 }
 
 }  // namespace thrustlut

@@ -127,12 +127,21 @@ std::string GenerateCppHeader(const Table& t) {
     Array(s, "inline constexpr double kShells[kShellCount]", t.shells.data(), t.shells.size(), 4, hex);
     Array(s, "inline constexpr double kScale[3]", t.scale_axes, 3, 3, hex);
   }
+  if (t.is_bias_shells()) {
+    s << "// Bias shells: the levels above are kappa of (|tau| : b); reference and default bias level (N).\n";
+    s << "inline constexpr double kBiasReference = " << Hex(t.bias_reference) << ";\n";
+    s << "inline constexpr double kBiasLevel = " << Hex(t.layout.objective.bias) << ";\n";
+  }
   s << "\n/// The table, ready for thrustlut::TableView::Create.\n";
   s << "inline constexpr ::thrustlut::TableData kTable = {\n"
        "    kThrusters, kSizeX, kSizeY, kSizeN, kAxisX, kAxisY, kAxisN, kT, kStatus, kA, kP,\n"
        "    kMountAngle, kMaxSwing, kThrustCoefficient, kMaxThrust, kIdleThrust,\n"
        "    static_cast<std::int8_t>(kSaturation)";
-  if (t.is_shells()) s << ",\n    1, kFacePoints, kFaceAxis, kShellCount, kShells, kScale";
+  if (t.is_bias_shells()) {
+    s << ",\n    2, kFacePoints, kFaceAxis, kShellCount, kShells, kScale, kBiasReference, kBiasLevel";
+  } else if (t.is_shells()) {
+    s << ",\n    1, kFacePoints, kFaceAxis, kShellCount, kShells, kScale";
+  }
   s << "};\n\n";
   s << "}  // namespace thrustlut::tables::" << ns << "\n";
   return s.str();
@@ -194,7 +203,7 @@ std::string GenerateCHeader(const Table& t) {
     << "  t.size_y = " << t.axis_y.size() << ";\n"
     << "  t.size_n = " << t.axis_n.size() << ";\n"
     << "  t.saturation = " << static_cast<int>(t.layout.saturation) << ";\n"
-    << "  t.grid_kind = " << (t.is_shells() ? 1 : 0) << ";\n"
+    << "  t.grid_kind = " << (t.is_bias_shells() ? 2 : (t.is_shells() ? 1 : 0)) << ";\n"
     << "  t.face_points = " << t.face_axis.size() << ";\n"
     << "  t.shell_count = " << t.shells.size() << ";\n";
   if (t.is_shells()) {
@@ -202,6 +211,8 @@ std::string GenerateCHeader(const Table& t) {
   } else {
     s << "  t.face_axis = 0;\n  t.shells = 0;\n  t.scale = 0;\n";
   }
+  s << "  t.bias_reference = " << Hex(t.bias_reference) << ";\n"
+    << "  t.bias_level = " << Hex(t.is_bias_shells() ? t.layout.objective.bias : 0.0) << ";\n";
   for (const char* f : {"axis_x", "axis_y", "axis_n", "T", "status", "A", "P", "mount_angle", "max_swing",
                         "thrust_coefficient", "max_thrust", "idle_thrust"}) {
     s << "  t." << f << " = " << p << f << ";\n";

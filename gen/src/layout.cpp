@@ -117,6 +117,7 @@ struct Lines {
   int thrusters = 0;
   int polygon_chords = 0;
   int objective = 0;        // the objective key
+  int grid_kind = 0;        // grid.kind
   int objective_bias = 0;   // objective.bias
   std::string objective_bias_text;
   int grid_axis[3] = {};                   // line of each axis mapping
@@ -207,6 +208,16 @@ void ValidateWithLines(const Layout& layout, const Lines& lines, const std::stri
     for (double v : objective.pattern) {
       Require(std::isfinite(v), lines.objective, source, "objective.pattern", FormatValue(v), "must be finite");
     }
+    // Without thrust limits the allocation is homogeneous in (tau, b) jointly, and one shell table
+    // over directions x (|tau| : b) serves every demand and every run-time level; with limits it is
+    // not, and a box table holds the layout's level (docs/allocation.md#biased-tables).
+    Require(layout.limited() || layout.grid.kind == GridKind::kShells, lines.grid_kind, source, "grid.kind",
+            ToString(layout.grid.kind),
+            "must be shells for objective biased without thrust limits (the bias-shell table serves every demand "
+            "and every run-time bias level: grid: {kind: shells, face_points: M, shells: K})");
+    Require(!layout.limited() || layout.grid.kind == GridKind::kBox, lines.grid_kind, source, "grid.kind",
+            ToString(layout.grid.kind),
+            "must be box for objective biased with thrust limits (the table holds the layout's bias level)");
   }
   Require(layout.polygon_chords >= kMinPolygonChords && layout.polygon_chords <= kMaxPolygonChords,
           lines.polygon_chords, source, "polygon_chords", std::to_string(layout.polygon_chords),
@@ -442,6 +453,7 @@ Layout ParseLayout(const std::string& yaml_text, const std::string& source) {
     const YAML::Node grid = root["grid"];
     r.CheckKeys(grid, "grid", {"X", "Y", "N", "kind", "face_points", "shells", "face_spacing"}, {});
     if (grid["kind"]) {
+      lines.grid_kind = LineOf(grid["kind"]);
       const std::string kind = r.String(grid["kind"], "grid.kind");
       if (kind == "box") {
         layout.grid.kind = GridKind::kBox;

@@ -103,4 +103,19 @@ BiasAllocation ComputeBiasAllocation(const Layout& layout) {
   return out;
 }
 
+std::vector<AllocationModel> BiasLevelModels(const Table& t, const AllocationModel& base) {
+  std::vector<AllocationModel> models;
+  if (t.bias_pattern.empty()) {
+    models.push_back(base);
+    return models;
+  }
+  const Eigen::Map<const Eigen::VectorXd> B(t.bias_pattern.data(), static_cast<Eigen::Index>(t.bias_pattern.size()));
+  const long levels = t.is_bias_shells() ? static_cast<long>(t.shells.size()) : 1;
+  for (long k = 0; k < levels; ++k) {
+    models.push_back(base);
+    models.back().SetBias(t.BiasAt(k) * B);
+  }
+  return models;
+}
+
 }  // namespace thrustlut

@@ -59,6 +59,21 @@ static std::string CanonicalLayoutHash(const Layout& layout, int version) {
   if (version == 2) {
     AppendU32(&bytes, static_cast<std::uint32_t>(layout.polygon_chords));
     AppendU32(&bytes, static_cast<std::uint32_t>(layout.saturation));
+    // Objectives (issue 12) extend the serialisation only when used, so that every quadratic,
+    // unweighted layout keeps the hash it had: a tag, the kind, the level, the given pattern
+    // (count, values), then the weights when any is not 1.
+    if (!layout.objective.is_default() || layout.weighted()) {
+      bytes += std::string("objective", 9);
+      bytes.push_back('\0');
+      AppendU32(&bytes, static_cast<std::uint32_t>(layout.objective.kind));
+      AppendF64(&bytes, layout.objective.bias);
+      AppendU32(&bytes, static_cast<std::uint32_t>(layout.objective.pattern.size()));
+      for (double v : layout.objective.pattern) AppendF64(&bytes, v);
+      AppendU32(&bytes, layout.weighted() ? 1u : 0u);
+      if (layout.weighted()) {
+        for (const Thruster& t : layout.thrusters) AppendF64(&bytes, t.weight);
+      }
+    }
   }
   return Sha256Hex(bytes);
 }
@@ -87,7 +102,8 @@ Eigen::Vector3d Table::TauAt(long k) const {
     const long i = (k / (K * m)) % m;
     const long face = k / (K * m * m);
     const Eigen::Vector3d p = FaceDirection(static_cast<int>(face), static_cast<int>(i), static_cast<int>(j));
-    const double s = shells[static_cast<size_t>(shell)];
+    double s = shells[static_cast<size_t>(shell)];
+    if (is_bias_shells() && s > 1.0) s = 1.0;  // kappa > 1: |tau|_c = 1, the bias falls instead
     return {s * scale_axes[0] * p(0), s * scale_axes[1] * p(1), s * scale_axes[2] * p(2)};
   }
   const long ny = static_cast<long>(axis_y.size());
@@ -102,13 +118,22 @@ void Table::SyncThrusterArrays() {
   thrust_coefficient.clear();
   max_thrust.clear();
   idle_thrust.clear();
+  weight.clear();
   for (const Thruster& t : layout.thrusters) {
     mount_angle.push_back(t.mount_angle);
     max_swing.push_back(t.max_swing);
     thrust_coefficient.push_back(t.thrust_coefficient);
     max_thrust.push_back(t.max_thrust);
     idle_thrust.push_back(t.idle_thrust);
+    weight.push_back(t.weight);
   }
+}
+
+double Table::BiasAt(long k) const {
+  if (layout.objective.kind != ObjectiveKind::kBiased) return 0.0;
+  if (!is_bias_shells()) return layout.objective.bias;
+  const double kappa = shells[static_cast<size_t>(k % static_cast<long>(shells.size()))];
+  return kappa <= 1.0 ? bias_reference : (2.0 - kappa) * bias_reference;
 }
 
 void Table::SyncCoefficients() {
@@ -116,9 +141,19 @@ void Table::SyncCoefficients() {
   const int w = 2 * thrusters();
   const long count = nodes();
   c.assign(static_cast<size_t>(count) * m, 0.0);
+  Eigen::VectorXd weights = Eigen::VectorXd::Ones(w);
+  for (int i = 0; i < thrusters(); ++i) weights(2 * i) = weights(2 * i + 1) = layout.thrusters[static_cast<size_t>(i)].weight;
+  const bool biased = !bias_pattern.empty();
+  const Eigen::Map<const Eigen::VectorXd> pattern(biased ? bias_pattern.data() : T.data(), biased ? w : 0);
   for (long k = 0; k < count; ++k) {
     const Eigen::Map<const Eigen::VectorXd> t(T.data() + k * w, w);
-    Eigen::Map<Eigen::VectorXd>(c.data() + k * m, m) = V2.transpose() * t;
+    if (biased || layout.weighted()) {
+      Eigen::VectorXd shifted = t;
+      if (biased) shifted -= BiasAt(k) * pattern;
+      Eigen::Map<Eigen::VectorXd>(c.data() + k * m, m) = V2.transpose() * (weights.asDiagonal() * shifted);
+    } else {
+      Eigen::Map<Eigen::VectorXd>(c.data() + k * m, m) = V2.transpose() * t;
+    }
   }
 }
 
@@ -126,7 +161,9 @@ TableData Table::Data() const {
   TableData d;
   d.thrusters = thrusters();
   if (is_shells()) {
-    d.grid_kind = 1;
+    d.grid_kind = is_bias_shells() ? 2 : 1;
+    d.bias_reference = bias_reference;
+    d.bias_level = is_bias_shells() ? layout.objective.bias : 0.0;
     d.face_points = static_cast<int>(face_axis.size());
     d.face_axis = face_axis.data();
     d.shell_count = static_cast<int>(shells.size());

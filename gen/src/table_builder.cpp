@@ -6,15 +6,19 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
 #include <vector>
+
+#include "thrustlut/objective.hpp"
 
 namespace thrustlut {
 namespace {
@@ -67,7 +71,7 @@ void Record(const AllocationModel& model, const NodeSolution& s, NodeRecord* out
   for (int k = 0; k < 2 * model.thrusters(); ++k) r.T[k] = thrust(k);
   for (int a = 0; a < 3; ++a) r.target[a] = s.target(a);
   r.scale = s.scale;
-  r.objective = thrust.squaredNorm();
+  r.objective = model.Objective(thrust);
   r.max_violation = s.max_violation;
   r.kkt_residual = s.kkt_residual;
   r.iterations = s.iterations;
@@ -135,9 +139,13 @@ long ShellOwner(const Table& t, int face, int i, int j, int k) {
 
 // Solves face f of a shell table: rows i, serpentine over j, shell by shell outwards; each node's
 // guesses are the previous node's active set and the one of the same (j, k) in the previous row.
-void SolveFace(const AllocationModel& model, const Table& t, int face, const BuildOptions& options,
+// `models` has one model per shell level (bias-shell tables: the level's bias) or just one.
+void SolveFace(const std::vector<AllocationModel>& models, const Table& t, int face, const BuildOptions& options,
                NodeRecord* records, std::atomic<long>* done) {
-  NodeSolver solver(model, options.solver, t.layout.saturation);
+  std::vector<std::unique_ptr<NodeSolver>> solvers;
+  for (const AllocationModel& model : models) {
+    solvers.push_back(std::make_unique<NodeSolver>(model, options.solver, t.layout.saturation));
+  }
   const int m = static_cast<int>(t.face_axis.size());
   const int K = static_cast<int>(t.shells.size());
   std::vector<qp::ActiveSet> row(static_cast<size_t>(m) * K);
@@ -149,6 +157,9 @@ void SolveFace(const AllocationModel& model, const Table& t, int face, const Bui
       for (int k = 0; k < K; ++k) {
         const long index = t.ShellIndex(face, i, j, k);
         const Eigen::Vector3d tau = t.TauAt(index);
+        const size_t level = std::min(static_cast<size_t>(k), models.size() - 1);
+        NodeSolver& solver = *solvers[level];
+        const AllocationModel& model = models[level];
         NodeSolution s;
         if (options.continuation && have_previous) {
           qp::ActiveSet guesses[2] = {previous, qp::ActiveSet()};
@@ -212,7 +223,7 @@ Layout ResolveGrid(const Layout& layout, const AllocationModel& model) {
 
 Table BuildTable(const Layout& layout_in, const BuildOptions& options, BuildStats* stats) {
   const auto start = std::chrono::steady_clock::now();
-  const AllocationModel model(layout_in);
+  AllocationModel model(layout_in);
   const Layout layout = ResolveGrid(layout_in, model);
   Table t;
   t.layout = layout;
@@ -255,7 +266,26 @@ Table BuildTable(const Layout& layout_in, const BuildOptions& options, BuildStat
     t.axis_y = layout.grid.Y.Values();
     t.axis_n = layout.grid.N.Values();
   }
+  // Biased objective (docs/allocation.md#biased-tables): the bias allocation B; a limited table
+  // holds the layout's level, a bias-shell table one level per shell.
+  if (layout.objective.kind == ObjectiveKind::kBiased) {
+    const BiasAllocation bias = ComputeBiasAllocation(layout);
+    t.bias_pattern.assign(bias.B.data(), bias.B.data() + bias.B.size());
+    if (t.is_bias_shells()) {
+      double largest_scale = 0.0;
+      for (double sa : t.scale_axes) largest_scale = std::max(largest_scale, sa);
+      t.bias_reference = layout.objective.bias > 0.0 ? layout.objective.bias : kDefaultBiasReference * largest_scale;
+      // Levels kappa: 0 (tau = 0, b = b_ref), K up to 1 (|tau|_c = kappa, b = b_ref), K more up
+      // to 2 (|tau|_c = 1, b = (2 - kappa) b_ref; 2 is the quadratic objective's direction).
+      const int K = layout.grid.shells;
+      t.shells.assign(1, 0.0);
+      for (int k = 1; k <= K; ++k) t.shells.push_back(static_cast<double>(k) / K);
+      for (int k = 1; k <= K; ++k) t.shells.push_back(k == K ? 2.0 : 1.0 + static_cast<double>(k) / K);
+      t.shells[static_cast<size_t>(K)] = 1.0;
+    }
+  }
   t.SyncThrusterArrays();
+  const std::vector<AllocationModel> level_models = BiasLevelModels(t, model);
   const long nodes = t.nodes();
   const int w2 = 2 * t.thrusters();
 
@@ -290,9 +320,9 @@ Table BuildTable(const Layout& layout_in, const BuildOptions& options, BuildStat
       try {
         for (int ix = w; ix < nx; ix += jobs) {
           if (t.is_shells()) {
-            SolveFace(model, t, ix, options, records, &header->done_nodes);
+            SolveFace(level_models, t, ix, options, records, &header->done_nodes);
           } else {
-            SolveSlice(model, t, ix, options, records, &header->done_nodes);
+            SolveSlice(level_models.front(), t, ix, options, records, &header->done_nodes);
           }
         }
       } catch (const std::exception& e) {

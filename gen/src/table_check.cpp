@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <sstream>
 
 #include "thrustlut/accuracy.hpp"
 #include "thrustlut/node_solver.hpp"
+#include "thrustlut/objective.hpp"
 
 namespace thrustlut {
 namespace {
@@ -57,7 +59,9 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
   const int w = 2 * t.thrusters();
   rep.items.push_back(Item("A~ equals the formula of the stored layout", (t.A - fresh.A()).cwiseAbs().maxCoeff(),
                            kMatrixTolerance));
-  rep.items.push_back(Item("P is the pseudoinverse of A~", (t.P - fresh.P()).cwiseAbs().maxCoeff(), kMatrixTolerance));
+  rep.items.push_back(Item(t.layout.weighted() ? "P is the weighted pseudoinverse W^-1/2 (A~ W^-1/2)^+"
+                                               : "P is the pseudoinverse of A~",
+                           (t.P - fresh.P()).cwiseAbs().maxCoeff(), kMatrixTolerance));
   const bool same_rows = t.G.rows() == fresh.G().rows() && t.h.size() == fresh.h().size();
   rep.items.push_back(Item("G, h equal the sector and polygon half-planes of the stored layout",
                            same_rows ? std::max((t.G - fresh.G()).cwiseAbs().maxCoeff(),
@@ -66,12 +70,24 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
                                      : INFINITY,
                            kMatrixTolerance, same_rows ? "" : "row counts differ"));
   rep.items.push_back(Item("A~ V2 = 0", (t.A * t.V2).cwiseAbs().maxCoeff(), kMatrixTolerance));
-  rep.items.push_back(Item("V2^T V2 = I",
-                           (t.V2.transpose() * t.V2 - Eigen::MatrixXd::Identity(m, m)).cwiseAbs().maxCoeff(),
+  rep.items.push_back(Item(t.layout.weighted() ? "V2^T W V2 = I" : "V2^T V2 = I",
+                           (t.V2.transpose() * fresh.weights().asDiagonal() * t.V2 - Eigen::MatrixXd::Identity(m, m))
+                               .cwiseAbs()
+                               .maxCoeff(),
                            kMatrixTolerance));
+  if (!t.bias_pattern.empty()) {
+    // The stored bias allocation is the layout's, produces nothing and stays inside the sectors.
+    const BiasAllocation b = ComputeBiasAllocation(t.layout);
+    const Eigen::Map<const Eigen::VectorXd> stored(t.bias_pattern.data(), w);
+    rep.items.push_back(Item("bias allocation B is the layout's (|B - B(layout)|)", (stored - b.B).cwiseAbs().maxCoeff(),
+                             kMatrixTolerance));
+    rep.items.push_back(Item("bias allocation produces no force (|A~ B|)", (t.A * stored).cwiseAbs().maxCoeff(),
+                             kBiasForceTolerance));
+  }
 
-  // Every stored node: force, feasibility and KKT certificate, with the stored P and V2.
-  const AllocationModel model(t.layout, t.P, t.V2);
+  // Every stored node: force, feasibility and KKT certificate, with the stored P and V2 (and each
+  // node's bias level).
+  const std::vector<AllocationModel> models = BiasLevelModels(t, AllocationModel(t.layout, t.P, t.V2));
   double worst_primal = 0.0;
   double worst_stationarity = 0.0;
   double worst_force = 0.0;
@@ -88,6 +104,7 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
       continue;
     }
     const Eigen::Vector3d tau = t.TauAt(k);
+    const AllocationModel& model = models[BiasLevelOf(t, k)];
     const Eigen::Vector3d target = Eigen::Vector3d::Map(t.target.data() + 3 * k);
     const Eigen::Map<const Eigen::VectorXd> thrust(t.T.data() + k * w, w);
     worst_force = std::max(worst_force, (t.A * thrust - target).norm() / std::max(1.0, target.norm()));
@@ -151,7 +168,10 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
   }
 
   // Re-solve a seeded sample from scratch.
-  NodeSolver solver(model, SolverKind::kActiveSet, t.layout.saturation);
+  std::vector<std::unique_ptr<NodeSolver>> solvers;
+  for (const AllocationModel& model : models) {
+    solvers.push_back(std::make_unique<NodeSolver>(model, SolverKind::kActiveSet, t.layout.saturation));
+  }
   Random rng(seed);
   double worst = 0.0;
   long status_mismatch = 0;
@@ -159,7 +179,8 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
   for (long s = 0; s < count; ++s) {
     const long k = static_cast<long>(rng.Next() % static_cast<std::uint64_t>(t.nodes()));
     const Eigen::Vector3d tau = t.TauAt(k);
-    const NodeSolution sol = solver.Solve(tau);
+    const AllocationModel& model = models[BiasLevelOf(t, k)];
+    const NodeSolution sol = solvers[BiasLevelOf(t, k)]->Solve(tau);
     if (static_cast<std::int8_t>(sol.status) != t.status[static_cast<size_t>(k)]) {
       ++status_mismatch;
       continue;

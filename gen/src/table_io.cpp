@@ -320,7 +320,7 @@ void WriteTable(const Table& t, const std::string& path) {
     w.StringAttribute(root, "layout_sha256", LayoutSha256(t.layout));
     w.StringAttribute(root, "generator", t.generator);
     w.StringAttribute(root, "solver", t.solver);
-    w.StringAttribute(root, "objective", "quadratic");
+    w.StringAttribute(root, "objective", ToString(t.layout.objective.kind));
     w.StringAttribute(root, "saturation_policy", ToString(t.layout.saturation));
     w.IntAttribute(root, "polygon_chords", t.layout.polygon_chords);
 
@@ -352,6 +352,19 @@ void WriteTable(const Table& t, const std::string& path) {
     w.Doubles("/layout/max_thrust", {n}, tmax.data(), "N");
     w.Doubles("/layout/idle_thrust", {n}, idle.data(), "N");
     w.Dataset("/layout/chords", H5T_STD_I32LE, H5T_NATIVE_INT32, {n}, chords.data(), nullptr);
+    // Objectives (docs/formats.md#objectives): written only when used, so that a quadratic,
+    // unweighted table has the bytes it always had.
+    if (t.layout.weighted()) w.Doubles("/layout/weight", {n}, t.weight.data(), nullptr);
+    if (t.layout.objective.kind == ObjectiveKind::kBiased) {
+      w.Group("/objective");
+      const double bias = t.layout.objective.bias;
+      w.Doubles("/objective/bias", {1}, &bias, "N");
+      w.Doubles("/objective/bias_pattern", {n, 2}, t.bias_pattern.data(), nullptr);
+      if (!t.layout.objective.pattern.empty()) {
+        w.Doubles("/objective/layout_pattern", {n, 2}, t.layout.objective.pattern.data(), nullptr);
+      }
+      if (t.is_bias_shells()) w.Doubles("/objective/bias_reference", {1}, &t.bias_reference, "N");
+    }
 
     const hsize_t rows = static_cast<hsize_t>(t.G.rows());
     w.Group("/allocation");
@@ -366,6 +379,7 @@ void WriteTable(const Table& t, const std::string& path) {
       Handle g(H5Gopen2(root, "/grid", H5P_DEFAULT), H5Gclose);
       w.StringAttribute(g.get(), "kind", ToString(t.layout.grid.kind));
       if (t.is_shells()) w.StringAttribute(g.get(), "face_spacing", t.layout.grid.equiangular ? "equiangular" : "uniform");
+      if (t.is_bias_shells()) w.StringAttribute(g.get(), "radial", "bias-ratio");
     }
     // Box: the node values; shells: the layout's {min, max} per axis (the scale is max(|min|, max)).
     w.Doubles("/grid/X", {t.axis_x.size()}, t.axis_x.data(), "N");
@@ -434,6 +448,7 @@ Table LoadTable(const std::string& path) {
   const std::vector<double> k = r.Doubles("/layout/thrust_coefficient", {n}, per_thruster);
   std::vector<double> tmax(n, std::numeric_limits<double>::infinity());
   std::vector<double> idle(n, 0.0);
+  std::vector<double> weight(n, 1.0);
   if (v2) {
     const std::string policy = r.StringAttribute("saturation_policy");
     if (policy == "direction") {
@@ -444,10 +459,26 @@ Table LoadTable(const std::string& path) {
       r.Fail("attribute 'saturation_policy'", "is '" + policy + "', must be direction or yaw-first");
     }
     const std::string objective = r.StringAttribute("objective");
-    if (objective != "quadratic") r.Fail("attribute 'objective'", "is '" + objective + "', this thrustlut knows quadratic");
+    if (objective == "quadratic") {
+      t.layout.objective.kind = ObjectiveKind::kQuadratic;
+    } else if (objective == "biased") {
+      t.layout.objective.kind = ObjectiveKind::kBiased;
+    } else if (objective == "power") {
+      t.layout.objective.kind = ObjectiveKind::kPower;
+    } else {
+      r.Fail("attribute 'objective'", "is '" + objective + "', must be quadratic, biased or power");
+    }
     t.layout.polygon_chords = static_cast<int>(r.IntAttribute("polygon_chords"));
     tmax = r.Doubles("/layout/max_thrust", {n}, per_thruster, nullptr, /*allow_inf=*/true);
     idle = r.Doubles("/layout/idle_thrust", {n}, per_thruster);
+    if (r.Exists("/layout/weight")) weight = r.Doubles("/layout/weight", {n}, per_thruster);
+    if (t.layout.objective.kind == ObjectiveKind::kBiased) {
+      t.layout.objective.bias = r.Doubles("/objective/bias", {1}, "one level")[0];
+      t.bias_pattern = r.Doubles("/objective/bias_pattern", {n, 2}, per_thruster + " and 2 components");
+      if (r.Exists("/objective/layout_pattern")) {
+        t.layout.objective.pattern = r.Doubles("/objective/layout_pattern", {n, 2}, per_thruster + " and 2 components");
+      }
+    }
     for (hsize_t i = 0; i < n; ++i) {
       if (!(tmax[i] > 0.0)) r.Fail("/layout/max_thrust", "element " + std::to_string(i) + " must be > 0 (inf = unlimited)");
     }
@@ -462,7 +493,15 @@ Table LoadTable(const std::string& path) {
     th.thrust_coefficient = k[i];
     th.max_thrust = tmax[i];
     th.idle_thrust = idle[i];
+    th.weight = weight[i];
     t.layout.thrusters.push_back(th);
+  }
+  // The grid kind takes part in the layout's rules (a biased table without limits is a shell table).
+  const std::string kind = v2 ? r.StringAttribute("kind", "/grid") : "box";
+  if (kind == "shells") {
+    t.layout.grid.kind = GridKind::kShells;
+  } else if (kind != "box") {
+    r.Fail("/grid attribute 'kind'", "is '" + kind + "', must be box or shells");
   }
   try {
     ValidateLayout(t.layout);
@@ -496,12 +535,6 @@ Table LoadTable(const std::string& path) {
     }
   }
 
-  const std::string kind = v2 ? r.StringAttribute("kind", "/grid") : "box";
-  if (kind == "shells") {
-    t.layout.grid.kind = GridKind::kShells;
-  } else if (kind != "box") {
-    r.Fail("/grid attribute 'kind'", "is '" + kind + "', must be box or shells");
-  }
   t.axis_x = r.Doubles("/grid/X", {}, "");
   t.axis_y = r.Doubles("/grid/Y", {}, "");
   t.axis_n = r.Doubles("/grid/N", {}, "");
@@ -533,9 +566,27 @@ Table LoadTable(const std::string& path) {
     }
     t.shells = r.Doubles("/grid/shells", {}, "");
     if (t.shells.empty()) r.Fail("/grid/shells", "must hold at least one shell level");
-    for (size_t q = 0; q < t.shells.size(); ++q) {
-      if (!(t.shells[q] > (q == 0 ? 0.0 : t.shells[q - 1]))) {
-        r.Fail("/grid/shells", "levels must be > 0 and strictly increasing (element " + std::to_string(q) + ")");
+    if (t.is_bias_shells()) {
+      // Levels kappa of the (|tau| : b) ratio: exactly 0, ..., exactly 1, ..., exactly 2.
+      bool one = false;
+      for (size_t q = 0; q < t.shells.size(); ++q) {
+        one = one || t.shells[q] == 1.0;
+        if (q > 0 && !(t.shells[q] > t.shells[q - 1])) {
+          r.Fail("/grid/shells", "levels must be strictly increasing (element " + std::to_string(q) + ")");
+        }
+      }
+      if (t.shells.front() != 0.0 || t.shells.back() != 2.0 || !one) {
+        r.Fail("/grid/shells", "bias-ratio levels must run from exactly 0 through exactly 1 to exactly 2");
+      }
+      t.bias_reference = r.Doubles("/objective/bias_reference", {1}, "one level")[0];
+      if (!(t.bias_reference > 0.0) || !std::isfinite(t.bias_reference)) {
+        r.Fail("/objective/bias_reference", "must be finite and > 0");
+      }
+    } else {
+      for (size_t q = 0; q < t.shells.size(); ++q) {
+        if (!(t.shells[q] > (q == 0 ? 0.0 : t.shells[q - 1]))) {
+          r.Fail("/grid/shells", "levels must be > 0 and strictly increasing (element " + std::to_string(q) + ")");
+        }
       }
     }
     const std::vector<double> scale = r.Doubles("/grid/scale", {3}, "S_X, S_Y, S_N");

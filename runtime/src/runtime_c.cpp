@@ -46,7 +46,9 @@ thrustlut::TableData ToData(const thrustlut_table& t) noexcept {
   d.idle_thrust = t.idle_thrust;
   // An out-of-range code must fail validation, not wrap into a valid one.
   d.saturation = (t.saturation == 0 || t.saturation == 1) ? static_cast<std::int8_t>(t.saturation) : std::int8_t{-1};
-  d.grid_kind = (t.grid_kind == 0 || t.grid_kind == 1) ? static_cast<std::int8_t>(t.grid_kind) : std::int8_t{-1};
+  d.grid_kind = (t.grid_kind >= 0 && t.grid_kind <= 2) ? static_cast<std::int8_t>(t.grid_kind) : std::int8_t{-1};
+  d.bias_reference = t.bias_reference;
+  d.bias_level = t.bias_level;
   d.face_points = t.face_points;
   d.face_axis = t.face_axis;
   d.shell_count = t.shell_count;
@@ -135,6 +137,15 @@ int thrustlut_set_idle_thrust(thrustlut_allocator* alloc, double idle_thrust) {
   if (!options.IsValid()) return 1;
   state->allocator.SetOptions(options);
   return 0;
+}
+
+int thrustlut_set_bias(thrustlut_allocator* alloc, double level, double fade) {
+  CAllocator* state = Get(alloc);
+  thrustlut::AllocatorOptions options = state->allocator.options();
+  options.bias = level < 0.0 ? thrustlut::AllocatorOptions::kTableBias : level;
+  options.bias_fade = fade;
+  if (level != level) return 1;  // NaN
+  return state->allocator.SetOptions(options) ? 0 : 1;
 }
 
 int thrustlut_thrusters(const thrustlut_allocator* alloc) { return Get(alloc)->allocator.thrusters(); }

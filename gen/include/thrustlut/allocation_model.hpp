@@ -28,8 +28,11 @@ class AllocationModel {
   int null_dim() const { return 2 * n_ - 3; }
 
   const RowMatrix& A() const { return A_; }    ///< [3][2n]
-  const RowMatrix& P() const { return P_; }    ///< [2n][3]
-  const RowMatrix& V2() const { return V2_; }  ///< [2n][2n-3]
+  /// [2n][3] the weighted pseudoinverse Sigma (A~ Sigma)^+ (the pseudoinverse with unit weights).
+  const RowMatrix& P() const { return P_; }
+  /// [2n][2n-3] Sigma times an orthonormal basis of the null space of A~ Sigma (Sigma =
+  /// diag(w^-1/2)): A~ V2 = 0 and V2^T W V2 = I; orthonormal with unit weights.
+  const RowMatrix& V2() const { return V2_; }
   /// [R][2n]: rows 2i, 2i+1 are thruster i's sector edges (R >= 2n); then the polygon chords of
   /// every limited thruster, thruster by thruster. G T~ <= h.
   const RowMatrix& G() const { return G_; }
@@ -46,6 +49,7 @@ class AllocationModel {
   Eigen::Vector3d AttainableMax() const;
   Eigen::Vector3d AttainableMin() const;
   bool limited() const { return limited_; }
+  /// Singular values of A~ Sigma (of A~ with unit weights).
   const Eigen::Vector3d& singular_values() const { return sigma_; }
 
   /// The constraints in c-space, G_r (P tau + V2 c) <= h_r written as B c <= D tau + e, one row per
@@ -60,8 +64,21 @@ class AllocationModel {
   /// Thruster of constraint row r.
   int thruster_of_row(int r) const { return g_thruster_[static_cast<size_t>(g_row_[static_cast<size_t>(r)])]; }
 
-  /// T~ = P tau + V2 c (paper 001 eq. (2)).
+  /// T~ = P tau + V2 c + b B (paper 001 eq. (2); b B = 0 unless SetBias was called).
   Eigen::VectorXd Thrust(const Eigen::Vector3d& tau, const Eigen::VectorXd& c) const;
+  /// The c of an allocation: V2^T W (T~ - b B) (= V2^T T~ without weights and bias).
+  Eigen::VectorXd Coefficients(const Eigen::VectorXd& thrust) const;
+
+  /// Biased objective (docs/allocation.md#objectives): min sum_i w_i |T~_i - b B_i|^2. Sets b B
+  /// ([2n], produces no force: A~ b B = 0) and shifts the constraint offsets: the QP variable
+  /// becomes the c of T~ - b B, so the node QP keeps its form min |c|^2, B c <= D tau + e.
+  void SetBias(const Eigen::VectorXd& bias);
+  const Eigen::VectorXd& bias() const { return bias_; }  ///< [2n] b B (zero without bias)
+  /// The node problem's objective sum_i w_i |T~_i - b B_i|^2 of an allocation (|T~|^2 without
+  /// weights and bias).
+  double Objective(const Eigen::VectorXd& thrust) const;
+  /// [2n] w_i per component (1 without weights): the objective is sum w |T~ - b B|^2.
+  const Eigen::VectorXd& weights() const { return weight_; }
 
   /// Singular values below this fraction of the largest count as zero (rank test).
   static constexpr double kRankTolerance = 1e-9;
@@ -75,10 +92,13 @@ class AllocationModel {
   int n_ = 0;
   RowMatrix A_, P_, V2_, G_, B_, D_;
   Eigen::VectorXd h_, e_;
+  Eigen::VectorXd sigma_w_, weight_, bias_;  // [2n] w^-1/2, w, b B
   Eigen::Vector3d sigma_ = Eigen::Vector3d::Zero();
   std::vector<int> g_row_, g_thruster_, chords_;
   std::vector<double> max_swing_, max_thrust_;
   bool limited_ = false;
+  bool weighted_ = false;
+  bool biased_ = false;
 };
 
 }  // namespace thrustlut

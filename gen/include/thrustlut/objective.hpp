@@ -6,6 +6,9 @@
 
 #include "thrustlut/allocation_model.hpp"
 #include "thrustlut/layout.hpp"
+#include "thrustlut/table.hpp"
+
+#include <vector>
 
 namespace thrustlut {
 
@@ -16,6 +19,10 @@ struct BiasAllocation {
   double sector_violation = 0.0;  ///< max(0, max over sector rows of G B): inside every sector
   bool computed = false;          ///< true: from the layout (no objective.pattern given)
 };
+
+/// Bias-shell tables of a layout with bias 0 (off by default, set at run time): the reference
+/// level b_ref is this fraction of the largest grid scale.
+inline constexpr double kDefaultBiasReference = 0.05;
 
 /// A~ B = 0 holds to this (B has largest thrust 1; A~ has entries ~ the lever arms).
 inline constexpr double kBiasForceTolerance = 1e-12;
@@ -32,5 +39,14 @@ inline constexpr double kBiasPatternTolerance = 1e-6;
 /// exists (every null-space allocation leaves some sector) or the given pattern produces force or
 /// leaves a sector.
 BiasAllocation ComputeBiasAllocation(const Layout& layout);
+
+/// The node models of a table: one per bias level (a bias-shell table: one per level kappa; a
+/// biased box table: one at the layout's level), each `base` with SetBias(b B); otherwise just
+/// `base`. Node k uses BiasLevelOf(t, k).
+std::vector<AllocationModel> BiasLevelModels(const Table& t, const AllocationModel& base);
+/// Index into BiasLevelModels of node k.
+inline size_t BiasLevelOf(const Table& t, long k) {
+  return t.is_bias_shells() ? static_cast<size_t>(k % static_cast<long>(t.shells.size())) : 0;
+}
 
 }  // namespace thrustlut

@@ -46,12 +46,23 @@ struct Table {
   std::vector<double> scale;          ///< [nx][ny][nn] saturation factor (1 unless saturated)
   std::vector<double> target;         ///< [nx][ny][nn][3] the force A~ T~ the node produces
   /// Per-thruster arrays in the order of layout.thrusters (kept for the runtime view).
-  std::vector<double> mount_angle, max_swing, thrust_coefficient, max_thrust, idle_thrust;
+  std::vector<double> mount_angle, max_swing, thrust_coefficient, max_thrust, idle_thrust, weight;
+  /// Biased objective: the bias allocation B [2n] (largest thrust 1); empty otherwise.
+  std::vector<double> bias_pattern;
+  /// Bias-shell tables: the reference level b_ref (force units) of the levels kappa in `shells`
+  /// (docs/allocation.md#biased-tables); 0 otherwise.
+  double bias_reference = 0.0;
   int loaded_version = 0;  ///< format version of the file it was loaded from (0: built in memory)
 
   int thrusters() const { return static_cast<int>(layout.thrusters.size()); }
   int null_dim() const { return 2 * thrusters() - 3; }
   bool is_shells() const { return layout.grid.kind == GridKind::kShells; }
+  /// A shell table of a biased objective without thrust limits: `shells` holds the levels kappa
+  /// in [0, 2] of the (|tau| : b) ratio (kappa = |tau|_c / b_ref at b = b_ref up to 1, then
+  /// 2 - b / b_ref at |tau|_c = 1).
+  bool is_bias_shells() const {
+    return is_shells() && layout.objective.kind == ObjectiveKind::kBiased && !layout.limited();
+  }
   long nodes() const {
     return is_shells() ? 6L * static_cast<long>(face_axis.size() * face_axis.size() * shells.size())
                        : static_cast<long>(axis_x.size() * axis_y.size() * axis_n.size());
@@ -72,7 +83,9 @@ struct Table {
   Eigen::Vector3d TauAt(long k) const;
   /// Fills the per-thruster arrays from layout.
   void SyncThrusterArrays();
-  /// Recomputes c = V2^T T~ from T (V2 is orthonormal and orthogonal to P's columns).
+  /// The bias level b of node k's problem (force units; 0 unless the objective is biased).
+  double BiasAt(long k) const;
+  /// Recomputes c = V2^T W (T~ - b B) from T (V2^T W V2 = I, V2^T W P = 0; docs/allocation.md#objectives).
   void SyncCoefficients();
   /// Runtime description pointing into this object (valid while it lives and is not resized).
   TableData Data() const;

@@ -73,6 +73,15 @@ struct AllocatorOptions {
   /// Absolute deadband for every thruster, force units: a thruster whose thrust is below
   /// max(this, its table idle_thrust) is commanded zero thrust and keeps its angle. Default 0 (none).
   double idle_thrust = 0.0;
+  /// Bias-shell tables (a biased objective without thrust limits; docs/allocation.md#biased-tables):
+  /// the bias level b, force units (the largest thrust of b B); kTableBias = the table's default
+  /// level. Other tables hold their objective's level; setting one there makes the options invalid
+  /// for them (Allocator::SetOptions returns false).
+  double bias = kTableBias;
+  /// Bias shells: the bias fades linearly from `bias` at tau = 0 to 0 at this cube norm of tau
+  /// (max_a |tau_a| / S_a, the fraction of the table's grid scale), and is 0 beyond. 0 = no fade.
+  double bias_fade = 0.0;
+  static constexpr double kTableBias = -1.0;
 
   /// Checks every field; on failure *why names the field, its rule. Never throws.
   constexpr bool IsValid(const char** why = nullptr) const noexcept {
@@ -82,6 +91,24 @@ struct AllocatorOptions {
     }
     if (!(idle_thrust >= 0.0 && idle_thrust < 1e300)) {
       if (why != nullptr) *why = "idle_thrust must be finite and >= 0";
+      return false;
+    }
+    if (!(bias == kTableBias || (bias >= 0.0 && bias < 1e300))) {
+      if (why != nullptr) *why = "bias must be finite and >= 0 (or kTableBias, the table's level)";
+      return false;
+    }
+    if (!(bias_fade >= 0.0 && bias_fade < 1e300)) {
+      if (why != nullptr) *why = "bias_fade must be finite and >= 0 (0 = no fade)";
+      return false;
+    }
+    return true;
+  }
+
+  /// IsValid, and a run-time bias only for a bias-shell table. Never throws.
+  constexpr bool IsValidFor(const TableView& view, const char** why = nullptr) const noexcept {
+    if (!IsValid(why)) return false;
+    if (!view.bias_shells() && (bias != kTableBias || bias_fade != 0.0)) {
+      if (why != nullptr) *why = "bias and bias_fade need a bias-shell table (objective biased, no thrust limits)";
       return false;
     }
     return true;
@@ -99,16 +126,24 @@ class Allocator {
   /// Binds to `view` (must outlive the allocator). All angles start at 0 (the mount direction).
   /// Invalid options are replaced by the defaults; check them with AllocatorOptions::IsValid.
   explicit Allocator(const TableView& view, const AllocatorOptions& options = {}) noexcept
-      : view_(view), options_(options.IsValid() ? options : AllocatorOptions{}) {}
+      : view_(view), options_(options.IsValidFor(view) ? options : AllocatorOptions{}) {
+    SyncBias();
+  }
 
   constexpr bool ready() const noexcept { return view_.valid(); }
   constexpr const TableView& view() const noexcept { return view_; }
   constexpr int thrusters() const noexcept { return view_.thrusters(); }
   constexpr const AllocatorOptions& options() const noexcept { return options_; }
-  /// Replaces the options (e.g. the run-time idle_thrust); invalid options are ignored.
-  void SetOptions(const AllocatorOptions& options) noexcept {
-    if (options.IsValid()) options_ = options;
+  /// Replaces the options (e.g. the run-time idle_thrust or bias level); options invalid for this
+  /// table are ignored (returns false).
+  bool SetOptions(const AllocatorOptions& options) noexcept {
+    if (!options.IsValidFor(view_)) return false;
+    options_ = options;
+    SyncBias();
+    return true;
   }
+  /// Bias shells: the level at tau = 0 in force, units (before any fade); 0 for other tables.
+  constexpr double bias() const noexcept { return bias_; }
 
   /// Last commanded swing angle of thruster i (rad, relative to the mount).
   constexpr double last_angle(int i) const noexcept { return last_angle_[i]; }
@@ -217,6 +252,7 @@ class Allocator {
   // (sum_ij w_ij p_ij) = tau wherever the used nodes are attainable.
   template <int N>
   AllocStatus ShellForcesFixed(const double tau_in[3], double* t) const noexcept {
+    if (view_.bias_shells()) return BiasShellForcesFixed<N>(tau_in, t);
     constexpr long kM = 2 * N;
     const TableData& d = view_.data();
     double tau[3] = {tau_in[0], tau_in[1], tau_in[2]};
@@ -330,6 +366,80 @@ class Allocator {
     if (infeasible) return AllocStatus::kInfeasible;
     if (saturated) return AllocStatus::kSaturated;
     return AllocStatus::kOk;
+  }
+
+  // Bias-shell tables (docs/allocation.md#biased-tables). Without thrust limits the biased optimum
+  // is homogeneous in (tau, b) jointly: T~(l tau; l b) = l T~(tau; b). With q = max_a |tau_a| / S_a
+  // and r = b / b_ref, m = max(q, r) brings (tau, b) onto the table's surface: b = b_ref and
+  // |tau|_c = kappa <= 1 (kappa = q / r), or |tau|_c = 1 and b = (2 - kappa) b_ref (kappa = 2 - r / q).
+  // The face blend reproduces the direction p, the level blend is linear in kappa where the nodes'
+  // force is (kappa S (.) p up to 1, S (.) p beyond; both hold at the stored kappa = 1), so
+  // m * A~ blend = m * kappa S (.) p = q S (.) p = tau, or m * S (.) p = tau: exact at every (tau, b).
+  // Sectors are cones, so m * (a convex blend of feasible nodes) is feasible.
+  template <int N>
+  AllocStatus BiasShellForcesFixed(const double tau[3], double* t) const noexcept {
+    constexpr long kM = 2 * N;
+    const TableData& d = view_.data();
+    double q[3];
+    for (int a = 0; a < 3; ++a) q[a] = std::fabs(tau[a]) * view_.inv_scale(a);
+    const double s = q[0] > q[1] ? (q[0] > q[2] ? q[0] : q[2]) : (q[1] > q[2] ? q[1] : q[2]);
+    double b = bias_;
+    if (options_.bias_fade > 0.0) {
+      const double f = 1.0 - s / options_.bias_fade;
+      b = f > 0.0 ? b * f : 0.0;
+    }
+    const double r = b * view_.inv_bias_reference();
+    const double m = s > r ? s : r;
+    if (m == 0.0) {
+      for (int j = 0; j < kM; ++j) t[j] = 0.0;
+      return AllocStatus::kOk;
+    }
+    const double kappa = s <= r ? s / r : 2.0 - r / s;
+    int face = 0;
+    double u = 0.0, v = 0.0;
+    if (s > 0.0) {
+      const int a = q[0] >= q[1] && q[0] >= q[2] ? 0 : (q[1] >= q[2] ? 1 : 2);
+      face = 2 * a + (tau[a] < 0.0 ? 1 : 0);
+      const int ab = a == 0 ? 1 : 0;
+      const int ac = a == 2 ? 1 : 2;
+      u = (tau[ab] * view_.inv_scale(ab)) / s;
+      v = (tau[ac] * view_.inv_scale(ac)) / s;
+      u = u > 1.0 ? 1.0 : (u < -1.0 ? -1.0 : u);
+      v = v > 1.0 ? 1.0 : (v < -1.0 ? -1.0 : v);
+    }  // tau = 0: every node at kappa = 0 holds b_ref B, whatever the face
+    int i, j;
+    double fu, fv;
+    view_.Locate(0, u, &i, &fu);
+    view_.Locate(0, v, &j, &fv);
+    int lo = 0;
+    int hi = d.shell_count - 1;  // shells[lo] <= kappa <= shells[hi], hi = lo + 1
+    while (hi - lo > 1) {
+      const int mid = (lo + hi) / 2;
+      if (d.shells[mid] <= kappa) lo = mid; else hi = mid;
+    }
+    double fs = (kappa - d.shells[lo]) / (d.shells[hi] - d.shells[lo]);
+    fs = fs < 0.0 ? 0.0 : (fs > 1.0 ? 1.0 : fs);
+    const double gu = (1.0 - fu) * m, gv = 1.0 - fv, gs = 1.0 - fs;
+    const double fum = fu * m;
+    const double w[8] = {gu * gv * gs, gu * gv * fs, gu * fv * gs, gu * fv * fs,
+                         fum * gv * gs, fum * gv * fs, fum * fv * gs, fum * fv * fs};
+    const long node = view_.ShellNodeIndex(face, i, j, lo);
+    Blend<kM>(d.T + node * kM, view_.corner_offsets(), w, t);
+    if (view_.has_nonoptimal()) {
+      for (int q8 = 0; q8 < 8; ++q8) {
+        const long corner = node + view_.corner_offset(q8) / kM;
+        if (w[q8] != 0.0 && d.status[corner] == static_cast<std::int8_t>(NodeStatus::kInfeasible)) {
+          return AllocStatus::kInfeasible;
+        }
+      }
+    }
+    return AllocStatus::kOk;
+  }
+
+  void SyncBias() noexcept {
+    bias_ = !view_.bias_shells() ? 0.0
+            : options_.bias == AllocatorOptions::kTableBias ? view_.data().bias_level
+                                                             : options_.bias;
   }
 
   template <int N>
@@ -516,6 +626,7 @@ class Allocator {
 
   TableView view_{};
   AllocatorOptions options_{};
+  double bias_ = 0.0;  // bias shells: the run-time level (force units), from the options or the table
   double last_angle_[kMaxThrusters] = {};
 };
 

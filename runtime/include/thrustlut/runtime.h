@@ -49,6 +49,10 @@ typedef struct thrustlut_table {
   int shell_count;
   const double* shells;      /* [shell_count] cube-norm levels */
   const double* scale;       /* [3] S_X, S_Y, S_N */
+  /* Bias shells (grid_kind 2, objective biased without thrust limits): the shell geometry of kind 1
+   * with `shells` the levels kappa of (|tau| : b), 0 .. 1 .. 2. Other kinds: not used (set 0). */
+  double bias_reference;     /* b_ref > 0, force units */
+  double bias_level;         /* >= 0, the level an allocator starts with (thrustlut_set_bias) */
 } thrustlut_table;
 
 typedef enum thrustlut_status {
@@ -106,6 +110,12 @@ int thrustlut_thrusters(const thrustlut_allocator* alloc);
 /* Sets the absolute deadband (force units, >= 0) applied to every thruster beside each one's
  * idle_thrust. Returns 0, or non-zero (unchanged) when the value is negative or not finite. */
 int thrustlut_set_idle_thrust(thrustlut_allocator* alloc, double idle_thrust);
+
+/* Bias-shell tables: sets the run-time bias level (force units, >= 0; negative = the table's
+ * level) and its fade (0 = none; else the bias falls linearly to 0 at this cube norm
+ * max_a |tau_a| / S_a of the demand). Returns 0, or non-zero (unchanged) for another table kind,
+ * a NaN or infinite level, or a negative or infinite fade. */
+int thrustlut_set_bias(thrustlut_allocator* alloc, double level, double fade);
 
 /* "ok", "scaled", "invalid", "infeasible", "saturated", "deadband". */
 const char* thrustlut_status_name(thrustlut_status status);

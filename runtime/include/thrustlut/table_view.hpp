@@ -80,6 +80,11 @@ struct TableData {
   int shell_count = 0;                  ///< K
   const double* shells = nullptr;       ///< [K] cube-norm levels s_1 < ... < s_K
   const double* scale = nullptr;        ///< [3] S_X, S_Y, S_N > 0
+  // Bias shells (grid_kind 2, a biased objective without thrust limits; docs/allocation.md#biased-tables):
+  // the shell geometry of kind 1, with `shells` holding the levels kappa of the (|tau| : b) ratio,
+  // exactly 0 < ... < 1 < ... < exactly 2.
+  double bias_reference = 0.0;  ///< b_ref > 0, force units: nodes at kappa <= 1 have b = b_ref
+  double bias_level = 0.0;      ///< >= 0, force units: the run-time level an Allocator starts with
 };
 
 /// Why a TableData cannot be used.
@@ -103,6 +108,9 @@ enum class TableError : std::uint8_t {
   kFaceAxis,           ///< shells: face axis not finite, strictly increasing from exactly -1 to exactly 1
   kShellLevels,        ///< shells: levels not finite, > 0 and strictly increasing, or none
   kScale,              ///< shells: an axis scale S_a is not finite and > 0
+  kBiasLevels,         ///< bias shells: levels not exactly 0, ..., 1, ..., 2 strictly increasing
+  kBiasReference,      ///< bias shells: reference or default level not finite, or not > 0 / >= 0
+  kBiasLimited,        ///< bias shells: a thruster has a finite max_thrust
 };
 
 /// Human-readable rule for a TableError. Never throws, does not allocate.
@@ -122,11 +130,14 @@ constexpr const char* ToString(TableError e) noexcept {
     case TableError::kIdleThrust: return "idle thrust must be finite and >= 0";
     case TableError::kSaturationPolicy: return "saturation policy must be 0 (direction) or 1 (yaw-first)";
     case TableError::kSaturatedUnlimited: return "saturated node in a table without thrust limits";
-    case TableError::kGridKind: return "grid kind must be 0 (box) or 1 (shells)";
+    case TableError::kGridKind: return "grid kind must be 0 (box), 1 (shells) or 2 (bias shells)";
     case TableError::kFacePoints: return "shells: face points must be at least 2";
     case TableError::kFaceAxis: return "shells: face axis must be finite and strictly increasing from -1 to 1";
     case TableError::kShellLevels: return "shells: levels must be finite, > 0 and strictly increasing (at least one)";
     case TableError::kScale: return "shells: axis scales must be finite and > 0";
+    case TableError::kBiasLevels: return "bias shells: levels must run strictly increasing from exactly 0 through 1 to 2";
+    case TableError::kBiasReference: return "bias shells: reference level must be finite and > 0, default level >= 0";
+    case TableError::kBiasLimited: return "bias shells: no thruster may have a finite max_thrust";
   }
   return "unknown error";
 }
@@ -156,7 +167,8 @@ class TableView {
     if (!result.ok()) return view;
     view.data_ = data;
     view.valid_ = true;
-    view.shells_ = data.grid_kind == 1;
+    view.shells_ = data.grid_kind == 1 || data.grid_kind == 2;
+    view.bias_shells_ = data.grid_kind == 2;
     if (view.shells_) {
       view.axes_[0] = MakeAxis(data.face_axis, data.face_points);
       // Corner k = (bi, bj, bk) in bits 2, 1, 0 of a face cell (i, j) between shells k and k + 1.
@@ -167,7 +179,8 @@ class TableView {
         view.corner_offset_[k] = (k >> 2) * stride_i + ((k >> 1) & 1) * stride_j + (k & 1) * stride_k;
       }
       for (int a = 0; a < 3; ++a) view.inv_scale_[a] = 1.0 / data.scale[a];
-      view.inv_first_shell_ = 1.0 / data.shells[0];
+      view.inv_first_shell_ = view.bias_shells_ ? 0.0 : 1.0 / data.shells[0];
+      view.inv_bias_reference_ = view.bias_shells_ ? 1.0 / data.bias_reference : 0.0;
     } else {
       const double* axes[3] = {data.axis_x, data.axis_y, data.axis_n};
       const int sizes[3] = {data.size_x, data.size_y, data.size_n};
@@ -208,8 +221,9 @@ class TableView {
       return c;
     };
     if (d.thrusters < 2 || d.thrusters > kMaxThrusters) return fail(TableError::kThrusterCount, "layout");
-    if (d.grid_kind != 0 && d.grid_kind != 1) return fail(TableError::kGridKind, "grid/kind");
-    if (d.grid_kind == 1) {
+    if (d.grid_kind < 0 || d.grid_kind > 2) return fail(TableError::kGridKind, "grid/kind");
+    const bool shell_kind = d.grid_kind == 1 || d.grid_kind == 2;
+    if (shell_kind) {
       if (d.face_axis == nullptr) return fail(TableError::kNullPointer, "grid/face");
       if (d.shells == nullptr) return fail(TableError::kNullPointer, "grid/shells");
       if (d.scale == nullptr) return fail(TableError::kNullPointer, "grid/scale");
@@ -218,10 +232,26 @@ class TableView {
       for (int i = 1; i < d.face_points; ++i) {
         if (!(d.face_axis[i] > d.face_axis[i - 1])) return fail(TableError::kFaceAxis, "grid/face", i);
       }
-      if (d.shell_count < 1) return fail(TableError::kShellLevels, "grid/shells");
-      for (int k = 0; k < d.shell_count; ++k) {
-        const bool up = k == 0 ? d.shells[0] > 0.0 : d.shells[k] > d.shells[k - 1];
-        if (!(up && std::isfinite(d.shells[k]))) return fail(TableError::kShellLevels, "grid/shells", k);
+      if (d.grid_kind == 2) {
+        if (d.shell_count < 3 || d.shells[0] != 0.0 || d.shells[d.shell_count - 1] != 2.0) {
+          return fail(TableError::kBiasLevels, "grid/shells");
+        }
+        bool one = false;
+        for (int k = 1; k < d.shell_count; ++k) {
+          one = one || d.shells[k] == 1.0;
+          if (!(d.shells[k] > d.shells[k - 1])) return fail(TableError::kBiasLevels, "grid/shells", k);
+        }
+        if (!one) return fail(TableError::kBiasLevels, "grid/shells");
+        if (!(d.bias_reference > 0.0 && d.bias_reference < 1e300)) {
+          return fail(TableError::kBiasReference, "objective/bias_reference");
+        }
+        if (!(d.bias_level >= 0.0 && d.bias_level < 1e300)) return fail(TableError::kBiasReference, "objective/bias");
+      } else {
+        if (d.shell_count < 1) return fail(TableError::kShellLevels, "grid/shells");
+        for (int k = 0; k < d.shell_count; ++k) {
+          const bool up = k == 0 ? d.shells[0] > 0.0 : d.shells[k] > d.shells[k - 1];
+          if (!(up && std::isfinite(d.shells[k]))) return fail(TableError::kShellLevels, "grid/shells", k);
+        }
       }
       for (int a = 0; a < 3; ++a) {
         if (!(d.scale[a] > 0.0 && std::isfinite(d.scale[a]))) return fail(TableError::kScale, "grid/scale", a);
@@ -230,7 +260,7 @@ class TableView {
     const double* axes[3] = {d.axis_x, d.axis_y, d.axis_n};
     const int sizes[3] = {d.size_x, d.size_y, d.size_n};
     const char* names[3] = {"grid/X", "grid/Y", "grid/N"};
-    for (int a = 0; a < (d.grid_kind == 1 ? 0 : 3); ++a) {
+    for (int a = 0; a < (shell_kind ? 0 : 3); ++a) {
       if (axes[a] == nullptr) return fail(TableError::kNullPointer, names[a]);
       if (sizes[a] < 2) return fail(TableError::kAxisTooShort, names[a]);
       for (int i = 0; i < sizes[a]; ++i) {
@@ -264,6 +294,7 @@ class TableView {
     if (d.saturation != 0 && d.saturation != 1) return fail(TableError::kSaturationPolicy, "saturation_policy");
     bool limited = false;
     for (int i = 0; i < d.thrusters; ++i) limited = limited || (d.max_thrust != nullptr && d.max_thrust[i] < kInfinity);
+    if (limited && d.grid_kind == 2) return fail(TableError::kBiasLimited, "layout/max_thrust");
     if (d.status != nullptr) {
       for (long k = 0; k < nodes; ++k) {
         if (d.status[k] < 0 || d.status[k] > 2) return fail(TableError::kStatusCode, "table/status", k);
@@ -279,11 +310,15 @@ class TableView {
   constexpr long nodes() const noexcept { return NodeCount(data_); }
   /// Number of nodes a TableData describes (box: size_x size_y size_n; shells: 6 M M K).
   static constexpr long NodeCount(const TableData& d) noexcept {
-    return d.grid_kind == 1 ? 6L * d.face_points * d.face_points * d.shell_count
+    return d.grid_kind != 0 ? 6L * d.face_points * d.face_points * d.shell_count
                             : static_cast<long>(d.size_x) * d.size_y * d.size_n;
   }
-  /// True for a shell table (grid kind 1).
+  /// True for a shell table (grid kind 1 or 2).
   constexpr bool shells() const noexcept { return shells_; }
+  /// True for a bias-shell table (grid kind 2): the bias level is a run-time setting.
+  constexpr bool bias_shells() const noexcept { return bias_shells_; }
+  /// Bias shells: 1 / b_ref.
+  constexpr double inv_bias_reference() const noexcept { return inv_bias_reference_; }
   /// Shells: 1 / S_a.
   constexpr double inv_scale(int a) const noexcept { return inv_scale_[a]; }
   /// Shells: 1 / s_1 (the first shell level).
@@ -392,7 +427,9 @@ class TableView {
   Axis axes_[3]{};  // box: X, Y, N; shells: [0] is the face axis
   double inv_scale_[3] = {};
   double inv_first_shell_ = 1.0;
+  double inv_bias_reference_ = 0.0;
   bool shells_ = false;
+  bool bias_shells_ = false;
   long corner_offset_[8] = {};
   bool valid_ = false;
   bool has_nonoptimal_ = false;

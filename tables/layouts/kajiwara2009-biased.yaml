@@ -1,0 +1,34 @@
+# The paper layout of Kajiwara et al. (docs/allocation.md#paper-layout) with the biased objective
+# (docs/allocation.md#biased-tables): a bias-shell table, the bias level set at run time. The
+# fixture of the swing-free tests and of `scripts/swing-study`.
+name: kajiwara2009-biased
+description: >-
+  Kajiwara, Ueda, Nakamura, Kimura: three azimuth thrusters, two aft at +-120 deg swinging 60 deg,
+  one forward swinging 90 deg; k = 10.
+thrusters:
+  - name: aft-starboard       # y is starboard-positive
+    x: -0.8660254037844386   # -sqrt(3)/2
+    y: 0.5
+    mount_angle_deg: 120     # 2 pi / 3
+    max_swing_deg: 60        # pi / 3
+    thrust_coefficient: 10
+  - name: aft-port
+    x: -0.8660254037844386
+    y: -0.5
+    mount_angle_deg: -120
+    max_swing_deg: 60
+    thrust_coefficient: 10
+  - name: bow
+    x: 1.0
+    y: 0.0
+    mount_angle_deg: 0
+    max_swing_deg: 90        # pi / 2
+    thrust_coefficient: 10
+objective: {kind: biased, bias: 0.05}
+grid:
+  kind: shells
+  face_points: 25  # 25 x 25 directions per face, 2 x 16 + 1 levels of (|tau| : b):
+  shells: 16       # worst sub-optimality 3e-4 (tests/biased_test.cpp)
+  X: {min: -1.0, max: 1.0}
+  Y: {min: -1.0, max: 1.0}
+  N: {min: -1.0, max: 1.0}
