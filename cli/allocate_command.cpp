@@ -1,5 +1,6 @@
 // thrustlut allocate TABLE.h5 [--method lut|pinv|qp]: tau rows on stdin (CSV) -> commands on stdout.
 #include <cerrno>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -20,6 +21,8 @@ namespace {
 struct AllocateOptions {
   std::string table;
   std::string method = "lut";
+  double bias = -1.0;       // < 0: the table's level
+  double bias_fade = -1.0;  // < 0: not given
 };
 
 std::string Trim(const std::string& s) {
@@ -66,11 +69,25 @@ int RunAllocate(const AllocateOptions& o) {
   TableCheck check;
   const TableView view = TableView::Create(table.Data(), &check);
   if (!check.ok()) throw InputError(o.table + ": " + check.field + ": " + ToString(check.error));
-  Allocator allocator(view);
+  AllocatorOptions options;
+  if (o.bias >= 0.0) options.bias = o.bias;
+  if (o.bias_fade >= 0.0) options.bias_fade = o.bias_fade;
+  const char* why_options = "";
+  if (!options.IsValidFor(view, &why_options)) {
+    throw InputError(std::string(o.bias >= 0.0 ? "--bias" : "--bias-fade") + ": " + why_options + " (" + o.table +
+                     " has objective " + ToString(table.layout.objective.kind) +
+                     (table.layout.limited() ? ", with thrust limits)" : ")"));
+  }
+  Allocator allocator(view, options);
   std::unique_ptr<AllocationModel> model;
   std::unique_ptr<NodeSolver> solver;
+  Eigen::VectorXd pattern;  // biased objective: B
   if (o.method == "qp") {
     model = std::make_unique<AllocationModel>(table.layout, table.P, table.V2);
+    if (!table.bias_pattern.empty()) {
+      pattern = Eigen::Map<const Eigen::VectorXd>(table.bias_pattern.data(), static_cast<Eigen::Index>(table.bias_pattern.size()));
+      model->SetBias((view.bias_shells() ? allocator.bias() : table.layout.objective.bias) * pattern);
+    }
     solver = std::make_unique<NodeSolver>(*model, SolverKind::kIpopt, table.layout.saturation);
   }
   const int n = table.thrusters();
@@ -120,6 +137,11 @@ int RunAllocate(const AllocateOptions& o) {
       status = allocator.Allocate(tau, cmd);  // invalid: zero thrust, angles held, as lut
     } else {
       const Eigen::Vector3d tv(tau[0], tau[1], tau[2]);
+      if (view.bias_shells() && options.bias_fade > 0.0) {
+        double q = 0.0;
+        for (int a = 0; a < 3; ++a) q = std::max(q, std::fabs(tau[a]) * view.inv_scale(a));
+        model->SetBias((q < options.bias_fade ? allocator.bias() * (1.0 - q / options.bias_fade) : 0.0) * pattern);
+      }
       // The same limited problem and saturation policy as the table, solved online (the reference).
       const NodeSolution s = solver->Solve(tv);
       const Eigen::VectorXd t = model->Thrust(s.target, Eigen::VectorXd(s.c));
@@ -158,6 +180,11 @@ void AddAllocateCommand(CLI::App& app, Status* status) {
                   "lut: the runtime on the table; pinv: pseudoinverse, no sectors; qp: exact QP online (Ipopt)")
       ->check(CLI::IsMember({"lut", "pinv", "qp"}))
       ->capture_default_str();
+  sub->add_option("--bias", o->bias, "Bias-shell table (objective biased): bias level, force units (default: the table's)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--bias-fade", o->bias_fade,
+                  "Bias-shell table: the bias falls linearly to 0 at this cube norm max|tau_a|/S_a (default 0: no fade)")
+      ->check(CLI::NonNegativeNumber);
   sub->callback([o, status] { status->exit_code = RunAllocate(*o); });
 }
 

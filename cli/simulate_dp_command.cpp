@@ -38,6 +38,8 @@ struct DpCli {
   double filter_time_constant = kUnset;
   double max_thrust = kUnset;
   double reference_scale = kUnset;
+  double bias = kUnset;
+  double bias_fade = kUnset;
   std::string saturation;
   int grid_points = 0;  // 0: not given (kLimitedGridPoints)
   int jobs = 0;
@@ -213,6 +215,20 @@ void RunDpCli(const DpCli& o) {
   }
   const bool case5 = std::find(cases.begin(), cases.end(), 5) != cases.end();
   const std::unique_ptr<Source> src = ResolveTable(o, case5);
+  if (!std::isnan(o.bias) || !std::isnan(o.bias_fade)) {
+    AllocatorOptions lut;
+    if (!std::isnan(o.bias)) lut.bias = o.bias;
+    if (!std::isnan(o.bias_fade)) lut.bias_fade = o.bias_fade;
+    const char* why = "";
+    if (!lut.IsValidFor(src->plant.table, &why)) {
+      throw InputError(std::string(!std::isnan(o.bias) ? "--bias" : "--bias-fade") + ": " + why + " (" +
+                       src->description + " has objective " + ToString(src->plant.layout.objective.kind) +
+                       (src->plant.layout.limited() ? ", with thrust limits" : "") + ")");
+    }
+    src->plant.lut_options = lut;
+    src->description += std::string(", bias ") + Num(!std::isnan(o.bias) ? o.bias : src->plant.table.data().bias_level) +
+                        (!std::isnan(o.bias_fade) ? ", fading to 0 at cube norm " + Num(o.bias_fade) : "");
+  }
 
   nlohmann::ordered_json summary;
   summary["cases"] = nlohmann::ordered_json::array();
@@ -284,6 +300,13 @@ void AddSimulateDpCommand(CLI::App& simulate, Status* /*status*/) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--reference-scale", o->reference_scale, "Factor on the paper's references (default 1; case 5: 4)")
       ->check(kFinite);
+  sub->add_option("--bias", o->bias, "Bias-shell table (objective biased): run-time bias level, force units (default: the table's)")
+      ->check(kFinite)
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--bias-fade", o->bias_fade,
+                  "Bias-shell table: the bias falls linearly to 0 at this cube norm max|tau_a|/S_a of the demand (default 0: no fade)")
+      ->check(kFinite)
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--saturation", o->saturation, "Saturation policy of the limited table and qp (default: the layout's)")
       ->check(CLI::IsMember({"direction", "yaw-first"}));
   sub->add_option("--grid-points", o->grid_points, "Grid points per axis of the limited table (default 17)")

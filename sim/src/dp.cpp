@@ -340,6 +340,8 @@ DpResult RunDp(const DpPlant& plant, DpAllocator& allocator, const DpOptions& o)
         const double n1 = s.v[Plant::N(i)];
         m.max_shaft_speed[static_cast<size_t>(i)] = std::max(m.max_shaft_speed[static_cast<size_t>(i)], std::fabs(n1));
         m.shaft_speed_integral[static_cast<size_t>(i)] += 0.5 * (std::fabs(n0) + std::fabs(n1)) * h;
+        const double kc = plant.layout.thrusters[static_cast<size_t>(i)].thrust_coefficient;
+        m.power_integral += 0.5 * kc * (std::fabs(n0 * n0 * n0) + std::fabs(n1 * n1 * n1)) * h;
       }
     }
   }
@@ -347,6 +349,7 @@ DpResult RunDp(const DpPlant& plant, DpAllocator& allocator, const DpOptions& o)
     m.rms_error[a] = std::sqrt(sum_sq[a] / static_cast<double>(samples));
     m.mean_abs_force_error[a] = sum_force_error[a] / static_cast<double>(samples);
   }
+  for (double v : m.azimuth_travel) m.azimuth_travel_total += v;
   m.time_saturated = static_cast<double>(saturated_steps) * o.control_dt;
   if (saturated_steps > 0) m.psi_error_rms_while_saturated = std::sqrt(saturated_sum_sq / static_cast<double>(saturated_steps));
   return result;
@@ -385,6 +388,8 @@ std::string MetricsJson(const DpMetrics& m) {
   j["max_angle_excess_rad"] = {{"commanded", m.max_angle_excess_commanded}, {"actual", m.max_angle_excess_actual}};
   j["max_shaft_speed"] = m.max_shaft_speed;
   j["shaft_speed_integral"] = m.shaft_speed_integral;
+  j["power_integral"] = m.power_integral;
+  j["azimuth_travel_total_rad"] = m.azimuth_travel_total;
   j["mean_abs_force_error"] = {
       {"X", m.mean_abs_force_error[0]}, {"Y", m.mean_abs_force_error[1]}, {"N", m.mean_abs_force_error[2]}};
   j["force_filter"] = m.force_filter;

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "thrustlut/node_solver.hpp"
+#include "thrustlut/objective.hpp"
 #include "thrustlut/sim/dp.hpp"
 
 namespace thrustlut::sim {
@@ -53,7 +54,7 @@ class PinvAllocator final : public DpAllocator {
 
 class LutAllocator final : public DpAllocator {
  public:
-  explicit LutAllocator(const DpPlant& plant) : allocator_(plant.table) {}
+  explicit LutAllocator(const DpPlant& plant) : allocator_(plant.table, plant.lut_options) {}
   const char* name() const override { return "lut"; }
   void Allocate(const double tau[3], const double*, DpCommand* out) override {
     out->status = allocator_.Allocate(tau, out->thruster, out->produced);
@@ -72,12 +73,31 @@ class QpAllocator final : public DpAllocator {
       // The optimal T~ is unique, so the online QP needs no table's V2: a fresh model serves.
       : model_(plant.layout),
         solver_(model_, SolverKind::kActiveSet, plant.layout.saturation),
-        allocator_(plant.table) {}
+        allocator_(plant.table, plant.lut_options) {
+    // Biased objective: the same problem as the table's, at the same level (and fade) each step.
+    if (plant.layout.objective.kind == ObjectiveKind::kBiased) {
+      pattern_ = ComputeBiasAllocation(plant.layout).B;
+      level_ = plant.table.bias_shells() ? allocator_.bias() : plant.layout.objective.bias;
+      fade_ = plant.lut_options.bias_fade;
+    }
+  }
   const char* name() const override { return "qp"; }
   void Allocate(const double tau[3], const double*, DpCommand* out) override {
     if (!(std::isfinite(tau[0]) && std::isfinite(tau[1]) && std::isfinite(tau[2]))) {
       out->status = allocator_.Allocate(tau, out->thruster);  // invalid: zero thrust, angles held
     } else {
+      if (pattern_.size() > 0) {
+        double b = level_;
+        if (fade_ > 0.0) {
+          double q = 0.0;
+          for (int a = 0; a < 3; ++a) q = std::max(q, std::fabs(tau[a]) * allocator_.view().inv_scale(a));
+          b = q < fade_ ? level_ * (1.0 - q / fade_) : 0.0;
+        }
+        if (b != bias_) {
+          model_.SetBias(b * pattern_);
+          bias_ = b;
+        }
+      }
       const Eigen::Vector3d tv(tau[0], tau[1], tau[2]);
       // Continuation in time: the previous step's active set, certified, else solved exactly.
       const NodeSolution s = solver_.SolveWarm(tv, &active_, 1);
@@ -95,6 +115,8 @@ class QpAllocator final : public DpAllocator {
   NodeSolver solver_;
   Allocator allocator_;
   qp::ActiveSet active_;
+  Eigen::VectorXd pattern_;  // biased objective: B (empty otherwise)
+  double level_ = 0.0, fade_ = 0.0, bias_ = 0.0;
 };
 
 }  // namespace

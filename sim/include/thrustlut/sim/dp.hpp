@@ -101,6 +101,8 @@ class DpAllocator {
 struct DpPlant {
   Layout layout;      ///< positions, mounts, sectors, coefficients, thrust limits
   TableView table;    ///< validated table of this layout (P, V2, c)
+  /// Options of the "lut" allocator: the run-time bias level and fade of a bias-shell table.
+  AllocatorOptions lut_options;
 };
 
 /// `layout` with max_thrust on every thruster, every grid axis automatic (the attainable set's
@@ -145,6 +147,9 @@ struct DpMetrics {
   double max_angle_excess_actual = 0.0;     ///< max |theta| - theta_bar, rad
   std::vector<double> max_shaft_speed;
   std::vector<double> shaft_speed_integral;  ///< integral of n dt
+  /// Sum over thrusters of the integral of k |n|^3 dt: the energy proxy (shaft power ~ k n^3).
+  double power_integral = 0.0;
+  double azimuth_travel_total = 0.0;  ///< rad, sum of azimuth_travel
   double mean_abs_force_error[3] = {};       ///< mean |tau_cmd - tau_produced| per axis
   std::vector<double> max_swing;             ///< theta_bar per thruster, rad (for plots)
   long allocation_status_counts[6] = {};     ///< ok, scaled, invalid, infeasible, saturated, deadband
