@@ -11,7 +11,7 @@ target_link_libraries(thrustlut_model
   PRIVATE yaml-cpp OpenSSL::Crypto $<BUILD_INTERFACE:thrustlut_warnings>)
 
 # thrustlut::solve — exact active-set QP, Ipopt / NLopt node solvers, polish, table building.
-add_library(thrustlut_solve STATIC src/qp.cpp src/objective.cpp src/node_solver.cpp src/table_builder.cpp src/accuracy.cpp
+add_library(thrustlut_solve STATIC src/qp.cpp src/objective.cpp src/power.cpp src/node_solver.cpp src/table_builder.cpp src/accuracy.cpp
             src/table_check.cpp)
 add_library(thrustlut::solve ALIAS thrustlut_solve)
 target_link_libraries(thrustlut_solve

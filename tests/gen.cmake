@@ -24,3 +24,5 @@ endif()
 # Objectives beyond the paper's (issue 12): layout keys, the bias allocation.
 thrustlut_add_gtest(gen_objective_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/objective_test.cpp
                     LIBS thrustlut_solve thrustlut_model)
+thrustlut_add_gtest(gen_power_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/power_test.cpp
+                    LIBS thrustlut_solve thrustlut_model)

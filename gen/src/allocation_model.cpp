@@ -72,6 +72,9 @@ void AllocationModel::BuildAG(const Layout& layout) {
   }
   limited_ = layout.limited();
   weighted_ = layout.weighted();
+  objective_ = layout.objective.kind;
+  k_.resize(n_);
+  for (int i = 0; i < n_; ++i) k_(i) = layout.thrusters[static_cast<size_t>(i)].thrust_coefficient;
   G_ = RowMatrix::Zero(rows, 2 * n_);
   h_ = Eigen::VectorXd::Zero(rows);
   sigma_w_.resize(2 * n_);
@@ -186,6 +189,14 @@ Eigen::VectorXd AllocationModel::Thrust(const Eigen::Vector3d& tau, const Eigen:
 }
 
 double AllocationModel::Objective(const Eigen::VectorXd& thrust) const {
+  if (objective_ == ObjectiveKind::kPower) {
+    double f = 0.0;
+    for (int i = 0; i < n_; ++i) {
+      const double r = std::hypot(thrust(2 * i), thrust(2 * i + 1));
+      f += r * std::sqrt(r) / std::sqrt(k_(i));
+    }
+    return f;
+  }
   if (!weighted_ && !biased_) return thrust.squaredNorm();
   return (thrust - bias_).cwiseAbs2().dot(weight_);
 }

@@ -5,6 +5,8 @@
 #include <IpTNLP.hpp>
 #include <nlopt.hpp>
 
+#include "thrustlut/power.hpp"
+
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -200,6 +202,36 @@ NodeSolution NodeSolver::SolveAttainable(const Eigen::Vector3d& tau, const qp::A
 
 NodeSolution NodeSolver::SolveWith(const Eigen::Vector3d& tau, const qp::ActiveSet* guesses, int count,
                                    bool known_attainable) {
+  NodeSolution out = SolveQuadratic(tau, guesses, count, known_attainable);
+  if (model_.objective() != ObjectiveKind::kPower || out.status == NodeStatus::kInfeasible) return out;
+  // The power objective (docs/allocation.md#power-objective): the quadratic optimum at the same
+  // target is feasible and close; the Newton polish from it, with its active set as the guess,
+  // usually certifies at once. Otherwise Ipopt solves the power problem (from the same start) and
+  // its answer is polished; the certificate is the power problem's own KKT conditions.
+  const power::Problem pp(model_, out.target);
+  power::Result r = power::Polish(pp, out.c, out.active);
+  if (r.outcome != qp::Outcome::kOptimal) {
+    r = power::SolveIpopt(pp, out.c);
+    if (out.path == NodePath::kContinuation) out.path = NodePath::kSolver;
+  }
+  if (r.outcome != qp::Outcome::kOptimal) {
+    std::ostringstream why;
+    why << "power objective: no certified solution at " << TauText(tau) << " (relative stationarity "
+        << r.certificate.stationarity << ", violation " << r.certificate.max_violation << ", complementarity "
+        << r.certificate.complementarity << ", smallest multiplier " << r.certificate.min_multiplier << ")";
+    throw std::runtime_error(why.str());
+  }
+  out.c = r.c;
+  out.active = r.active;
+  out.objective = r.objective;
+  out.max_violation = r.certificate.max_violation;
+  out.kkt_residual = r.certificate.stationarity;
+  out.iterations += r.iterations;
+  return out;
+}
+
+NodeSolution NodeSolver::SolveQuadratic(const Eigen::Vector3d& tau, const qp::ActiveSet* guesses, int count,
+                                        bool known_attainable) {
   const qp::Problem p(model_, tau);
   int tried = 0;
   for (int g = 0; g < count; ++g) {

@@ -10,6 +10,7 @@
 #include "thrustlut/accuracy.hpp"
 #include "thrustlut/node_solver.hpp"
 #include "thrustlut/objective.hpp"
+#include "thrustlut/power.hpp"
 
 namespace thrustlut {
 namespace {
@@ -130,6 +131,27 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
     }
     const qp::Problem p(model, target);
     const qp::VarVector c = qp::VarVector::Map(t.c.data() + k * m, m);
+    if (model.objective() == ObjectiveKind::kPower) {
+      // The power problem's own KKT conditions (docs/allocation.md#power-objective), on the rows that
+      // touch; where more rows touch than are independent, the polish from the stored point must
+      // certify and stay on it.
+      const power::Problem pp(model, target);
+      const qp::ActiveSet touching = qp::ActiveSetOf(p, c, nullptr);
+      power::Certificate pc = power::Certify(pp, c, touching);
+      if (!pc.ok) {
+        const power::Result r = power::Polish(pp, c, touching);
+        if (r.outcome == qp::Outcome::kOptimal && (r.c - c).lpNorm<Eigen::Infinity>() <= kResolveTolerance * p.scale) {
+          pc = r.certificate;
+        }
+      }
+      worst_primal = std::max(worst_primal, pc.max_violation / p.scale);
+      worst_stationarity = std::max(worst_stationarity, pc.stationarity);
+      if (!pc.ok) {
+        ++failed;
+        if (first_failed < 0) first_failed = k;
+      }
+      continue;
+    }
     qp::Certificate cert = qp::Certify(p, c, qp::ActiveSetOf(p, c, nullptr));
     if (!cert.ok) {
       // More rows touch than are independent (e.g. tau = 0, where c = 0 and every half-plane is
@@ -155,8 +177,10 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
                            kNodeForceTolerance));
   rep.items.push_back(Item("stored nodes exactly feasible (max (G T~ - h)_i / max(1,|tau|))", worst_primal,
                            qp::Tolerance::kPrimal, detail.str()));
-  CheckItem kkt = Item("stored nodes satisfy KKT (stationarity, complementarity)", worst_stationarity,
-                       qp::Tolerance::kStationarity);
+  const bool power_objective = t.layout.objective.kind == ObjectiveKind::kPower;
+  CheckItem kkt = Item(power_objective ? "stored nodes satisfy the power problem's KKT (stationarity relative to |grad f|)"
+                                       : "stored nodes satisfy KKT (stationarity, complementarity)",
+                       worst_stationarity, power_objective ? power::Tolerance::kStationarity : qp::Tolerance::kStationarity);
   kkt.pass = kkt.pass && failed == 0;
   rep.items.push_back(kkt);
   if (t.layout.limited()) {

@@ -74,9 +74,13 @@ class AllocationModel {
   /// becomes the c of T~ - b B, so the node QP keeps its form min |c|^2, B c <= D tau + e.
   void SetBias(const Eigen::VectorXd& bias);
   const Eigen::VectorXd& bias() const { return bias_; }  ///< [2n] b B (zero without bias)
-  /// The node problem's objective sum_i w_i |T~_i - b B_i|^2 of an allocation (|T~|^2 without
-  /// weights and bias).
+  /// The node problem's objective of an allocation: sum_i w_i |T~_i - b B_i|^2 (|T~|^2 without
+  /// weights and bias), or sum_i |T~_i|^(3/2) / sqrt(k_i) for the power objective.
   double Objective(const Eigen::VectorXd& thrust) const;
+  /// [n] k_i of T = k n|n| (the power objective weighs thrust i by 1 / sqrt(k_i)).
+  const Eigen::VectorXd& thrust_coefficients() const { return k_; }
+  /// The layout's objective kind.
+  ObjectiveKind objective() const { return objective_; }
   /// [2n] w_i per component (1 without weights): the objective is sum w |T~ - b B|^2.
   const Eigen::VectorXd& weights() const { return weight_; }
 
@@ -93,6 +97,8 @@ class AllocationModel {
   RowMatrix A_, P_, V2_, G_, B_, D_;
   Eigen::VectorXd h_, e_;
   Eigen::VectorXd sigma_w_, weight_, bias_;  // [2n] w^-1/2, w, b B
+  Eigen::VectorXd k_;                         // [n] thrust coefficients
+  ObjectiveKind objective_ = ObjectiveKind::kQuadratic;
   Eigen::Vector3d sigma_ = Eigen::Vector3d::Zero();
   std::vector<int> g_row_, g_thruster_, chords_;
   std::vector<double> max_swing_, max_thrust_;

@@ -100,6 +100,7 @@ class NodeSolver {
  private:
   struct Impl;
   NodeSolution SolveWith(const Eigen::Vector3d& tau, const qp::ActiveSet* guesses, int count, bool known_attainable);
+  NodeSolution SolveQuadratic(const Eigen::Vector3d& tau, const qp::ActiveSet* guesses, int count, bool known_attainable);
   NodeSolution SolverPath(const qp::Problem& p, const Eigen::Vector3d& tau);
 
   const AllocationModel& model_;
