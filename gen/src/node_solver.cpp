@@ -218,7 +218,8 @@ NodeSolution NodeSolver::SolveWith(const Eigen::Vector3d& tau, const qp::ActiveS
     std::ostringstream why;
     why << "power objective: no certified solution at " << TauText(tau) << " (relative stationarity "
         << r.certificate.stationarity << ", violation " << r.certificate.max_violation << ", complementarity "
-        << r.certificate.complementarity << ", smallest multiplier " << r.certificate.min_multiplier << ")";
+        << r.certificate.complementarity << ", smallest multiplier " << r.certificate.min_multiplier
+        << ", zero-thrust multiplier excess " << r.certificate.max_polar_excess << ")";
     throw std::runtime_error(why.str());
   }
   out.c = r.c;

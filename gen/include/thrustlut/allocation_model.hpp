@@ -77,6 +77,8 @@ class AllocationModel {
   /// The node problem's objective of an allocation: sum_i w_i |T~_i - b B_i|^2 (|T~|^2 without
   /// weights and bias), or sum_i |T~_i|^(3/2) / sqrt(k_i) for the power objective.
   double Objective(const Eigen::VectorXd& thrust) const;
+  /// theta_bar of thruster i, rad.
+  double max_swing(int i) const { return max_swing_[static_cast<size_t>(i)]; }
   /// [n] k_i of T = k n|n| (the power objective weighs thrust i by 1 / sqrt(k_i)).
   const Eigen::VectorXd& thrust_coefficients() const { return k_; }
   /// The layout's objective kind.

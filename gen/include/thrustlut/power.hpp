@@ -24,6 +24,11 @@ struct Tolerance {
   static constexpr double kStationarity = 1e-10;
   /// Multipliers may be this far below 0, relative to |grad f|_inf.
   static constexpr double kMultiplier = 1e-10;
+  /// A thruster held at zero thrust may have its multiplier this far outside the polar cone of its
+  /// sector, relative to |grad f|_inf. Releasing it would gain at most ~ excess^3 of the objective
+  /// (its own cost grows as |T~_i|^(3/2) while the gain is linear: the best |T~_i| is ~ excess^2),
+  /// i.e. nothing at 1e-6; the least-squares multipliers of such a point carry round-off far above 1e-10.
+  static constexpr double kZeroMultiplier = 1e-6;
 };
 
 /// The KKT conditions of the power problem at a point for an active set.
@@ -32,6 +37,10 @@ struct Certificate {
   double stationarity = 0.0;     ///< |grad f + B_W^T lambda|_inf / |grad f|_inf, lambda least squares
   double complementarity = 0.0;  ///< max over active rows of |B_i c - d_i|
   double min_multiplier = 0.0;   ///< smallest lambda_i / |grad f|_inf over active rows
+  /// Largest excess of a zero-thrust thruster's multiplier over the polar cone of its sector,
+  /// relative to |grad f|_inf (<= kZeroMultiplier: holding it at zero is optimal).
+  double max_polar_excess = 0.0;
+  bool zero_ok = true;
   bool ok = false;
 };
 
@@ -54,6 +63,7 @@ class Problem {
   /// f(c); with `grad` and `hess` (may be null) its gradient and Hessian in c.
   double Evaluate(const qp::VarVector& c, qp::VarVector* grad, Eigen::MatrixXd* hess) const;
   Eigen::VectorXd Thrust(const qp::VarVector& c) const;
+  const AllocationModel& model() const { return model_; }
 
  private:
   const AllocationModel& model_;
@@ -63,7 +73,8 @@ class Problem {
   Eigen::VectorXd weight_;  // [n] 1 / sqrt(k_i)
 };
 
-/// The KKT certificate of c for the active set W.
+/// The KKT certificate of c for the active set W; thrusters at (numerically) zero thrust are held
+/// at T~_i = 0, their multiplier checked against the polar cone of their sector.
 Certificate Certify(const Problem& p, const qp::VarVector& c, qp::ActiveSet active);
 
 /// From a feasible start (B c <= d, e.g. the quadratic optimum) and a guessed active set: the
