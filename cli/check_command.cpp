@@ -1,11 +1,16 @@
-// thrustlut check FILE.h5 [--accuracy]: verify a table file (issue 2 §5) or measure how well the
-// runtime reproduces the exact QP from it (issue 3 §3).
+// thrustlut check FILE.h5 [--accuracy] [--layout LAYOUT.yaml]: verify a table file (issue 2 §5),
+// measure how well the runtime reproduces the exact QP from it and gate on it (issue 3 §3, issue
+// 11 §5), or verify that it belongs to a layout.
 #include <nlohmann/json.hpp>
 
+#include <cmath>
+#include <iomanip>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 #include "commands.hpp"
+#include "thrustlut/layout.hpp"
 #include "thrustlut/accuracy.hpp"
 #include "thrustlut/table_check.hpp"
 #include "thrustlut/table_io.hpp"
@@ -19,39 +24,155 @@ struct CheckOptions {
   long samples = -1;
   std::uint64_t seed = 1;
   bool json = false;
+  std::string layout;               // empty: no layout comparison
+  // Gates of --accuracy (the in-box sample; saturated samples excluded). The defaults are met with
+  // a margin of 2x or more by every table the build makes (worst: hexa_drillship_limited, mean
+  // 0.008, p99 0.09); the per-magnitude rows are not gated (a box table's worst case, ~0.6, sits in
+  // the cells touching tau = 0 and is the box kind's, not a defect).
+  double max_suboptimality = 0.02;      // mean sub-optimality
+  double max_suboptimality_p99 = 0.2;   // its 99th percentile
+  double max_force_error = 1e-9;    // gate on the largest relative force error where exact
 };
+
+// The sector may be exceeded by round-off only; the runtime clamps, so anything more is a bug.
+constexpr double kSectorRoundOff = 1e-9;
+
+// The first field in which two layouts differ (for a hash mismatch), or "" when none of the hashed
+// ones does.
+std::string FirstDifference(const Layout& table, const Layout& file) {
+  std::ostringstream s;
+  s.precision(17);
+  if (table.thrusters.size() != file.thrusters.size()) {
+    s << "the table has " << table.thrusters.size() << " thrusters, the layout " << file.thrusters.size();
+    return s.str();
+  }
+  for (size_t i = 0; i < table.thrusters.size(); ++i) {
+    const Thruster& a = table.thrusters[i];
+    const Thruster& b = file.thrusters[i];
+    const std::string p = "thrusters[" + std::to_string(i) + "]";
+    if (a.name != b.name) return p + ".name: table '" + a.name + "', layout '" + b.name + "'";
+    const struct {
+      const char* field;
+      double table, file;
+    } f[] = {{"x", a.x, b.x},
+             {"y", a.y, b.y},
+             {"mount_angle_deg", RadToDeg(a.mount_angle), RadToDeg(b.mount_angle)},
+             {"max_swing_deg", RadToDeg(a.max_swing), RadToDeg(b.max_swing)},
+             {"thrust_coefficient", a.thrust_coefficient, b.thrust_coefficient},
+             {"max_thrust", a.max_thrust, b.max_thrust},
+             {"idle_thrust", a.idle_thrust, b.idle_thrust}};
+    for (const auto& x : f) {
+      if (x.table != x.file) {
+        s << p << " (\"" << a.name << "\")." << x.field << ": table " << x.table << ", layout " << x.file;
+        return s.str();
+      }
+    }
+  }
+  if (table.polygon_chords != file.polygon_chords) {
+    return "polygon_chords: table " + std::to_string(table.polygon_chords) + ", layout " +
+           std::to_string(file.polygon_chords);
+  }
+  if (table.saturation != file.saturation) {
+    return std::string("saturation.policy: table ") + ToString(table.saturation) + ", layout " + ToString(file.saturation);
+  }
+  return "";
+}
+
+// check --layout: exit 0 when the table's stored layout hashes like the layout file, 1 otherwise.
+int CompareLayout(const CheckOptions& o, const Table& table) {
+  const Layout file = LoadLayout(o.layout);  // a bad layout file is bad input: InputError, exit 2
+  const std::string want = LayoutSha256(file);
+  const std::string have = LayoutSha256(table.layout);
+  const bool match = want == have;
+  const std::string why = match ? "" : FirstDifference(table.layout, file);
+  if (o.json) {
+    nlohmann::ordered_json j;
+    j["pass"] = match;
+    j["table_layout_sha256"] = have;
+    j["layout_sha256"] = want;
+    if (!match) j["difference"] = why;
+    std::cout << j.dump(2) << "\n";
+  } else if (match) {
+    std::cout << "thrustlut check: " << o.table << " belongs to " << o.layout << " (layout sha256 " << have << ")\n";
+  } else {
+    std::cout << "  FAIL  " << o.table << " does not belong to " << o.layout << ": table layout sha256 " << have
+              << ", " << o.layout << " hashes to " << want << (why.empty() ? "" : "; " + why) << "\n";
+  }
+  return match ? 0 : 1;
+}
+
+// check --accuracy: the report, then the gates; exit 1 when one is exceeded.
+int GateAccuracy(const CheckOptions& o, const AccuracyReport& r) {
+  std::vector<std::string> failures;
+  std::ostringstream s;
+  s.precision(3);
+  if (!(r.suboptimality_mean <= o.max_suboptimality)) {
+    s << "sub-optimality mean = " << r.suboptimality_mean << " exceeds --max-suboptimality " << o.max_suboptimality;
+    failures.push_back(s.str());
+    s.str("");
+  }
+  if (!(r.suboptimality_p99 <= o.max_suboptimality_p99)) {
+    s << "sub-optimality p99 = " << r.suboptimality_p99 << " exceeds --max-suboptimality-p99 "
+      << o.max_suboptimality_p99;
+    failures.push_back(s.str());
+    s.str("");
+  }
+  if (!(r.max_force_error <= o.max_force_error)) {
+    s << "relative force error max = " << r.max_force_error << " exceeds --max-force-error " << o.max_force_error;
+    failures.push_back(s.str());
+    s.str("");
+  }
+  if (!(r.max_sector_violation <= kSectorRoundOff)) {
+    s << "sector violation max = " << r.max_sector_violation << " rad exceeds " << kSectorRoundOff << " rad";
+    failures.push_back(s.str());
+    s.str("");
+  }
+  if (o.json) {
+    nlohmann::ordered_json j = nlohmann::ordered_json::parse(r.ToJson());
+    j["pass"] = failures.empty();
+    j["failures"] = failures;
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << r.ToText();
+    for (const std::string& f : failures) std::cout << "  FAIL  " << f << "\n";
+    std::cout << (failures.empty() ? "accuracy OK\n" : "accuracy FAILED\n");
+  }
+  return failures.empty() ? 0 : 1;
+}
 
 int RunCheck(const CheckOptions& o) {
   Table table;
   try {
     table = LoadTable(o.table);
   } catch (const InputError& e) {
-    // The finding of a check, not a usage error: report it and exit 1.
+    // Not a table (or a damaged one): bad input, exit 2 (docs/cli.md). JSON still gets a verdict.
     if (o.json) {
       nlohmann::ordered_json j;
       j["pass"] = false;
       j["error"] = e.what();
       std::cout << j.dump(2) << "\n";
-    } else {
-      std::cout << "  FAIL  " << e.what() << "\ntable refused\n";
     }
-    return 1;
+    throw;
   }
+  if (!o.layout.empty()) return CompareLayout(o, table);
   if (o.accuracy) {
     AccuracyOptions a;
     a.samples = o.samples > 0 ? o.samples : 10000;
     a.seed = o.seed;
-    const AccuracyReport r = EvaluateAccuracy(table, a);
-    std::cout << (o.json ? r.ToJson() + "\n" : r.ToText());
-    return 0;
+    return GateAccuracy(o, EvaluateAccuracy(table, a));
   }
   const CheckReport r = CheckTable(table, o.samples > 0 ? o.samples : 200, o.seed);
+  const Amplification amp = ThrustAmplification(table);
   if (o.json) {
-    std::cout << r.ToJson() << "\n";
+    nlohmann::ordered_json j = nlohmann::ordered_json::parse(r.ToJson());
+    j["amplification"] = {{"reference_length", amp.reference_length}, {"per_thruster", amp.per_thruster}};
+    std::cout << j.dump(2) << "\n";
   } else {
     std::cout << "thrustlut check: " << o.table << " (layout " << table.layout.name << ", sha256 "
               << table.layout_sha256 << ", " << table.generator << ", solver " << table.solver << ")\n"
               << "  PASS  schema, format version " << kTableFormatVersion << ", checksums, layout hash\n"
+              << "  INFO  amplification (max |T_i| / |tau|_L, L = " << std::setprecision(4) << amp.reference_length
+              << " m): " << amp.ToText(table.layout) << (amp.max() > kAmplificationWarning ? "  (extreme)" : "") << "\n"
               << r.ToText();
   }
   return r.pass() ? 0 : 1;
@@ -70,6 +191,21 @@ void AddCheckCommand(CLI::App& app, Status* status) {
       ->check(CLI::Range(1L, 100000000L));
   sub->add_option("--seed", o->seed, "Seed of the sample")->capture_default_str();
   sub->add_flag("--json", o->json, "Print the report as JSON");
+  sub->add_option("--layout", o->layout,
+                  "Instead: verify that the table was generated from this layout file (layout sha256; exit 1 "
+                  "naming the first differing field when not)");
+  sub->add_option("--max-suboptimality", o->max_suboptimality,
+                  "--accuracy: exit 1 when the mean sub-optimality of the in-box sample exceeds this")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_option("--max-suboptimality-p99", o->max_suboptimality_p99,
+                  "--accuracy: exit 1 when its 99th percentile exceeds this")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_option("--max-force-error", o->max_force_error,
+                  "--accuracy: exit 1 when the largest relative force error (ok/scaled samples) exceeds this")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   sub->callback([o, status] { status->exit_code = RunCheck(*o); });
 }
 

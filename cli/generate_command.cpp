@@ -13,6 +13,7 @@
 #include "thrustlut/codegen.hpp"
 #include "thrustlut/atomic_file.hpp"
 #include "thrustlut/table_builder.hpp"
+#include "thrustlut/table_check.hpp"
 #include "thrustlut/table_io.hpp"
 
 namespace thrustlut::cli {
@@ -26,6 +27,7 @@ struct GenerateOptions {
   std::string solver = "ipopt";
   std::string saturation;  // empty: the layout's
   std::string grid_kind;   // empty: the layout's
+  std::string name;        // empty: the layout's
   int grid_points = 0;
   int face_points = 0;
   int jobs = 0;
@@ -77,6 +79,12 @@ std::string AxisText(const GridAxis& a) {
 
 void RunGenerate(const GenerateOptions& o) {
   Layout layout = LoadLayout(o.layout);
+  // --name decides the C++ namespace and C prefix; a layout name spelling the same identifier
+  // ("quad-azimuth" for quad_azimuth) is kept as it is.
+  if (!o.name.empty() && CppIdentifier(o.name) != CppIdentifier(layout.name)) {
+    layout.name = o.name;
+    ValidateLayout(layout);
+  }
   if (o.grid_points > 0) {
     layout.grid.X.points = layout.grid.Y.points = layout.grid.N.points = o.grid_points;
     ValidateLayout(layout);
@@ -114,6 +122,14 @@ void RunGenerate(const GenerateOptions& o) {
   if (!o.cpp.empty()) WriteFileAtomically(o.cpp, cpp);
   if (!o.c_header.empty()) WriteFileAtomically(o.c_header, c_header);
 
+  // Even with --quiet: an extreme amplification usually means a wrong unit in the layout.
+  const Amplification amp = ThrustAmplification(table);
+  if (amp.max() > kAmplificationWarning) {
+    std::cerr << "thrustlut generate: warning: " << layout.source << ": a thruster gives up to " << std::setprecision(3)
+              << amp.max() << "x the demanded force (max |T_i| / |tau|_L: " << amp.ToText(table.layout)
+              << "; above " << kAmplificationWarning
+              << " no sound layout goes): is a max_swing_deg or mount_angle_deg given in radians?\n";
+  }
   if (o.quiet) return;
   std::ostringstream s;
   s << "thrustlut generate: " << layout.name << " (" << table.thrusters() << " thrusters, from " << layout.source
@@ -144,6 +160,8 @@ void RunGenerate(const GenerateOptions& o) {
   s << ")\n";
   s << "  infeasible        " << stats.infeasible << "\n";
   s << std::setprecision(3);
+  s << "  amplification     " << amp.ToText(table.layout) << " (max |T_i| / |tau|_L, L = " << amp.reference_length
+    << " m)\n";
   s << "  worst violation   " << stats.worst_violation << " N (max over stored nodes of (G T~ - h)_i)\n";
   s << "  worst KKT resid.  " << stats.worst_kkt_residual << "\n";
   s << "  wall time         " << std::fixed << std::setprecision(2) << stats.wall_seconds << " s (" << stats.jobs
@@ -163,6 +181,9 @@ void AddGenerateCommand(CLI::App& app, Status* /*status*/) {
   CLI::App* sub = app.add_subcommand("generate", "Solve the allocation QP at every grid node of a layout and write the table");
   sub->add_option("layout", o->layout, "Layout file (YAML, see docs/formats.md)")->required();
   sub->add_option("-o,--output", o->output, "HDF5 table to write (default: <name>.h5 in the current folder)");
+  sub->add_option("--name", o->name,
+                  "Table name, overriding the layout's unless that spells the same identifier: the C++ "
+                  "namespace thrustlut::tables::<name> and C prefix (thrustlut_add_table passes its target name)");
   sub->add_option("--cpp", o->cpp, "Also write the table as a C++17 header");
   sub->add_option("--c-header", o->c_header, "Also write the table as a C99 header for the C API");
   sub->add_option("--solver", o->solver, "Solver for nodes continuation cannot certify")

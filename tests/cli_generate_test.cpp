@@ -379,6 +379,92 @@ TEST(GenCliCheck, PassesOnTheBuildTables) {
   }
 }
 
+// check refuses what is not a table with exit 2 (docs/cli.md: bad input), naming the file.
+TEST(GenCliCheck, NotATableExitsTwo) {
+  TempDir dir;
+  WriteFile(dir / "text.h5", "X,Y,N\n1,2,3\n");
+  WriteFile(dir / "empty.h5", "");
+  for (const char* name : {"text.h5", "empty.h5", "missing.h5"}) {
+    const CommandResult r = InDir(dir, std::string("check ") + name);
+    EXPECT_EQ(r.exit_code, 2) << name << ": " << r.out << r.err;
+    EXPECT_NE(r.err.find(name), std::string::npos) << r.err;
+    EXPECT_EQ(r.out.find("table OK"), std::string::npos) << r.out;
+  }
+}
+
+TEST(GenCliCheck, LayoutMatchAndMismatch) {
+  TempDir dir;
+  WriteFile(dir / "paper.yaml", test::kPaperYaml);
+  const CommandResult same = test::Run(Exe() + " check " + Q(KAJIWARA_H5) + " --layout " + Q(dir / "paper.yaml"));
+  EXPECT_EQ(same.exit_code, 0) << same.out << same.err;
+  EXPECT_NE(same.out.find("belongs to"), std::string::npos) << same.out;
+  // The paper fixture with one thruster 0.25 m further aft: another layout.
+  std::string moved = test::kPaperYaml;
+  const std::string from = "x: -0.8660254037844386, y: 0.5";
+  ASSERT_NE(moved.find(from), std::string::npos);
+  moved.replace(moved.find(from), from.size(), "x: -1.1160254037844386, y: 0.5");
+  WriteFile(dir / "moved.yaml", moved);
+  const CommandResult other = test::Run(Exe() + " check " + Q(KAJIWARA_H5) + " --layout " + Q(dir / "moved.yaml"));
+  EXPECT_EQ(other.exit_code, 1) << other.out << other.err;
+  EXPECT_NE(other.out.find("does not belong to"), std::string::npos) << other.out;
+  EXPECT_NE(other.out.find("thrusters[0]"), std::string::npos) << "names the field: " << other.out;
+  EXPECT_NE(other.out.find(".x: table"), std::string::npos) << other.out;
+}
+
+TEST(GenCliCheck, AccuracyGates) {
+  const std::string base = Exe() + " check " + Q(KAJIWARA_H5) + " --accuracy --samples 2000";
+  const CommandResult good = test::Run(base);
+  EXPECT_EQ(good.exit_code, 0) << good.out << good.err;
+  EXPECT_NE(good.out.find("accuracy OK"), std::string::npos) << good.out;
+  // The paper box table's mean is about 8e-5 and its p99 1e-3: tighter gates must fail and say
+  // which figure.
+  const CommandResult tight = test::Run(base + " --max-suboptimality 1e-6");
+  EXPECT_EQ(tight.exit_code, 1) << tight.out << tight.err;
+  EXPECT_NE(tight.out.find("FAIL  sub-optimality mean = "), std::string::npos) << tight.out;
+  EXPECT_NE(tight.out.find("exceeds --max-suboptimality 1e-06"), std::string::npos) << tight.out;
+  EXPECT_NE(tight.out.find("accuracy FAILED"), std::string::npos) << tight.out;
+  const CommandResult p99 = test::Run(base + " --max-suboptimality-p99 1e-5");
+  EXPECT_EQ(p99.exit_code, 1) << p99.out;
+  EXPECT_NE(p99.out.find("FAIL  sub-optimality p99 = "), std::string::npos) << p99.out;
+  const CommandResult force = test::Run(base + " --max-force-error 0");
+  EXPECT_EQ(force.exit_code, 1) << force.out;
+  EXPECT_NE(force.out.find("exceeds --max-force-error 0"), std::string::npos) << force.out;
+  const CommandResult json = test::Run(base + " --json --max-suboptimality 1e-6");
+  EXPECT_EQ(json.exit_code, 1);
+  EXPECT_NE(json.out.find("\"pass\": false"), std::string::npos) << json.out;
+}
+
+// A sector typed in radians (0.785 for 45 degrees) makes the thrusters fight: generate warns with
+// the amplification; the paper layout does not warn, and check prints the figure.
+TEST(GenCliGenerate, AmplificationWarning) {
+  TempDir dir;
+  // README's example layout with the aft sectors typed in radians (45 deg as 0.785).
+  const char* radians = R"(name: myship
+thrusters:
+  - {name: aft-port,      x: -30.0, y: -6.0, mount_angle_deg: 180, max_swing_deg: 0.785, thrust_coefficient: 0.9}
+  - {name: aft-starboard, x: -30.0, y:  6.0, mount_angle_deg: 180, max_swing_deg: 0.785, thrust_coefficient: 0.9}
+  - {name: bow,           x:  28.0, y:  0.0, mount_angle_deg:  90, max_swing_deg: 90, thrust_coefficient: 0.5}
+grid:
+  X: {min: -300, max: 300, points: 5}
+  Y: {min: -200, max: 200, points: 5}
+  N: {min: -6000, max: 6000, points: 5}
+)";
+  WriteFile(dir / "radians.yaml", radians);
+  WriteFile(dir / "paper.yaml", test::kPaperYaml);
+  const CommandResult bad = InDir(dir, "generate radians.yaml -o radians.h5 --grid-points 5");
+  ASSERT_EQ(bad.exit_code, 0) << bad.out << bad.err;
+  EXPECT_NE(bad.err.find("warning: radians.yaml: a thruster gives up to"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("given in radians"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.out.find("amplification"), std::string::npos) << bad.out;
+  const CommandResult good = InDir(dir, "generate paper.yaml -o paper.h5 --grid-points 5");
+  ASSERT_EQ(good.exit_code, 0) << good.out << good.err;
+  EXPECT_EQ(good.err.find("warning"), std::string::npos) << good.err;
+  EXPECT_NE(good.out.find("amplification"), std::string::npos) << good.out;
+  const CommandResult check = InDir(dir, "check radians.h5");
+  EXPECT_NE(check.out.find("amplification"), std::string::npos) << check.out;
+  EXPECT_NE(check.out.find("(extreme)"), std::string::npos) << check.out;
+}
+
 // ----------------------------------------------------------------------------------- allocate
 
 struct CsvRow {

@@ -664,15 +664,18 @@ TEST(GenTableIo, MissingFileIsRefusedWithItsName) {
 
 class GenCheckRefusal : public ::testing::TestWithParam<Breakage> {};
 
-TEST_P(GenCheckRefusal, CheckExitsOneWithTheReason) {
+// A file the loader refuses is bad input (docs/cli.md): exit 2 with the loader's reason on stderr;
+// exit 1 is for tables that load and then fail a check.
+TEST_P(GenCheckRefusal, CheckExitsTwoWithTheReason) {
   TempDir dir;
   const std::string path = dir / "broken.h5";
   CopyFile(QUAD_H5, path);
   GetParam().apply(path);
   const test::CommandResult r = test::Run(Q(test::Exe()) + " check " + Q(path));
-  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
-  const std::string all = r.out + r.err;
-  EXPECT_NE(all.find("refused"), std::string::npos) << all;
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  const std::string all = r.err;
+  EXPECT_NE(all.find("thrustlut: error: " + path), std::string::npos) << all;
+  EXPECT_EQ(r.out.find("table OK"), std::string::npos) << r.out;
   for (const std::string& s : GetParam().expect)
     EXPECT_NE(all.find(s), std::string::npos) << "want '" << s << "' in: " << all;
 }

@@ -57,7 +57,7 @@ class Reader {
   // A map with exactly the given keys allowed; `required` must all be present.
   void CheckKeys(const YAML::Node& map, const std::string& path, const std::set<std::string>& allowed,
                  const std::set<std::string>& required) const {
-    if (!map.IsMap()) Fail(map, path, "must be a mapping (key: value pairs)");
+    if (!map.IsMap()) Fail(map, path.empty() ? "(top level)" : path, "must be a mapping (key: value pairs)");
     std::set<std::string> seen;
     for (const auto& kv : map) {
       const std::string key = kv.first.as<std::string>();

@@ -50,6 +50,42 @@ std::string CheckReport::ToJson() const {
   return j.dump(2);
 }
 
+double Amplification::max() const {
+  double m = 0.0;
+  for (double a : per_thruster) m = std::max(m, a);
+  return m;
+}
+
+std::string Amplification::ToText(const Layout& layout) const {
+  std::ostringstream s;
+  s.precision(3);
+  for (size_t i = 0; i < per_thruster.size(); ++i) {
+    s << (i > 0 ? ", " : "") << layout.thrusters[i].name << " " << per_thruster[i];
+  }
+  return s.str();
+}
+
+Amplification ThrustAmplification(const Table& t) {
+  Amplification a;
+  for (const Thruster& th : t.layout.thrusters) a.reference_length = std::max(a.reference_length, std::hypot(th.x, th.y));
+  const double length = a.reference_length > 0.0 ? a.reference_length : 1.0;
+  const int n = t.thrusters();
+  a.per_thruster.assign(static_cast<size_t>(n), 0.0);
+  for (long k = 0; k < t.nodes(); ++k) {
+    if (t.status[static_cast<size_t>(k)] == static_cast<std::int8_t>(NodeStatus::kInfeasible)) continue;
+    const double* target = t.target.data() + 3 * k;
+    const double norm = std::sqrt(target[0] * target[0] + target[1] * target[1] +
+                                  (target[2] / length) * (target[2] / length));
+    if (!(norm > 0.0)) continue;
+    for (int i = 0; i < n; ++i) {
+      const double* ti = t.T.data() + k * 2 * n + 2 * i;
+      double& worst = a.per_thruster[static_cast<size_t>(i)];
+      worst = std::max(worst, std::hypot(ti[0], ti[1]) / norm);
+    }
+  }
+  return a;
+}
+
 CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
   CheckReport rep;
   const AllocationModel fresh(t.layout);  // A~, P = pinv(A~), G, h recomputed from the stored layout

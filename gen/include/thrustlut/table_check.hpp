@@ -29,6 +29,22 @@ struct CheckReport {
 /// scratch with the exact dual method and compares.
 CheckReport CheckTable(const Table& table, long samples, std::uint64_t seed);
 
+/// How much force a thruster gives per unit of demanded force (docs/formats.md#amplification):
+/// per thruster i, the largest |T~_i| / |target|_L over the stored nodes that are not infeasible,
+/// with |tau|_L = sqrt(X^2 + Y^2 + (N / L)^2) and L = `reference_length`, the layout's largest
+/// lever arm max_i sqrt(x_i^2 + y_i^2). A sound layout gives about 1 or less; a sector typed in
+/// radians (max_swing_deg: 0.785) gives tens.
+struct Amplification {
+  double reference_length = 0.0;  ///< L, m
+  std::vector<double> per_thruster;
+  double max() const;
+  /// "aft-port 0.71, aft-starboard 0.71, bow 0.52".
+  std::string ToText(const Layout& layout) const;
+};
+Amplification ThrustAmplification(const Table& table);
+/// `generate` warns above this: no sound layout needs a thruster to give 10x the demanded force.
+inline constexpr double kAmplificationWarning = 10.0;
+
 /// Tolerance of the matrix comparisons (|A~_stored - A~|, |P_stored - pinv(A~)|, |A~ V2|, |V2^T V2 - I|).
 inline constexpr double kMatrixTolerance = 1e-12;
 /// Re-solved nodes must agree with the stored T~ to this, relative to max(1, |tau|).
