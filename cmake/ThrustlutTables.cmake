@@ -1,12 +1,16 @@
 # thrustlut_add_table(NAME LAYOUT <file.yaml> [GRID_POINTS <n>] [SOLVER ipopt|nlopt])
 #
 # Generates, at build time, NAME.h5 (HDF5 table), NAME.hpp (C++17 header, namespace
-# thrustlut::tables::<name from the layout>) and NAME.h (C99 header for the C API) into
+# thrustlut::tables::NAME) and NAME.h (C99 header for the C API, thrustlut_NAME_table()) into
 # ${CMAKE_CURRENT_BINARY_DIR}/thrustlut_tables/NAME/, and creates an INTERFACE target NAME whose
 # include path holds them and which links thrustlut::runtime:
 #
 #   thrustlut_add_table(myship LAYOUT myship.yaml)
 #   target_link_libraries(ctrl PRIVATE myship thrustlut::runtime)   # #include "myship.hpp"
+#
+# NAME decides the table's name, whatever the layout's `name:` says (generate --name NAME), so the
+# target, the files, the namespace and the C prefix agree; it must be a valid layout name,
+# [a-z][a-z0-9_-]* ('-' becomes '_' in C++ and C identifiers).
 #
 # The target's properties THRUSTLUT_TABLE_H5, THRUSTLUT_TABLE_HPP and THRUSTLUT_TABLE_H give the
 # file paths. The generator is the executable (or imported target) named by THRUSTLUT_GENERATOR.
@@ -23,6 +27,10 @@ function(thrustlut_add_table NAME)
   if(NOT THRUSTLUT_GENERATOR)
     message(FATAL_ERROR "thrustlut_add_table(${NAME}): THRUSTLUT_GENERATOR is not set (find_package(thrustlut) sets it)")
   endif()
+  if(NOT NAME MATCHES "^[a-z][a-z0-9_-]*$")
+    message(FATAL_ERROR "thrustlut_add_table(${NAME}): the name must match [a-z][a-z0-9_-]* (it becomes the "
+                        "table's name: files, the namespace thrustlut::tables::<name> and the C prefix)")
+  endif()
   get_filename_component(layout "${ARG_LAYOUT}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
   set(dir "${CMAKE_CURRENT_BINARY_DIR}/thrustlut_tables/${NAME}")
   set(h5 "${dir}/${NAME}.h5")
@@ -38,7 +46,7 @@ function(thrustlut_add_table NAME)
   file(MAKE_DIRECTORY "${dir}")
   add_custom_command(
     OUTPUT "${h5}" "${hpp}" "${h}"
-    COMMAND ${THRUSTLUT_GENERATOR} generate "${layout}" -o "${h5}" --cpp "${hpp}" --c-header "${h}" --quiet ${extra}
+    COMMAND ${THRUSTLUT_GENERATOR} generate "${layout}" -o "${h5}" --cpp "${hpp}" --c-header "${h}" --name ${NAME} --quiet ${extra}
     DEPENDS "${layout}" ${THRUSTLUT_GENERATOR}
     COMMENT "thrustlut: generating table ${NAME} from ${ARG_LAYOUT}"
     VERBATIM)

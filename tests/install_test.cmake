@@ -18,17 +18,39 @@ function(run)
   set(last_output "${out}" PARENT_SCOPE)
 endfunction()
 
-run(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}")
+# The README's own commands (between the install-commands markers), in their order, with the
+# README's folders replaced by this test's: build -> BUILD_DIR, /opt/thrustlut -> the staging
+# prefix, build-embed -> WORK_DIR/build. So the README cannot drift from what is tested.
+file(READ "${SOURCE_DIR}/README.md" readme)
+string(REGEX MATCH "<!-- install-commands -->\n```sh\n([^`]*)```\n<!-- /install-commands -->" block "${readme}")
+if(NOT block)
+  message(FATAL_ERROR "README.md: no ```sh block between <!-- install-commands --> and <!-- /install-commands -->")
+endif()
+string(REPLACE "\n" ";" lines "${CMAKE_MATCH_1}")
+set(commands 0)
+foreach(line IN LISTS lines)
+  string(REGEX REPLACE "#.*$" "" line "${line}")
+  string(STRIP "${line}" line)
+  if(line STREQUAL "")
+    continue()
+  endif()
+  string(REPLACE "build-embed" "${build}" line "${line}")
+  string(REPLACE "/opt/thrustlut" "${prefix}" line "${line}")
+  string(REGEX REPLACE "(^| )build( |/|$)" "\\1${BUILD_DIR}\\2" line "${line}")
+  string(REPLACE "examples/embed" "${SOURCE_DIR}/examples/embed" line "${line}")
+  message(STATUS "README: ${line}")
+  run(sh -c "${line}")
+  math(EXPR commands "${commands} + 1")
+endforeach()
+if(commands LESS 4)
+  message(FATAL_ERROR "README.md install-commands: ${commands} commands, expected install, configure, build, run")
+endif()
 foreach(f include/thrustlut/allocator.hpp include/thrustlut/runtime.h include/thrustlut/table_io.hpp bin/thrustlut
           lib/cmake/thrustlut/thrustlutConfig.cmake lib/cmake/thrustlut/ThrustlutTables.cmake)
   if(NOT EXISTS "${prefix}/${f}")
     message(FATAL_ERROR "not installed: ${f}")
   endif()
 endforeach()
-
-run(${CMAKE_COMMAND} -S "${SOURCE_DIR}/examples/embed" -B "${build}" -DCMAKE_BUILD_TYPE=Release
-    "-DCMAKE_PREFIX_PATH=${prefix}")
-run(${CMAKE_COMMAND} --build "${build}" -j 2)
 
 run("${build}/controller")
 set(cpp "${last_output}")
@@ -52,5 +74,56 @@ if(NOT cpp_numbers STREQUAL c_numbers OR NOT cpp_numbers STREQUAL h5_numbers)
 endif()
 if(NOT cpp MATCHES "scaled")
   message(FATAL_ERROR "the demand outside the grid should be scaled:\n${cpp}")
+endif()
+
+# A consumer declared LANGUAGES CXX (issue 11 §5): COMPONENTS table_io enables C for FindHDF5, and
+# the CMake name of a table decides its namespace (the layout says name: myship, the target is vessel).
+set(cxx "${WORK_DIR}/cxx-only")
+file(MAKE_DIRECTORY "${cxx}")
+file(WRITE "${cxx}/CMakeLists.txt" "cmake_minimum_required(VERSION 3.25)
+project(cxx_only LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 17)
+find_package(thrustlut REQUIRED COMPONENTS table_io)
+thrustlut_add_table(vessel LAYOUT \"${SOURCE_DIR}/examples/embed/myship.yaml\")
+add_executable(main main.cpp)
+target_link_libraries(main PRIVATE vessel thrustlut::runtime thrustlut::table_io)
+target_compile_definitions(main PRIVATE VESSEL_H5=\"$<TARGET_PROPERTY:vessel,THRUSTLUT_TABLE_H5>\")
+")
+file(WRITE "${cxx}/main.cpp" [=[
+#include <cstdio>
+#include "thrustlut/allocator.hpp"
+#include "thrustlut/table_io.hpp"
+#include "vessel.hpp"
+int main() {
+  const thrustlut::TableData& compiled = thrustlut::tables::vessel::kTable;
+  const thrustlut::Table loaded = thrustlut::LoadTable(VESSEL_H5);
+  const thrustlut::TableView view = thrustlut::TableView::Create(compiled);
+  std::printf("namespace vessel, layout %s, %d thrusters\n", loaded.layout.name.c_str(), loaded.thrusters());
+  return view.valid() && loaded.layout.name == "vessel" && loaded.thrusters() == compiled.thrusters ? 0 : 1;
+}
+]=])
+run(${CMAKE_COMMAND} -S "${cxx}" -B "${cxx}/build" "-DCMAKE_PREFIX_PATH=${prefix}")
+run(${CMAKE_COMMAND} --build "${cxx}/build" -j 2)
+run("${cxx}/build/main")
+message(STATUS "LANGUAGES CXX consumer: ${last_output}")
+
+# Without HDF5 the required component fails and says what is missing.
+execute_process(COMMAND ${CMAKE_COMMAND} -S "${cxx}" -B "${cxx}/build-no-hdf5" "-DCMAKE_PREFIX_PATH=${prefix}"
+                        -DCMAKE_DISABLE_FIND_PACKAGE_HDF5=ON
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "component table_io \\(thrustlut::table_io\\) needs what was not found: HDF5 C")
+  message(FATAL_ERROR "COMPONENTS table_io without HDF5: expected a failure naming HDF5, got ${rc}:\n${out}\n${err}")
+endif()
+
+# A table name that cannot be a namespace is refused at configure time.
+file(WRITE "${cxx}/bad/CMakeLists.txt" "cmake_minimum_required(VERSION 3.25)
+project(bad_name LANGUAGES CXX)
+find_package(thrustlut REQUIRED)
+thrustlut_add_table(MyShip LAYOUT \"${SOURCE_DIR}/examples/embed/myship.yaml\")
+")
+execute_process(COMMAND ${CMAKE_COMMAND} -S "${cxx}/bad" -B "${cxx}/bad/build" "-DCMAKE_PREFIX_PATH=${prefix}"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "thrustlut_add_table\\(MyShip\\): the name must match")
+  message(FATAL_ERROR "thrustlut_add_table(MyShip): expected a refusal, got ${rc}:\n${out}\n${err}")
 endif()
 message(STATUS "staging install: examples built and agree\n${cpp}")
