@@ -95,6 +95,18 @@ add_test(NAME docs_h5py_snippet
                  ${PROJECT_SOURCE_DIR}/docs/formats.md $<TARGET_PROPERTY:kajiwara2009,THRUSTLUT_TABLE_H5>
                  $<TARGET_PROPERTY:kajiwara2009_shells,THRUSTLUT_TABLE_H5>)
 
+# The GNU Octave snippet of docs/formats.md (issue 11 §5); skipped without octave-cli and h5copy.
+add_test(NAME docs_octave_snippet
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/octave_snippet_test.py
+                 ${PROJECT_SOURCE_DIR}/docs/formats.md $<TARGET_PROPERTY:kajiwara2009,THRUSTLUT_TABLE_H5>)
+set_tests_properties(docs_octave_snippet PROPERTIES SKIP_RETURN_CODE 77)
+
+# The bad-input matrix in README.md is what the executable does now (issue 11 §5).
+add_test(NAME bad_input_matrix
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/bad-input-matrix --exe $<TARGET_FILE:thrustlut>
+                 --readme ${PROJECT_SOURCE_DIR}/README.md --check)
+set_tests_properties(bad_input_matrix PROPERTIES TIMEOUT 120)
+
 # The main job's pipeline (scripts/demo without build and timing) and its report (issue 6).
 add_test(NAME demo_report
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demo_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
