@@ -103,14 +103,15 @@ class H5File {
   hid_t id_ = -1;
 };
 
-/// File offset and size of the (single) chunk of a chunked dataset.
+/// File offset and size of the first chunk of a chunked dataset (per-node datasets have one chunk
+/// per slice, the others one).
 void ChunkLocation(const std::string& path, const char* name, haddr_t* offset, hsize_t* size) {
   const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   const hid_t ds = H5Dopen2(f, name, H5P_DEFAULT);
   const hid_t space = H5Dget_space(ds);
   hsize_t chunks = 0;
   H5Dget_num_chunks(ds, space, &chunks);
-  ASSERT_EQ(chunks, 1u) << name;
+  ASSERT_GE(chunks, 1u) << name;
   unsigned mask = 0;
   ASSERT_GE(H5Dget_chunk_info(ds, space, 0, nullptr, &mask, offset, size), 0);
   H5Sclose(space);
@@ -620,6 +621,25 @@ std::vector<Breakage> Breakages() {
                {"/allocation/P", "checksum mismatch"}});
   v.push_back(
       {"NotHdf5", [](const std::string& p) { test::WriteFile(p, "name: kajiwara2009\n"); }, {"not an HDF5 file"}});
+  // A small file that declares 2^37 grid points (1 TiB of doubles) in a chunked dataset without
+  // data: the default limit refuses it before allocating.
+  v.push_back({"DeclaresATebibyteAxis",
+               [](const std::string& p) {
+                 H5File f(p);
+                 f.Delete("/grid/X");
+                 const hsize_t dims[1] = {hsize_t{1} << 37};
+                 const hsize_t chunk[1] = {1024};
+                 const hid_t space = H5Screate_simple(1, dims, nullptr);
+                 const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+                 H5Pset_chunk(dcpl, 1, chunk);
+                 const hid_t ds = H5Dcreate2(f.id(), "/grid/X", H5T_IEEE_F64LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+                 ASSERT_GE(ds, 0);
+                 H5Dclose(ds);
+                 H5Pclose(dcpl);
+                 H5Sclose(space);
+               },
+               {"/grid/X", "declares [137438953472] elements of 8 bytes", "more than the loader's limit of 4294967296",
+                "--max-table-bytes"}});
   return v;
 }
 
@@ -653,6 +673,53 @@ TEST(GenTableIo, EachRefusalHasItsOwnMessage) {
     const std::string what = LoadError(path);
     EXPECT_TRUE(messages.insert(what.substr(path.size())).second) << b.name << " repeats: " << what;
   }
+}
+
+TEST(GenTableIo, DefaultLoadOptionsAreValid) {
+  std::string why;
+  EXPECT_TRUE(LoadOptions().IsValid(&why)) << why;
+  LoadOptions zero;
+  zero.max_bytes = 0;
+  EXPECT_FALSE(zero.IsValid(&why));
+  EXPECT_NE(why.find("max_bytes = 0"), std::string::npos) << why;
+}
+
+TEST(GenTableIo, LoaderRefusesATableBeyondItsLimitBeforeReadingIt) {
+  // The quad table: 17^3 nodes of 4 thrusters, 8 x (8 + 5 + 3 + 1 + 3) + 6 = 166 bytes per node.
+  const Table t = LoadTable(QUAD_H5);
+  const std::uint64_t need = static_cast<std::uint64_t>(t.nodes()) * 166;
+  LoadOptions just;
+  just.max_bytes = need;
+  EXPECT_EQ(LoadTable(QUAD_H5, just).nodes(), t.nodes()) << "a limit of exactly what it needs loads";
+  LoadOptions small;
+  small.max_bytes = need - 1;
+  try {
+    LoadTable(QUAD_H5, small);
+    ADD_FAILURE() << "a table beyond the limit was loaded";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind(QUAD_H5, 0), 0u) << what;
+    for (const std::string& s : {std::string("/table: the grid"), " x 166 bytes = " + std::to_string(need) + " bytes",
+                                 "more than the loader's limit of " + std::to_string(need - 1) + " bytes",
+                                 std::string("--max-table-bytes")}) {
+      EXPECT_NE(what.find(s), std::string::npos) << "want '" << s << "' in: " << what;
+    }
+  }
+}
+
+TEST(GenTableIo, CheckAndAllocateTakeMaxTableBytes) {
+  const test::CommandResult ok = test::Run(Q(test::Exe()) + " check " + Q(QUAD_H5) + " --max-table-bytes 1G");
+  EXPECT_EQ(ok.exit_code, 0) << ok.out << ok.err;
+  const test::CommandResult c = test::Run(Q(test::Exe()) + " check " + Q(QUAD_H5) + " --max-table-bytes 1K");
+  EXPECT_EQ(c.exit_code, 1) << c.out << c.err;
+  EXPECT_NE(c.out.find("more than the loader's limit of 1024 bytes"), std::string::npos) << c.out;
+  const test::CommandResult a =
+      test::Run(Q(test::Exe()) + " allocate " + Q(QUAD_H5) + " --max-table-bytes 1K", "0.1,0.1,0.1\n");
+  EXPECT_EQ(a.exit_code, 2) << a.out << a.err;
+  EXPECT_NE(a.err.find("--max-table-bytes"), std::string::npos) << a.err;
+  const test::CommandResult bad = test::Run(Q(test::Exe()) + " check " + Q(QUAD_H5) + " --max-table-bytes lots");
+  EXPECT_EQ(bad.exit_code, 2) << bad.out << bad.err;
+  EXPECT_NE(bad.err.find("--max-table-bytes = 'lots'"), std::string::npos) << bad.err;
 }
 
 TEST(GenTableIo, MissingFileIsRefusedWithItsName) {

@@ -2,6 +2,7 @@
 
 #include <openssl/evp.h>
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 
@@ -76,6 +77,66 @@ Eigen::Vector3d Table::FaceDirection(int face, int i, int j) const {
   p(first) = face_axis[static_cast<size_t>(i)];
   p(second) = face_axis[static_cast<size_t>(j)];
   return p;
+}
+
+void TableSlice::Resize(long nodes, int thrusters) {
+  const size_t k = static_cast<size_t>(nodes);
+  T.resize(k * 2 * static_cast<size_t>(thrusters));
+  status.resize(k);
+  path.resize(k);
+  iterations.resize(k);
+  objective.resize(k);
+  max_violation.resize(k);
+  kkt_residual.resize(k);
+  scale.resize(k);
+  target.resize(k * 3);
+}
+
+namespace {
+
+// Copies `count` elements at `from` of every per-node array of `src` to `to` of `dst` (a Table or
+// a TableSlice); `w2` = 2n doubles of T per node.
+template <typename Src, typename Dst>
+void CopyNodes(const Src& src, size_t from, Dst* dst, size_t to, size_t count, size_t w2) {
+  auto copy = [&](const auto& a, auto& b, size_t width) {
+    std::copy(a.begin() + static_cast<std::ptrdiff_t>(from * width),
+              a.begin() + static_cast<std::ptrdiff_t>((from + count) * width),
+              b.begin() + static_cast<std::ptrdiff_t>(to * width));
+  };
+  copy(src.T, dst->T, w2);
+  copy(src.status, dst->status, 1);
+  copy(src.path, dst->path, 1);
+  copy(src.iterations, dst->iterations, 1);
+  copy(src.objective, dst->objective, 1);
+  copy(src.max_violation, dst->max_violation, 1);
+  copy(src.kkt_residual, dst->kkt_residual, 1);
+  copy(src.scale, dst->scale, 1);
+  copy(src.target, dst->target, 3);
+}
+
+}  // namespace
+
+void Table::CopySlice(long s, TableSlice* out) const {
+  const long per = slice_nodes();
+  out->Resize(per, thrusters());
+  CopyNodes(*this, static_cast<size_t>(s * per), out, 0, static_cast<size_t>(per), 2 * static_cast<size_t>(thrusters()));
+}
+
+void Table::StoreSlice(long s, const TableSlice& slice) {
+  const size_t count = static_cast<size_t>(nodes());
+  if (T.size() != count * 2 * static_cast<size_t>(thrusters())) {
+    T.resize(count * 2 * static_cast<size_t>(thrusters()));
+    status.resize(count);
+    path.resize(count);
+    iterations.resize(count);
+    objective.resize(count);
+    max_violation.resize(count);
+    kkt_residual.resize(count);
+    scale.resize(count);
+    target.resize(count * 3);
+  }
+  const long per = slice_nodes();
+  CopyNodes(slice, 0, this, static_cast<size_t>(s * per), static_cast<size_t>(per), 2 * static_cast<size_t>(thrusters()));
 }
 
 Eigen::Vector3d Table::TauAt(long k) const {

@@ -25,6 +25,19 @@ std::string LayoutSha256(const Layout& layout);
 /// The format-v1 hash (thrusters' geometry and coefficients only), to verify v1 files.
 std::string LayoutSha256V1(const Layout& layout);
 
+/// The per-node arrays of one slice of a table (box: one X-slice, [ny][nn]; shells: one face,
+/// [M][M][K]), laid out as the table's arrays are. Generation streams a table slice by slice.
+struct TableSlice {
+  std::vector<double> T;              ///< [slice nodes][2n]
+  std::vector<std::int8_t> status;    ///< [slice nodes]
+  std::vector<std::int8_t> path;
+  std::vector<std::int32_t> iterations;
+  std::vector<double> objective, max_violation, kkt_residual, scale;
+  std::vector<double> target;         ///< [slice nodes][3]
+  /// Sizes every array for `nodes` nodes of a layout with `thrusters` thrusters.
+  void Resize(long nodes, int thrusters);
+};
+
 struct Table {
   Layout layout;              ///< thrusters and grid (grid points as in the axes below)
   std::string generator;      ///< "thrustlut <version>"
@@ -67,6 +80,15 @@ struct Table {
   long Index(int ix, int iy, int in) const {
     return (static_cast<long>(ix) * static_cast<long>(axis_y.size()) + iy) * static_cast<long>(axis_n.size()) + in;
   }
+
+  /// Slices a table is generated and written in: box: X points; shells: 6 faces.
+  long slices() const { return is_shells() ? 6L : static_cast<long>(axis_x.size()); }
+  /// Nodes per slice; slice s holds the flat node indices [s * slice_nodes(), (s + 1) * slice_nodes()).
+  long slice_nodes() const { return slices() > 0 ? nodes() / slices() : 0; }
+  /// Copies slice s of the per-node arrays into *out (the arrays must be filled).
+  void CopySlice(long s, TableSlice* out) const;
+  /// Copies `slice` into slice s of the per-node arrays (sized for nodes() on first use).
+  void StoreSlice(long s, const TableSlice& slice);
 
   /// Grid node tau of flat index k.
   Eigen::Vector3d TauAt(long k) const;

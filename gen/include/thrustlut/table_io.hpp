@@ -1,6 +1,8 @@
 // HDF5 table files, format version 2; version 1 files are read and converted (docs/formats.md).
 #pragma once
 
+#include <cstdint>
+#include <memory>
 #include <string>
 
 #include "thrustlut/table.hpp"
@@ -9,15 +11,54 @@ namespace thrustlut {
 
 inline constexpr const char* kTableFormatName = "thrustlut-table";
 
+/// Default of LoadOptions::max_bytes: 4 GiB. The paper layout's 257^3 table (16.97 M nodes) needs
+/// 2.1 GiB as a loaded Table, so every table the tools generate on a workstation loads, while a
+/// corrupted or hostile file declaring billions of nodes is refused before anything is allocated.
+inline constexpr std::uint64_t kDefaultMaxTableBytes = std::uint64_t{4} << 30;
+
+struct LoadOptions {
+  /// Most bytes LoadTable may allocate for a file's arrays, computed from the declared dataset
+  /// shapes before anything is read (bytes; > 0). The CLI sets it with --max-table-bytes.
+  std::uint64_t max_bytes = kDefaultMaxTableBytes;
+  /// Names the violated rule in *why (if not null) and returns false when an option is invalid.
+  bool IsValid(std::string* why) const;
+};
+
 /// Writes `table` to `path` atomically (temporary file in the same folder, renamed at the end).
 /// Same table, same bytes: no timestamps are stored. Every dataset has a Fletcher-32 checksum.
 /// Throws std::runtime_error naming the file on failure; an existing file is then untouched.
 void WriteTable(const Table& table, const std::string& path);
 
+/// Writes a table file slice by slice (Table::slices()), so that generation never holds the whole
+/// table: the constructor writes everything but the per-node data, WriteSlice one slice of every
+/// per-node dataset, Close finishes the file. The per-node datasets are chunked by slice. The bytes
+/// depend only on the table, never on how it was produced: WriteTable uses this writer too.
+class TableFileWriter {
+ public:
+  /// Creates `file` (a temporary of `target`, named in messages) for `header`; its per-node arrays
+  /// are not read. Throws std::runtime_error naming `target`.
+  TableFileWriter(const Table& header, const std::string& file, const std::string& target);
+  ~TableFileWriter();
+  TableFileWriter(const TableFileWriter&) = delete;
+  TableFileWriter& operator=(const TableFileWriter&) = delete;
+
+  /// Writes slice s; slices must come in order 0, 1, ... Throws std::runtime_error.
+  void WriteSlice(long s, const TableSlice& slice);
+  /// Flushes what is written so far to the file (a test hook uses it to stop mid-file).
+  void Flush();
+  /// Closes the file once every slice is written. Throws std::runtime_error.
+  void Close();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 /// Reads and checks a table file: format and version, every dataset's presence, type and shape,
 /// their consistency, finite data, checksums, layout ranges and the layout hash. A version-1 file
-/// (null-space coefficients c) is converted to T~ = P tau + V2 c per node. Throws InputError
+/// (null-space coefficients c) is converted to T~ = P tau + V2 c per node. Before reading any
+/// array it compares the memory the declared shapes need with options.max_bytes. Throws InputError
 /// "FILE: /dataset: what is wrong" on any failure; a file is never read half.
-Table LoadTable(const std::string& path);
+Table LoadTable(const std::string& path, const LoadOptions& options = LoadOptions());
 
 }  // namespace thrustlut
