@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -16,8 +17,23 @@
 #include <thread>
 #include <vector>
 
+#include "thrustlut/atomic_file.hpp"
+
 namespace thrustlut {
 namespace {
+
+// Memory of generation besides the nodes, measured with ps on the paper layout at 17^3 (2 jobs,
+// this machine kind): the parent with its libraries and HDF5 has an RSS of 21 MB, each worker
+// (Ipopt and the MUMPS workspace kept by the mallopt settings below) 13 MB, partly shared with the
+// parent; rounded up for layouts with more thrusters.
+constexpr std::uint64_t kFixedBytes = std::uint64_t{32} << 20;
+constexpr std::uint64_t kWorkerBytes = std::uint64_t{24} << 20;
+// Seconds per node and job: continuation (paper table 33^3: 0.33 s on 2 jobs), every node through
+// Ipopt (123 s on 1 job) or NLopt (0.36 s on 1 job), README "Benchmarks". A first guess only: the
+// progress line replaces it by the measured rate.
+constexpr double kContinuationSeconds = 20e-6;
+constexpr double kIpoptSeconds = 3.5e-3;
+constexpr double kNloptSeconds = 10e-6;
 
 // One node's result as the workers write it into memory shared with the parent.
 struct NodeRecord {
@@ -77,7 +93,7 @@ void Record(const AllocationModel& model, const NodeSolution& s, NodeRecord* out
 }
 
 // Solves X-slice ix, serpentine over (iy, in), from a fresh solver so the result depends on the
-// slice alone.
+// slice alone; records[0 .. ny * nn) receive the slice.
 void SolveSlice(const AllocationModel& model, const Table& t, int ix, const BuildOptions& options,
                 NodeRecord* records, std::atomic<long>* done) {
   NodeSolver solver(model, options.solver, t.layout.saturation);
@@ -103,7 +119,7 @@ void SolveSlice(const AllocationModel& model, const Table& t, int ix, const Buil
       active[static_cast<size_t>(iy) * nn + in] = s.active;
       previous = s.active;
       have_previous = true;
-      Record(model, s, &records[t.Index(ix, iy, in)]);
+      Record(model, s, &records[t.Index(0, iy, in)]);
       done->fetch_add(1, std::memory_order_relaxed);
     }
   }
@@ -134,7 +150,8 @@ long ShellOwner(const Table& t, int face, int i, int j, int k) {
 }
 
 // Solves face f of a shell table: rows i, serpentine over j, shell by shell outwards; each node's
-// guesses are the previous node's active set and the one of the same (j, k) in the previous row.
+// guesses are the previous node's active set and the one of the same (j, k) in the previous row;
+// records[0 .. M * M * K) receive the face.
 void SolveFace(const AllocationModel& model, const Table& t, int face, const BuildOptions& options,
                NodeRecord* records, std::atomic<long>* done) {
   NodeSolver solver(model, options.solver, t.layout.saturation);
@@ -161,7 +178,7 @@ void SolveFace(const AllocationModel& model, const Table& t, int face, const Bui
         row[static_cast<size_t>(j) * K + k] = s.active;
         previous = s.active;
         have_previous = true;
-        Record(model, s, &records[index]);
+        Record(model, s, &records[t.ShellIndex(0, i, j, k)]);
         done->fetch_add(1, std::memory_order_relaxed);
       }
     }
@@ -210,9 +227,14 @@ Layout ResolveGrid(const Layout& layout, const AllocationModel& model) {
   return out;
 }
 
-Table BuildTable(const Layout& layout_in, const BuildOptions& options, BuildStats* stats) {
-  const auto start = std::chrono::steady_clock::now();
-  const AllocationModel model(layout_in);
+namespace {
+
+// States of a slot of slice records in the shared memory.
+constexpr int kSlotFree = 0;  // the parent has taken the slice (or it was never filled)
+constexpr int kSlotFull = 1;  // a worker has solved the slice into it
+
+// The table without its per-node arrays: layout with the grid resolved, model matrices, axes.
+Table MakeHeader(const Layout& layout_in, const AllocationModel& model, const BuildOptions& options) {
   const Layout layout = ResolveGrid(layout_in, model);
   Table t;
   t.layout = layout;
@@ -256,31 +278,93 @@ Table BuildTable(const Layout& layout_in, const BuildOptions& options, BuildStat
     t.axis_n = layout.grid.N.Values();
   }
   t.SyncThrusterArrays();
+  return t;
+}
+
+// Box tables stream: each worker owns two slots and refills one only once the parent has taken
+// its slice, so memory holds 2 x jobs slices whatever the grid. Shell tables keep every face
+// (their shared edges are copied between faces once all are solved).
+bool Streams(const Table& t) { return !t.is_shells(); }
+long SlotCount(const Table& t, int jobs) { return Streams(t) ? 2L * jobs : t.slices(); }
+long SlotOf(const Table& t, int jobs, long s) { return Streams(t) ? (s % jobs) * 2 + (s / jobs) % 2 : s; }
+
+}  // namespace
+
+int ResolveJobs(const Table& header, const BuildOptions& options) {
+  const int jobs = options.jobs > 0 ? options.jobs : DefaultJobs();
+  return static_cast<int>(std::min<long>(jobs, header.slices()));
+}
+
+Table PlanTable(const Layout& layout, const BuildOptions& options) {
+  const AllocationModel model(layout);
+  return MakeHeader(layout, model, options);
+}
+
+MemoryEstimate EstimateBuildMemory(const Table& header, int jobs, bool keep_table) {
+  MemoryEstimate e;
+  const std::uint64_t per_slice = static_cast<std::uint64_t>(header.slice_nodes());
+  const std::uint64_t nodes = static_cast<std::uint64_t>(header.nodes());
+  const std::uint64_t w2 = 2 * static_cast<std::uint64_t>(header.thrusters());
+  // Per node of a slice the parent holds one TableSlice (the stored arrays) and HDF5 holds a chunk
+  // buffer plus its filtered copy of the largest dataset (T): 2 x 2n doubles.
+  const std::uint64_t stored = 8 * (w2 + 3 + 1 + 3) + 1 + 1 + 4;
+  e.bytes_per_node = keep_table ? stored + 8 * (w2 - 3) : 0;  // a Table adds c
+  e.record_bytes = sizeof(NodeRecord);
+  e.shared_bytes = static_cast<std::uint64_t>(SlotCount(header, jobs)) * per_slice * sizeof(NodeRecord);
+  e.slice_bytes = per_slice * (stored + 2 * 8 * w2);
+  e.fixed_bytes = kFixedBytes + static_cast<std::uint64_t>(jobs) * kWorkerBytes;
+  e.bytes = e.fixed_bytes + e.shared_bytes + e.slice_bytes + nodes * e.bytes_per_node;
+  return e;
+}
+
+double EstimateBuildSeconds(const Table& header, const BuildOptions& options) {
+  const double per_node = options.continuation ? kContinuationSeconds
+                          : options.solver == SolverKind::kIpopt ? kIpoptSeconds
+                                                                 : kNloptSeconds;
+  return per_node * static_cast<double>(header.nodes()) / std::max(1, ResolveJobs(header, options));
+}
+
+Table StreamTable(const Layout& layout_in, const BuildOptions& options, const TableStream& stream, BuildStats* stats) {
+  const auto start = std::chrono::steady_clock::now();
+  const AllocationModel model(layout_in);
+  const Table t = MakeHeader(layout_in, model, options);
   const long nodes = t.nodes();
   const int w2 = 2 * t.thrusters();
+  const long slices = t.slices();
+  const long per = t.slice_nodes();
+  const int jobs = ResolveJobs(t, options);
+  if (stream.begin) stream.begin(t);
 
-  const int nx = t.is_shells() ? 6 : static_cast<int>(t.axis_x.size());  // slices
-  int jobs = options.jobs > 0 ? options.jobs : DefaultJobs();
-  if (jobs > nx) jobs = nx;
-
-  const size_t bytes = sizeof(SharedHeader) + sizeof(NodeRecord) * static_cast<size_t>(nodes);
+  const long slots = SlotCount(t, jobs);
+  const size_t state_bytes = (sizeof(std::atomic<int>) * static_cast<size_t>(slots) + 63) / 64 * 64;
+  const size_t bytes = sizeof(SharedHeader) + state_bytes + sizeof(NodeRecord) * static_cast<size_t>(slots * per);
   SharedMemory shm(bytes);
   auto* header = new (shm.get()) SharedHeader();
-  auto* records = reinterpret_cast<NodeRecord*>(static_cast<char*>(shm.get()) + sizeof(SharedHeader));
+  auto* state = reinterpret_cast<std::atomic<int>*>(static_cast<char*>(shm.get()) + sizeof(SharedHeader));
+  for (long k = 0; k < slots; ++k) new (&state[k]) std::atomic<int>(kSlotFree);
+  auto* records =
+      reinterpret_cast<NodeRecord*>(static_cast<char*>(shm.get()) + sizeof(SharedHeader) + state_bytes);
+  static_assert(std::atomic<int>::is_always_lock_free, "shared-memory slot states need lock-free atomics");
 
   std::fflush(nullptr);  // children must not flush the parent's buffered output again
   const pid_t parent = getpid();
   std::vector<pid_t> workers;
+  auto stop_workers = [&workers] {
+    for (pid_t p : workers) kill(p, SIGKILL);
+    for (pid_t p : workers) waitpid(p, nullptr, 0);
+    for (pid_t p : workers) ForgetChildOnSignal(p);
+  };
   for (int w = 0; w < jobs; ++w) {
     const pid_t pid = fork();
     if (pid < 0) {
-      for (pid_t p : workers) kill(p, SIGKILL);
-      for (pid_t p : workers) waitpid(p, nullptr, 0);
+      stop_workers();
       throw std::runtime_error(std::string("fork of a worker failed: ") + std::strerror(errno));
     }
     if (pid == 0) {
       prctl(PR_SET_PDEATHSIG, SIGKILL);
       if (getppid() != parent) _exit(4);
+      // The parent's handler (kill the workers, remove the temporaries) is the parent's alone.
+      for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, SIG_DFL);
       // MUMPS (inside Ipopt) allocates and frees its workspace at every solve; by default glibc
       // hands that memory back to the kernel each time and faults it in again, which costs more
       // than the solve on these virtual machines. Keep freed memory in the worker instead.
@@ -288,12 +372,20 @@ Table BuildTable(const Layout& layout_in, const BuildOptions& options, BuildStat
       mallopt(M_TRIM_THRESHOLD, 256 << 20);
       mallopt(M_TOP_PAD, 16 << 20);
       try {
-        for (int ix = w; ix < nx; ix += jobs) {
-          if (t.is_shells()) {
-            SolveFace(model, t, ix, options, records, &header->done_nodes);
-          } else {
-            SolveSlice(model, t, ix, options, records, &header->done_nodes);
+        for (long ix = w; ix < slices; ix += jobs) {
+          const long slot = SlotOf(t, jobs, ix);
+          // Wait until the parent has taken the slice this slot held before.
+          while (state[slot].load(std::memory_order_acquire) != kSlotFree) {
+            if (getppid() != parent) _exit(5);
+            std::this_thread::sleep_for(std::chrono::milliseconds(2));
           }
+          NodeRecord* out = records + slot * per;
+          if (t.is_shells()) {
+            SolveFace(model, t, static_cast<int>(ix), options, out, &header->done_nodes);
+          } else {
+            SolveSlice(model, t, static_cast<int>(ix), options, out, &header->done_nodes);
+          }
+          state[slot].store(kSlotFull, std::memory_order_release);
         }
       } catch (const std::exception& e) {
         if (header->failed.exchange(1) == 0) std::snprintf(header->error, sizeof header->error, "%s", e.what());
@@ -302,98 +394,128 @@ Table BuildTable(const Layout& layout_in, const BuildOptions& options, BuildStat
       _exit(0);
     }
     workers.push_back(pid);
+    KillChildOnSignal(pid);
   }
 
-  std::vector<std::string> problems;
-  size_t running = workers.size();
-  std::vector<bool> reaped(workers.size(), false);
-  while (running > 0) {
-    for (size_t k = 0; k < workers.size(); ++k) {
-      if (reaped[k]) continue;
-      int wstatus = 0;
-      const pid_t r = waitpid(workers[k], &wstatus, WNOHANG);
-      if (r == workers[k]) {
-        reaped[k] = true;
-        --running;
-        if (!(WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0)) {
-          problems.push_back("worker " + std::to_string(k + 1) + " " + DescribeExit(wstatus));
-        }
-      }
-    }
-    if (options.progress) options.progress(header->done_nodes.load(), nodes);
-    if (running > 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-
-  std::string failure;
-  if (header->failed.load() != 0) failure = header->error;
-  long missing = 0;
-  for (long k = 0; k < nodes; ++k) missing += records[k].done ? 0 : 1;
-  if (!failure.empty() || !problems.empty() || missing > 0) {
-    std::ostringstream s;
-    s << "table generation failed";
-    if (!failure.empty()) s << ": " << failure;
-    for (const auto& p : problems) s << "; " << p;
-    // A MUMPS abort inside Ipopt ends a worker with status 0; the missing nodes reveal it.
-    if (missing > 0) s << "; " << missing << " of " << nodes << " nodes were not solved";
-    throw std::runtime_error(s.str());
-  }
-
-  if (t.is_shells()) {
-    // Shared edges and corners: every duplicate takes its owner face's record, bit for bit.
-    const int m = static_cast<int>(t.face_axis.size());
-    const int K = static_cast<int>(t.shells.size());
-    for (int f = 0; f < 6; ++f) {
-      for (int i = 0; i < m; ++i) {
-        for (int j = 0; j < m; ++j) {
-          for (int k = 0; k < K; ++k) {
-            const long self = t.ShellIndex(f, i, j, k);
-            const long owner = ShellOwner(t, f, i, j, k);
-            if (owner != self) records[self] = records[owner];
-          }
-        }
-      }
-    }
-  }
-  t.T.resize(static_cast<size_t>(nodes) * w2);
-  t.target.resize(static_cast<size_t>(nodes) * 3);
-  t.scale.resize(static_cast<size_t>(nodes));
-  t.status.resize(static_cast<size_t>(nodes));
-  t.path.resize(static_cast<size_t>(nodes));
-  t.iterations.resize(static_cast<size_t>(nodes));
-  t.objective.resize(static_cast<size_t>(nodes));
-  t.max_violation.resize(static_cast<size_t>(nodes));
-  t.kkt_residual.resize(static_cast<size_t>(nodes));
   BuildStats st;
   st.nodes = nodes;
   st.jobs = jobs;
   long first_infeasible = -1;
-  for (long k = 0; k < nodes; ++k) {
-    const NodeRecord& r = records[k];
-    for (int j = 0; j < w2; ++j) t.T[static_cast<size_t>(k) * w2 + j] = r.T[j];
-    for (int a = 0; a < 3; ++a) t.target[static_cast<size_t>(k) * 3 + a] = r.target[a];
-    t.scale[static_cast<size_t>(k)] = r.scale;
-    t.status[static_cast<size_t>(k)] = r.status;
-    t.path[static_cast<size_t>(k)] = r.path;
-    t.iterations[static_cast<size_t>(k)] = r.iterations;
-    t.objective[static_cast<size_t>(k)] = r.objective;
-    t.max_violation[static_cast<size_t>(k)] = r.max_violation;
-    t.kkt_residual[static_cast<size_t>(k)] = r.kkt_residual;
-    if (r.status == static_cast<std::int8_t>(NodeStatus::kInfeasible)) {
-      ++st.infeasible;
-      if (first_infeasible < 0) first_infeasible = k;
-    } else {
-      if (r.status == static_cast<std::int8_t>(NodeStatus::kSaturated)) ++st.saturated;
-      st.worst_violation = std::max(st.worst_violation, r.max_violation);
-      st.worst_kkt_residual = std::max(st.worst_kkt_residual, r.kkt_residual);
+  TableSlice slice;
+  slice.Resize(per, t.thrusters());
+  // Takes slice s out of its slot: statistics, then the sink.
+  auto deliver = [&](long s) {
+    const NodeRecord* in = records + SlotOf(t, jobs, s) * per;
+    for (long k = 0; k < per; ++k) {
+      const NodeRecord& r = in[k];
+      if (!r.done) throw std::runtime_error("table generation failed: slice " + std::to_string(s) + " is incomplete");
+      const size_t q = static_cast<size_t>(k);
+      for (int j = 0; j < w2; ++j) slice.T[q * static_cast<size_t>(w2) + static_cast<size_t>(j)] = r.T[j];
+      for (int a = 0; a < 3; ++a) slice.target[q * 3 + static_cast<size_t>(a)] = r.target[a];
+      slice.scale[q] = r.scale;
+      slice.status[q] = r.status;
+      slice.path[q] = r.path;
+      slice.iterations[q] = r.iterations;
+      slice.objective[q] = r.objective;
+      slice.max_violation[q] = r.max_violation;
+      slice.kkt_residual[q] = r.kkt_residual;
+      if (r.status == static_cast<std::int8_t>(NodeStatus::kInfeasible)) {
+        ++st.infeasible;
+        if (first_infeasible < 0) first_infeasible = s * per + k;
+      } else {
+        if (r.status == static_cast<std::int8_t>(NodeStatus::kSaturated)) ++st.saturated;
+        st.worst_violation = std::max(st.worst_violation, r.max_violation);
+        st.worst_kkt_residual = std::max(st.worst_kkt_residual, r.kkt_residual);
+      }
+      switch (static_cast<NodePath>(r.path)) {
+        case NodePath::kContinuation: ++st.by_continuation; break;
+        case NodePath::kSolver: ++st.by_solver; break;
+        case NodePath::kExactFallback: ++st.by_fallback; break;
+        case NodePath::kBoundary: ++st.by_boundary; break;
+      }
     }
-    switch (static_cast<NodePath>(r.path)) {
-      case NodePath::kContinuation: ++st.by_continuation; break;
-      case NodePath::kSolver: ++st.by_solver; break;
-      case NodePath::kExactFallback: ++st.by_fallback; break;
-      case NodePath::kBoundary: ++st.by_boundary; break;
+    if (s == 0) TestStopPoint("solve");
+    if (stream.slice) stream.slice(s, slice);
+  };
+
+  std::vector<std::string> problems;
+  size_t running = workers.size();
+  std::vector<bool> reaped(workers.size(), false);
+  long next = 0;         // the next slice to deliver, in order
+  long delivered = 0;    // nodes delivered
+  bool copied = false;   // shells: shared edges copied
+  try {
+    while (next < slices) {
+      bool ready = state[SlotOf(t, jobs, next)].load(std::memory_order_acquire) == kSlotFull;
+      if (!Streams(t) && ready) {
+        for (long s = 0; s < slices && ready; ++s) ready = state[s].load(std::memory_order_acquire) == kSlotFull;
+        if (ready && !copied) {
+          // Shared edges and corners: every duplicate takes its owner face's record, bit for bit.
+          const int m = static_cast<int>(t.face_axis.size());
+          const int K = static_cast<int>(t.shells.size());
+          for (int f = 0; f < 6; ++f) {
+            for (int i = 0; i < m; ++i) {
+              for (int j = 0; j < m; ++j) {
+                for (int k = 0; k < K; ++k) {
+                  const long self = t.ShellIndex(f, i, j, k);
+                  const long owner = ShellOwner(t, f, i, j, k);
+                  if (owner != self) records[self] = records[owner];
+                }
+              }
+            }
+          }
+          copied = true;
+        }
+      }
+      if (ready) {
+        deliver(next);
+        if (Streams(t)) state[SlotOf(t, jobs, next)].store(kSlotFree, std::memory_order_release);
+        delivered += per;
+        ++next;
+        continue;
+      }
+      for (size_t k = 0; k < workers.size(); ++k) {
+        if (reaped[k]) continue;
+        int wstatus = 0;
+        const pid_t r = waitpid(workers[k], &wstatus, WNOHANG);
+        if (r == workers[k]) {
+          reaped[k] = true;
+          ForgetChildOnSignal(workers[k]);
+          --running;
+          if (!(WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0)) {
+            problems.push_back("worker " + std::to_string(k + 1) + " " + DescribeExit(wstatus));
+          }
+        }
+      }
+      if (header->failed.load() != 0 || !problems.empty()) break;
+      if (running == 0) {
+        // Every worker ended but slice `next` never came (a MUMPS abort inside Ipopt ends a worker
+        // with status 0): look once more, the last slice may have landed just before the exit.
+        if (state[SlotOf(t, jobs, next)].load(std::memory_order_acquire) == kSlotFull) continue;
+        break;
+      }
+      if (options.progress) options.progress(header->done_nodes.load(), nodes);
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
+  } catch (...) {
+    stop_workers();
+    throw;
   }
-  t.SyncCoefficients();
+  if (next < slices) {
+    stop_workers();
+    std::ostringstream s;
+    s << "table generation failed";
+    if (header->failed.load() != 0) s << ": " << header->error;
+    for (const auto& p : problems) s << "; " << p;
+    s << "; " << (nodes - delivered) << " of " << nodes << " nodes were not solved";
+    throw std::runtime_error(s.str());
+  }
+  for (size_t k = 0; k < workers.size(); ++k) {
+    if (!reaped[k]) waitpid(workers[k], nullptr, 0);
+    ForgetChildOnSignal(workers[k]);
+  }
+  if (options.progress) options.progress(nodes, nodes);
+
   st.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (stats != nullptr) *stats = st;
 
@@ -401,7 +523,7 @@ Table BuildTable(const Layout& layout_in, const BuildOptions& options, BuildStat
     const Eigen::Vector3d bad = t.TauAt(first_infeasible);
     std::ostringstream s;
     s.precision(17);
-    s << layout.source << ": " << st.infeasible << " of " << nodes
+    s << t.layout.source << ": " << st.infeasible << " of " << nodes
       << " grid nodes are infeasible (no allocation within the sectors produces them), e.g. (X, Y, N) = ("
       << bad(0) << ", " << bad(1) << ", " << bad(2)
       << "); widen max_swing_deg, add or turn thrusters, shrink the grid, or pass --allow-infeasible to store "
@@ -409,6 +531,16 @@ Table BuildTable(const Layout& layout_in, const BuildOptions& options, BuildStat
     throw InfeasibleLayoutError(s.str());
   }
   return t;
+}
+
+Table BuildTable(const Layout& layout, const BuildOptions& options, BuildStats* stats) {
+  Table table;
+  TableStream stream;
+  stream.begin = [&table](const Table& header) { table = header; };
+  stream.slice = [&table](long s, const TableSlice& slice) { table.StoreSlice(s, slice); };
+  StreamTable(layout, options, stream, stats);
+  table.SyncCoefficients();
+  return table;
 }
 
 }  // namespace thrustlut

@@ -6,6 +6,7 @@
 // bytes. Worker processes, not threads: Ipopt 3.11 with Debian's sequential MUMPS is not thread-safe.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <string>
 
@@ -46,6 +47,44 @@ class InfeasibleLayoutError : public InputError {
 /// Builds the table of `layout` (validated, rank checked by AllocationModel). Throws InputError
 /// (rank, infeasible nodes) or std::runtime_error (a worker failed; the message says how).
 Table BuildTable(const Layout& layout, const BuildOptions& options, BuildStats* stats);
+
+/// Where StreamTable sends a table, so that nobody holds the whole of it.
+struct TableStream {
+  /// Called once with the table's header (everything but the per-node arrays) before any worker
+  /// starts or memory for nodes is taken; it may throw to refuse the table.
+  std::function<void(const Table& header)> begin;
+  /// Called in the parent for slices 0, 1, ..., slices() - 1 in this order (Table::slices()).
+  std::function<void(long s, const TableSlice& slice)> slice;
+};
+
+/// Solves every node like BuildTable and hands the table to `stream` slice by slice; returns the
+/// header. Box grids stream: the workers' shared memory holds 2 x jobs slices, whatever the number
+/// of X points. Shell grids hold all 6 faces' records (edges are copied between faces), then
+/// stream. Statistics and the infeasibility check run over the slices as they pass. Throws like
+/// BuildTable (an exception from `stream` stops the workers and propagates).
+Table StreamTable(const Layout& layout, const BuildOptions& options, const TableStream& stream, BuildStats* stats);
+
+/// The header StreamTable gives `begin` (grid resolved), without solving anything.
+Table PlanTable(const Layout& layout, const BuildOptions& options);
+
+/// Worker processes a build of `header` uses: options.jobs (0: cores), at most one per slice.
+int ResolveJobs(const Table& header, const BuildOptions& options);
+
+/// Peak memory of generating a table, over all processes (bytes; the model and its measurement
+/// are stated in table_builder.cpp and the README, "Bounded resources").
+struct MemoryEstimate {
+  std::uint64_t bytes = 0;           ///< total
+  std::uint64_t fixed_bytes = 0;     ///< processes, libraries, Ipopt workspaces
+  std::uint64_t shared_bytes = 0;    ///< worker results in shared memory (slots x slice nodes)
+  std::uint64_t slice_bytes = 0;     ///< one slice in the parent and HDF5's chunk buffers
+  std::uint64_t bytes_per_node = 0;  ///< a collected Table per node (0 when streamed)
+  std::uint64_t record_bytes = 0;    ///< one worker result
+};
+/// `keep_table`: the whole Table is collected (BuildTable, generated headers) instead of streamed.
+MemoryEstimate EstimateBuildMemory(const Table& header, int jobs, bool keep_table);
+
+/// A first estimate of the wall time (s) from the solver path's measured rate per node and job.
+double EstimateBuildSeconds(const Table& header, const BuildOptions& options);
 
 /// The layout with every automatic grid axis (min/max left out) set to the attainable set's
 /// bounding box along that axis. Throws InputError when that range does not contain 0 inside.
