@@ -19,6 +19,7 @@ namespace {
 
 struct AllocateOptions {
   std::string table;
+  std::string max_table_bytes;  // --max-table-bytes, empty: LoadOptions default
   std::string method = "lut";
 };
 
@@ -62,7 +63,7 @@ std::string Num(double v) {
 }
 
 int RunAllocate(const AllocateOptions& o) {
-  const Table table = LoadTable(o.table);
+  const Table table = LoadTable(o.table, TableLoadOptions(o.max_table_bytes));
   TableCheck check;
   const TableView view = TableView::Create(table.Data(), &check);
   if (!check.ok()) throw InputError(o.table + ": " + check.field + ": " + ToString(check.error));
@@ -154,6 +155,7 @@ void AddAllocateCommand(CLI::App& app, Status* status) {
   CLI::App* sub = app.add_subcommand(
       "allocate", "Allocate tau rows (CSV X,Y,N on stdin) to thruster commands (CSV on stdout)");
   sub->add_option("table", o->table, "HDF5 table file")->required();
+  AddMaxTableBytesOption(sub, &o->max_table_bytes);
   sub->add_option("--method", o->method,
                   "lut: the runtime on the table; pinv: pseudoinverse, no sectors; qp: exact QP online (Ipopt)")
       ->check(CLI::IsMember({"lut", "pinv", "qp"}))

@@ -15,6 +15,7 @@ namespace {
 
 struct CheckOptions {
   std::string table;
+  std::string max_table_bytes;  // --max-table-bytes, empty: LoadOptions default
   bool accuracy = false;
   long samples = -1;
   std::uint64_t seed = 1;
@@ -22,9 +23,10 @@ struct CheckOptions {
 };
 
 int RunCheck(const CheckOptions& o) {
+  const LoadOptions load = TableLoadOptions(o.max_table_bytes);  // a bad value is a usage error (exit 2)
   Table table;
   try {
-    table = LoadTable(o.table);
+    table = LoadTable(o.table, load);
   } catch (const InputError& e) {
     // The finding of a check, not a usage error: report it and exit 1.
     if (o.json) {
@@ -64,6 +66,7 @@ void AddCheckCommand(CLI::App& app, Status* status) {
   CLI::App* sub = app.add_subcommand(
       "check", "Verify a table file (schema, hash, matrices, KKT certificates), or measure its accuracy");
   sub->add_option("table", o->table, "HDF5 table file")->required();
+  AddMaxTableBytesOption(sub, &o->max_table_bytes);
   sub->add_flag("--accuracy", o->accuracy,
                 "Compare the runtime's allocation with the exact QP at random tau in the box");
   sub->add_option("--samples", o->samples, "Nodes re-solved (default 200), or tau sampled with --accuracy (default 10000)")

@@ -7,7 +7,10 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <string>
+
+#include "thrustlut/table_io.hpp"
 
 namespace thrustlut::cli {
 
@@ -31,5 +34,16 @@ int Run(CLI::App& app, const Status& status, int argc, char** argv);
 /// Throws InputError if the folder that would hold `path` is missing or not writable (checked
 /// before long work starts, so that it is not lost at the end).
 void RequireWritableFolder(const std::string& path, const std::string& option);
+
+/// A byte count as given on the command line: a number with an optional suffix K, M, G or T
+/// (binary: 2^10 ... 2^40; "2G", "512M", "1000"). Throws InputError naming the option.
+std::uint64_t ParseByteSize(const std::string& text, const std::string& option);
+/// Bytes as a short text with a binary unit ("1.5 GiB", "812 MiB", "3.2 KiB", "17 B").
+std::string FormatBytes(std::uint64_t bytes);
+
+/// Adds --max-table-bytes (the table loader's limit, LoadOptions::max_bytes) to a command that
+/// loads tables; `text` receives the value. TableLoadOptions turns it into LoadOptions.
+void AddMaxTableBytesOption(CLI::App* sub, std::string* text);
+LoadOptions TableLoadOptions(const std::string& text);
 
 }  // namespace thrustlut::cli

@@ -2,12 +2,16 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <cstdio>
 #include <cmath>
+#include <csignal>
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <vector>
 
 #include "commands.hpp"
 #include "thrustlut/codegen.hpp"
@@ -32,12 +36,18 @@ struct GenerateOptions {
   bool allow_infeasible = false;
   bool no_continuation = false;
   bool quiet = false;
+  std::string max_memory;  // --max-memory; empty: MemAvailable of /proc/meminfo
 };
 
 // Progress on stderr: a bar when it is a terminal, a plain line every few seconds otherwise.
 class Progress {
  public:
   explicit Progress(bool quiet) : quiet_(quiet), tty_(isatty(STDERR_FILENO) == 1) {}
+  /// The estimate made before solving (s, memory text), shown beside the measured rate.
+  void SetEstimate(double seconds, const std::string& memory) {
+    estimate_seconds_ = seconds;
+    memory_ = memory;
+  }
   void operator()(long done, long total) {
     if (quiet_) return;
     const double t = std::chrono::duration<double>(Clock::now() - start_).count();
@@ -53,10 +63,12 @@ class Progress {
       const int width = 30;
       const int filled = total > 0 ? static_cast<int>(width * done / total) : width;
       s << "\r[" << std::string(static_cast<size_t>(filled), '#') << std::string(static_cast<size_t>(width - filled), '.')
-        << "] " << done << "/" << total << " nodes  " << rate << "/s  ETA " << eta << " s  ";
+        << "] " << done << "/" << total << " nodes  " << rate << "/s  ETA " << eta << " s (est. "
+        << estimate_seconds_ << " s, " << memory_ << ")  ";
       if (last) s << "\n";
     } else {
-      s << "generate: " << done << "/" << total << " nodes, " << rate << " nodes/s, ETA " << eta << " s\n";
+      s << "generate: " << done << "/" << total << " nodes, " << rate << " nodes/s, ETA " << eta
+        << " s (estimated before start: " << estimate_seconds_ << " s in total, memory " << memory_ << ")\n";
     }
     std::cerr << s.str() << std::flush;
   }
@@ -67,7 +79,26 @@ class Progress {
   bool tty_;
   Clock::time_point start_ = Clock::now();
   double last_print_ = 0.0;
+  double estimate_seconds_ = 0.0;
+  std::string memory_;
 };
+
+// MemAvailable of /proc/meminfo (bytes), 0 if unknown.
+std::uint64_t MemAvailable() {
+  std::ifstream in("/proc/meminfo");
+  std::string key;
+  std::uint64_t kb = 0;
+  std::string unit;
+  while (in >> key >> kb >> unit) {
+    if (key == "MemAvailable:") return kb * 1024;
+  }
+  return 0;
+}
+
+// Generated header text per node (bytes), measured on the paper table 33^3: the C++ and the C
+// header are 4.66 MB each for 35,937 nodes (130 bytes per node); each text is built in an
+// ostringstream and copied once, and both are held until the commit: 2 x 2 x 130.
+constexpr std::uint64_t kHeaderTextBytesPerNode = 2 * 2 * 130;
 
 std::string AxisText(const GridAxis& a) {
   std::ostringstream s;
@@ -104,15 +135,100 @@ void RunGenerate(const GenerateOptions& o) {
   options.allow_infeasible = o.allow_infeasible;
   auto progress = std::make_shared<Progress>(o.quiet);
   options.progress = [progress](long done, long total) { (*progress)(done, total); };
-  BuildStats stats;
-  const Table table = BuildTable(layout, options, &stats);
+  const std::uint64_t limit = o.max_memory.empty() ? MemAvailable() : ParseByteSize(o.max_memory, "--max-memory");
+  const std::string limit_text = o.max_memory.empty() ? "available (MemAvailable)" : "allowed by --max-memory";
 
-  // Text first, so that nothing is written unless everything can be.
-  const std::string cpp = o.cpp.empty() ? "" : GenerateCppHeader(table);
-  const std::string c_header = o.c_header.empty() ? "" : GenerateCHeader(table);
-  WriteTable(table, output);
-  if (!o.cpp.empty()) WriteFileAtomically(o.cpp, cpp);
-  if (!o.c_header.empty()) WriteFileAtomically(o.c_header, c_header);
+  // A signal stops the workers and removes the temporaries; a file size limit makes write() fail
+  // with EFBIG (reported with the file's name) instead of killing the process with SIGXFSZ.
+  InstallInterruptHandlers();
+  std::signal(SIGXFSZ, SIG_IGN);
+  std::vector<std::string> outputs = {output};
+  if (!o.cpp.empty()) outputs.push_back(o.cpp);
+  if (!o.c_header.empty()) outputs.push_back(o.c_header);
+  for (const std::string& path : outputs) {
+    for (const std::string& stale : RemoveStaleTemporaries(path)) {
+      if (!o.quiet) std::cerr << "generate: removed " << stale << ", left by a run that was killed\n";
+    }
+  }
+
+  // Box grids with -o only stream: X-slices go to the file as the workers finish them, in order.
+  // Generated headers need the whole table in memory.
+  const bool keep_table = !o.cpp.empty() || !o.c_header.empty();
+  Table table;  // the header, and with keep_table every node
+  std::unique_ptr<AtomicOutput> h5;
+  std::unique_ptr<TableFileWriter> writer;
+  TableStream stream;
+  stream.begin = [&](const Table& header) {
+    const int jobs = ResolveJobs(header, options);
+    MemoryEstimate m = EstimateBuildMemory(header, jobs, keep_table);
+    if (keep_table) {
+      m.bytes_per_node += kHeaderTextBytesPerNode;
+      m.bytes += static_cast<std::uint64_t>(header.nodes()) * kHeaderTextBytesPerNode;
+    }
+    const double seconds = EstimateBuildSeconds(header, options);
+    if (limit > 0 && m.bytes > limit) {
+      std::ostringstream e;
+      e << "the table of " << header.nodes() << " nodes needs about " << FormatBytes(m.bytes) << " of memory but "
+        << FormatBytes(limit) << " "
+        << (o.max_memory.empty() ? "is available (MemAvailable in /proc/meminfo)" : "is allowed (--max-memory)") << ": ";
+      if (m.bytes_per_node > 0) {
+        e << FormatBytes(m.bytes_per_node * static_cast<std::uint64_t>(header.nodes())) << " for the whole table ("
+          << m.bytes_per_node << " bytes per node" << (keep_table ? ", kept for --cpp/--c-header" : "") << "), ";
+      }
+      e << FormatBytes(m.shared_bytes + m.slice_bytes) << " for "
+        << (header.is_shells() ? std::string("the worker results of all 6 faces")
+                               : "2 x " + std::to_string(jobs) + " X-slices in flight")
+        << " of " << header.slice_nodes() << " nodes each, " << FormatBytes(m.fixed_bytes) << " for " << jobs
+        << (jobs == 1 ? " worker" : " workers") << " and the libraries. Shrink the grid (--grid-points N";
+      if (header.is_shells()) e << ", --face-points M";
+      e << ")";
+      if (keep_table) e << ", leave out --cpp/--c-header (-o alone streams box grids)";
+      if (jobs > 1) e << ", use fewer --jobs";
+      e << " or raise --max-memory";
+      throw InputError(e.str());
+    }
+    if (!o.quiet) {
+      std::cerr << std::fixed << std::setprecision(0) << "generate: " << header.nodes() << " nodes in "
+                << header.slices() << " slices on " << jobs << (jobs == 1 ? " job" : " jobs") << "; estimated memory "
+                << FormatBytes(m.bytes) << " (" << FormatBytes(limit) << " " << limit_text << "), time about "
+                << std::setprecision(seconds < 10 ? 1 : 0) << seconds << " s ("
+                << (options.continuation ? "continuation" : o.solver + " at every node") << ")\n";
+    }
+    progress->SetEstimate(seconds, FormatBytes(m.bytes));
+    table = header;
+    h5 = std::make_unique<AtomicOutput>(output);
+    writer = std::make_unique<TableFileWriter>(header, h5->temp_path(), output);
+  };
+  stream.slice = [&](long s, const TableSlice& slice) {
+    writer->WriteSlice(s, slice);
+    if (s == 0) {
+      writer->Flush();
+      TestStopPoint("write");
+    }
+    if (keep_table) table.StoreSlice(s, slice);
+  };
+  BuildStats stats;
+  StreamTable(layout, options, stream, &stats);
+  writer->Close();
+  writer.reset();
+
+  // Every output is complete and synced before the first is renamed: all of them or none.
+  std::vector<std::unique_ptr<AtomicOutput>> texts;
+  if (keep_table) {
+    table.SyncCoefficients();
+    if (!o.cpp.empty()) {
+      texts.push_back(std::make_unique<AtomicOutput>(o.cpp));
+      texts.back()->Write(GenerateCppHeader(table));
+    }
+    if (!o.c_header.empty()) {
+      texts.push_back(std::make_unique<AtomicOutput>(o.c_header));
+      texts.back()->Write(GenerateCHeader(table));
+    }
+  }
+  h5->Sync();
+  for (auto& t : texts) t->Sync();
+  h5->Commit();
+  for (auto& t : texts) t->Commit();
 
   if (o.quiet) return;
   std::ostringstream s;
@@ -183,6 +299,9 @@ void AddGenerateCommand(CLI::App& app, Status* /*status*/) {
                 "Store infeasible nodes (status 1, least-violation c) instead of failing");
   sub->add_flag("--no-continuation", o->no_continuation, "Send every node through the solver");
   sub->add_flag("-q,--quiet", o->quiet, "No progress and no summary");
+  sub->add_option("--max-memory", o->max_memory,
+                  "Refuse a grid whose estimated memory exceeds this (K, M, G, T suffixes; default: MemAvailable "
+                  "of /proc/meminfo); -o alone streams box grids, --cpp/--c-header keep the whole table");
   sub->callback([o] { RunGenerate(*o); });
 }
 

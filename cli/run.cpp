@@ -1,6 +1,9 @@
 #include <unistd.h>
 
+#include <cmath>
+#include <cstdio>
 #include <iostream>
+#include <limits>
 
 #include "commands.hpp"
 #include "thrustlut/layout.hpp"
@@ -31,6 +34,60 @@ void RequireWritableFolder(const std::string& path, const std::string& option) {
   if (access(dir.c_str(), W_OK) != 0) {
     throw InputError(option + " = '" + path + "': folder '" + dir + "' does not exist or is not writable");
   }
+}
+
+std::uint64_t ParseByteSize(const std::string& text, const std::string& option) {
+  const std::string rule = option + " = '" + text + "': must be a positive number of bytes, optionally with K, M, G or T";
+  size_t used = 0;
+  double value = 0.0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    throw InputError(rule);
+  }
+  std::string suffix = text.substr(used);
+  if (suffix.size() == 2 && (suffix[1] == 'B' || suffix[1] == 'b')) suffix.pop_back();
+  if (suffix.size() == 3 && suffix.substr(1) == "iB") suffix = suffix.substr(0, 1);
+  double scale = 1.0;
+  if (suffix == "K" || suffix == "k") {
+    scale = 1024.0;
+  } else if (suffix == "M" || suffix == "m") {
+    scale = 1024.0 * 1024.0;
+  } else if (suffix == "G" || suffix == "g") {
+    scale = 1024.0 * 1024.0 * 1024.0;
+  } else if (suffix == "T" || suffix == "t") {
+    scale = 1024.0 * 1024.0 * 1024.0 * 1024.0;
+  } else if (!suffix.empty() && suffix != "B" && suffix != "b") {
+    throw InputError(rule);
+  }
+  const double bytes = value * scale;
+  if (!(bytes >= 1.0) || !std::isfinite(bytes) || bytes > 1.8e19) throw InputError(rule);
+  return static_cast<std::uint64_t>(bytes);
+}
+
+std::string FormatBytes(std::uint64_t bytes) {
+  const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
+  double v = static_cast<double>(bytes);
+  int u = 0;
+  while (v >= 1024.0 && u < 4) {
+    v /= 1024.0;
+    ++u;
+  }
+  char buf[32];
+  std::snprintf(buf, sizeof buf, u == 0 ? "%.0f %s" : (v < 10.0 ? "%.1f %s" : "%.0f %s"), v, units[u]);
+  return buf;
+}
+
+void AddMaxTableBytesOption(CLI::App* sub, std::string* text) {
+  sub->add_option("--max-table-bytes", *text,
+                  "Refuse table files whose declared arrays need more memory than this (K, M, G, T suffixes; "
+                  "default 4G), checked before anything is allocated");
+}
+
+LoadOptions TableLoadOptions(const std::string& text) {
+  LoadOptions options;
+  if (!text.empty()) options.max_bytes = ParseByteSize(text, "--max-table-bytes");
+  return options;
 }
 
 }  // namespace thrustlut::cli

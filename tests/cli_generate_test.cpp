@@ -127,6 +127,62 @@ TEST(GenCliInvalid, InterruptedRunLeavesTheOldOutputAndNoTemporaryFile) {
   ExpectOutputsUntouched(dir, {"paper.yaml"});
 }
 
+// ------------------------------------------------------------------------- bounded resources
+
+TEST(GenCliResources, MaxMemoryRefusesAGridThatDoesNotFitAndWritesNothing) {
+  TempDir dir;
+  WriteFile(dir / "paper.yaml", test::kPaperYaml);
+  PlantOutputs(dir);
+  const CommandResult r = InDir(dir, "generate paper.yaml -o out.h5 --cpp out.hpp --grid-points 33 --max-memory 1M");
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  for (const char* s : {"the table of 35937 nodes needs about", "but 1.0 MiB is allowed (--max-memory)",
+                        "kept for --cpp/--c-header", "--grid-points N", "leave out --cpp/--c-header",
+                        "raise --max-memory"}) {
+    EXPECT_NE(r.err.find(s), std::string::npos) << "want '" << s << "' in: " << r.err;
+  }
+  ExpectOutputsUntouched(dir, {"paper.yaml"});
+  // Streamed (-o alone) it needs the slices in flight, not the table; 1M is still too little.
+  const CommandResult s = InDir(dir, "generate paper.yaml -o out.h5 --grid-points 33 --max-memory 1M");
+  EXPECT_EQ(s.exit_code, 2) << s.out << s.err;
+  EXPECT_NE(s.err.find("2 x 2 X-slices in flight of 1089 nodes each"), std::string::npos) << s.err;
+  EXPECT_EQ(s.err.find("for the whole table"), std::string::npos) << s.err;
+  ExpectOutputsUntouched(dir, {"paper.yaml"});
+  const CommandResult bad = InDir(dir, "generate paper.yaml -o out.h5 --max-memory 12X");
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("--max-memory = '12X'"), std::string::npos) << bad.err;
+  ExpectOutputsUntouched(dir, {"paper.yaml"});
+}
+
+TEST(GenCliResources, EstimateIsPrintedBeforeSolvingAndInTheProgressLine) {
+  TempDir dir;
+  WriteFile(dir / "paper.yaml", test::kPaperYaml);
+  const CommandResult r = InDir(dir, "generate paper.yaml -o out.h5 --grid-points 9 --max-memory 2G");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::regex before(R"(generate: 729 nodes in 9 slices on \d+ jobs?; estimated memory [0-9.]+ MiB \(2\.0 GiB allowed by --max-memory\), time about [0-9.]+ s \(continuation\))");
+  EXPECT_TRUE(std::regex_search(r.err, before)) << r.err;
+  EXPECT_NE(r.err.find("(estimated before start: "), std::string::npos) << r.err;
+}
+
+// -o alone streams X-slices into the file; --cpp keeps the whole table: the same bytes either way,
+// for box and shell grids and for job counts that do and do not divide the slices.
+TEST(GenCliResources, StreamedTableHasTheBytesOfTheCollectedOne) {
+  TempDir dir;
+  WriteFile(dir / "paper.yaml", test::kPaperYaml);
+  for (const char* grid : {"--grid-points 11", "--grid-kind shells --face-points 5"}) {
+    const std::string common = std::string("generate paper.yaml --quiet ") + grid;
+    ASSERT_EQ(InDir(dir, common + " --jobs 2 -o collected.h5 --cpp collected.hpp").exit_code, 0);
+    const std::string want = ReadFile(dir / "collected.h5");
+    ASSERT_GT(want.size(), 1000u);
+    for (const char* jobs : {"--jobs 1", "--jobs 2", "--jobs 3"}) {
+      ASSERT_EQ(InDir(dir, common + " " + jobs + " -o streamed.h5").exit_code, 0);
+      EXPECT_TRUE(ReadFile(dir / "streamed.h5") == want) << grid << " " << jobs << ": streamed bytes differ";
+    }
+    // And the same as a Table written in one go (LoadTable + WriteTable).
+    WriteTable(LoadTable(dir / "streamed.h5"), dir / "rewritten.h5");
+    EXPECT_TRUE(ReadFile(dir / "rewritten.h5") == want) << grid << ": rewritten bytes differ";
+  }
+}
+
 // ------------------------------------------------------------------------- infeasible layouts
 
 std::vector<Eigen::Vector3d> GridNodes(const Layout& l) {
