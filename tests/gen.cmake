@@ -20,3 +20,9 @@ target_compile_definitions(gen_cli_test PRIVATE THRUSTLUT_CXX_COMPILER="${CMAKE_
 if(THRUSTLUT_SANITIZE)
   target_compile_options(gen_cli_test PRIVATE -Wno-maybe-uninitialized)
 endif()
+# Crash safety of `generate` (issue 11 §4): SIGKILL and SIGINT at the test points of
+# THRUSTLUT_TEST_STOP_AT, concurrent runs, stale temporaries, a file size limit (RLIMIT_FSIZE).
+add_test(NAME GenCrashSafety
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_LIST_DIR}/crash_safety_test.py $<TARGET_FILE:thrustlut>
+                 ${PROJECT_SOURCE_DIR}/tables/layouts/kajiwara2009.yaml)
+set_tests_properties(GenCrashSafety PROPERTIES TIMEOUT 900)
