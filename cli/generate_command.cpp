@@ -201,10 +201,7 @@ void RunGenerate(const GenerateOptions& o) {
   };
   stream.slice = [&](long s, const TableSlice& slice) {
     writer->WriteSlice(s, slice);
-    if (s == 0) {
-      writer->Flush();
-      TestStopPoint("write");
-    }
+    if (s == 0) TestStopPoint("write");  // slice 0 is flushed into the temporary file
     if (keep_table) table.StoreSlice(s, slice);
   };
   BuildStats stats;

@@ -505,10 +505,11 @@ void TableFileWriter::WriteSlice(long s, const TableSlice& x) {
   d.Write(&d.objective, "/table/objective", s, x.objective.data(), x.objective.size());
   d.Write(&d.max_violation, "/table/max_violation", s, x.max_violation.data(), x.max_violation.size());
   d.Write(&d.kkt_residual, "/table/kkt_residual", s, x.kkt_residual.data(), x.kkt_residual.size());
+  // The first slice goes to the file at once, whoever writes (a flush changes where HDF5 places
+  // later blocks, so it is part of every writer's sequence and the bytes stay the same).
+  if (s == 0) d.w.Check(H5Fflush(d.w.file(), H5F_SCOPE_GLOBAL), "flush");
   ++d.next;
 }
-
-void TableFileWriter::Flush() { impl_->w.Check(H5Fflush(impl_->w.file(), H5F_SCOPE_GLOBAL), "flush"); }
 
 void TableFileWriter::Close() {
   Impl& d = *impl_;

@@ -42,10 +42,10 @@ class TableFileWriter {
   TableFileWriter(const TableFileWriter&) = delete;
   TableFileWriter& operator=(const TableFileWriter&) = delete;
 
-  /// Writes slice s; slices must come in order 0, 1, ... Throws std::runtime_error.
+  /// Writes slice s; slices must come in order 0, 1, ... Slice 0 is flushed to the file at once
+  /// (so an interrupted run has a half-written file, which the crash tests use). Throws
+  /// std::runtime_error.
   void WriteSlice(long s, const TableSlice& slice);
-  /// Flushes what is written so far to the file (a test hook uses it to stop mid-file).
-  void Flush();
   /// Closes the file once every slice is written. Throws std::runtime_error.
   void Close();
 
