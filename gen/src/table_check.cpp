@@ -65,24 +65,32 @@ std::string Amplification::ToText(const Layout& layout) const {
   return s.str();
 }
 
-Amplification ThrustAmplification(const Table& t) {
+Amplification Amplification::For(const Layout& layout) {
   Amplification a;
-  for (const Thruster& th : t.layout.thrusters) a.reference_length = std::max(a.reference_length, std::hypot(th.x, th.y));
-  const double length = a.reference_length > 0.0 ? a.reference_length : 1.0;
-  const int n = t.thrusters();
-  a.per_thruster.assign(static_cast<size_t>(n), 0.0);
-  for (long k = 0; k < t.nodes(); ++k) {
-    if (t.status[static_cast<size_t>(k)] == static_cast<std::int8_t>(NodeStatus::kInfeasible)) continue;
-    const double* target = t.target.data() + 3 * k;
-    const double norm = std::sqrt(target[0] * target[0] + target[1] * target[1] +
-                                  (target[2] / length) * (target[2] / length));
+  for (const Thruster& th : layout.thrusters) a.reference_length = std::max(a.reference_length, std::hypot(th.x, th.y));
+  a.per_thruster.assign(layout.thrusters.size(), 0.0);
+  return a;
+}
+
+void Amplification::Add(const double* T, const std::int8_t* status, const double* target, long nodes) {
+  const double length = reference_length > 0.0 ? reference_length : 1.0;
+  const long n = static_cast<long>(per_thruster.size());
+  for (long k = 0; k < nodes; ++k) {
+    if (status[k] == static_cast<std::int8_t>(NodeStatus::kInfeasible)) continue;
+    const double* tk = target + 3 * k;
+    const double norm = std::sqrt(tk[0] * tk[0] + tk[1] * tk[1] + (tk[2] / length) * (tk[2] / length));
     if (!(norm > 0.0)) continue;
-    for (int i = 0; i < n; ++i) {
-      const double* ti = t.T.data() + k * 2 * n + 2 * i;
-      double& worst = a.per_thruster[static_cast<size_t>(i)];
+    for (long i = 0; i < n; ++i) {
+      const double* ti = T + k * 2 * n + 2 * i;
+      double& worst = per_thruster[static_cast<size_t>(i)];
       worst = std::max(worst, std::hypot(ti[0], ti[1]) / norm);
     }
   }
+}
+
+Amplification ThrustAmplification(const Table& t) {
+  Amplification a = Amplification::For(t.layout);
+  a.Add(t.T.data(), t.status.data(), t.target.data(), t.nodes());
   return a;
 }
 

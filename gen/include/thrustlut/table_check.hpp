@@ -40,7 +40,12 @@ struct Amplification {
   double max() const;
   /// "aft-port 0.71, aft-starboard 0.71, bow 0.52".
   std::string ToText(const Layout& layout) const;
+  /// An empty accumulation for a layout (L from its thruster positions).
+  static Amplification For(const Layout& layout);
+  /// Adds `nodes` nodes: T [nodes][2n], status [nodes], target [nodes][3] (a slice, or a table).
+  void Add(const double* T, const std::int8_t* status, const double* target, long nodes);
 };
+/// Over every stored node of a table (in memory). `generate` accumulates it slice by slice instead.
 Amplification ThrustAmplification(const Table& table);
 /// `generate` warns above this: no sound layout needs a thruster to give 10x the demanded force.
 inline constexpr double kAmplificationWarning = 10.0;
