@@ -95,6 +95,18 @@ int main(void) {
     CHECK(thrustlut_allocator_init(&alloc, &bad, -1.0, &why) != 0, "bad table accepted");
     CHECK(thrustlut_thrusters(&alloc) == 0, "failed init must leave no table");
   }
+  {
+    /* A declared size larger than its buffer is refused before anything is read. */
+    thrustlut_table bad = table;
+    bad.size_n = table.size_n + 1;
+    CHECK(thrustlut_table_validate(&bad, &field, &rule, &index) != 0, "size beyond the buffer accepted");
+    CHECK(strcmp(field, "grid/N") == 0, "field %s", field);
+    CHECK(strcmp(rule, "declared size does not match the buffer length") == 0, "rule %s", rule);
+    bad = table;
+    bad.T_length = table.T_length - 1;
+    CHECK(thrustlut_table_validate(&bad, &field, &rule, &index) != 0, "short T buffer accepted");
+    CHECK(strcmp(field, "table/T") == 0, "field %s", field);
+  }
   if (failures == 0) printf("runtime_c_test: all checks passed\n");
   return failures == 0 ? 0 : 1;
 }

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <limits>
 #include <string>
 #include <vector>
@@ -330,14 +331,23 @@ TEST(RuntimeTableView, LocateMatchesBruteForceOnUniformAndNonUniformAxes) {
   d.size_y = 6;
   d.size_n = 2;
   d.axis_x = uniform;
+  d.axis_x_length = 5;
   d.axis_y = skewed;
+  d.axis_y_length = 6;
   d.axis_n = two;
+  d.axis_n_length = 2;
   d.T = T;
+  d.T_length = std::size(T);
   d.A = A;
+  d.A_length = std::size(A);
   d.P = P;
+  d.P_length = std::size(P);
   d.mount_angle = mount;
+  d.mount_angle_length = 2;
   d.max_swing = swing;
+  d.max_swing_length = 2;
   d.thrust_coefficient = k;
+  d.thrust_coefficient_length = 2;
   TableCheck check;
   const TableView v = TableView::Create(d, &check);
   ASSERT_TRUE(check.ok()) << check.field << ": " << ToString(check.error);
@@ -428,6 +438,172 @@ TEST(RuntimeTableView, EveryRuleIsReportedWithItsArray) {
   d = good;
   d.A = nullptr;
   expect(d, TableError::kNullPointer, "allocation/A");
+}
+
+// Sizes that disagree with the buffers' lengths are refused before any element is read (issue 11):
+// each case below would read past a buffer if the view trusted the declared sizes.
+TEST(RuntimeTableView, DeclaredSizesMustMatchTheBufferLengths) {
+  const TableData good = tables::kajiwara2009::kTable;
+  ASSERT_EQ(good.T_length, static_cast<std::size_t>(33 * 33 * 33 * 6));
+  auto expect = [](const TableData& d, const std::string& field) {
+    TableCheck check;
+    const TableView v = TableView::Create(d, &check);
+    EXPECT_FALSE(v.valid());
+    EXPECT_EQ(check.error, TableError::kBufferSize) << field << ": " << ToString(check.error);
+    EXPECT_EQ(std::string(check.field), field);
+    EXPECT_STREQ(ToString(TableError::kBufferSize), "declared size does not match the buffer length");
+  };
+  TableData d = good;
+  d.size_x = 34;  // one more grid point than the axis buffer holds
+  expect(d, "grid/X");
+  d = good;
+  d.T_length -= 1;
+  expect(d, "table/T");
+  d = good;
+  d.status_length = 10;
+  expect(d, "table/status");
+  d = good;
+  d.thrusters = 4;  // A, P and the per-thruster arrays hold 3 thrusters
+  d.T_length = 33 * 33 * 33 * 8;
+  expect(d, "allocation/A");
+  d = good;
+  d.max_thrust = nullptr;  // an absent optional array must have length 0
+  expect(d, "layout/max_thrust");
+  d = good;
+  d.idle_thrust_length = 2;
+  expect(d, "layout/idle_thrust");
+  // An axis touching 0 only at its end: a demand beyond it cannot be scaled in along its ray.
+  std::vector<double> from_zero(tables::kajiwara2009::kAxisX, tables::kajiwara2009::kAxisX + 33);
+  for (double& v : from_zero) v += 1.0;
+  d = good;
+  d.axis_x = from_zero.data();
+  EXPECT_EQ(TableView::Validate(d).error, TableError::kAxisExcludesZero);
+  // Sizes whose product overflows: refused before the product is used (or any element read).
+  d = good;
+  d.size_x = d.size_y = d.size_n = std::numeric_limits<int>::max();
+  d.axis_x_length = d.axis_y_length = d.axis_n_length = static_cast<std::size_t>(std::numeric_limits<int>::max());
+  expect(d, "table/T");
+  EXPECT_EQ(TableView::NodeCount(d), -1);
+  d = good;
+  d.size_x = -5;
+  EXPECT_EQ(TableView::NodeCount(d), -1);
+}
+
+// Found by tests/fuzz/fuzz_table_view (corpus files regression-*): demands that are finite but
+// beyond what the table's scale can represent. They gave NaN commands with status ok or scaled (box
+// table: tau scaled in by a subnormal factor, forces scaled back by its infinite inverse; shell
+// table: tau_a / S_a overflowed, and the NaN face coordinate reached an int conversion, undefined
+// behaviour). Now: status invalid, zero thrust, angles held, produced force 0.
+struct TinyTable {
+  // Two thrusters; box X, Y, N in [-0.01, 0.01]; shells: one shell at 0.01, S_a = 0.01.
+  double axis[2] = {-0.01, 0.01};
+  double face[2] = {-1.0, 1.0};
+  double shell[1] = {0.01};
+  double scale[3] = {0.01, 0.01, 0.01};
+  double T[6 * 2 * 2 * 4] = {};
+  double A[3 * 4] = {1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, -1.0};
+  double P[4 * 3] = {2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0};
+  double mount[2] = {-3.141592653589793, 0.0};
+  double swing[2] = {0.0016, 1.0};
+  double k[2] = {0.01, 0.01};
+  TableData Box() {
+    for (double& t : T) t = 0.5;
+    TableData d;
+    d.thrusters = 2;
+    d.size_x = d.size_y = d.size_n = 2;
+    d.axis_x = d.axis_y = d.axis_n = axis;
+    d.axis_x_length = d.axis_y_length = d.axis_n_length = 2;
+    d.T = T;
+    d.T_length = 2 * 2 * 2 * 4;
+    d.A = A;
+    d.A_length = std::size(A);
+    d.P = P;
+    d.P_length = std::size(P);
+    d.mount_angle = mount;
+    d.max_swing = swing;
+    d.thrust_coefficient = k;
+    d.mount_angle_length = d.max_swing_length = d.thrust_coefficient_length = 2;
+    return d;
+  }
+  TableData Shells() {
+    TableData d = Box();
+    for (double& t : T) t = 0.0;
+    d.grid_kind = 1;
+    d.face_points = 2;
+    d.face_axis = face;
+    d.face_axis_length = 2;
+    d.shell_count = 1;
+    d.shells = shell;
+    d.shells_length = 1;
+    d.scale = scale;
+    d.scale_length = 3;
+    d.T_length = std::size(T);
+    return d;
+  }
+};
+
+void ExpectInvalidAndHeld(Allocator& allocator, const double tau[3]) {
+  const double held[2] = {0.001, -0.5};
+  allocator.SetAngles(held);
+  ThrusterCommand cmd[kMaxThrusters];
+  double produced[3] = {1.0, 1.0, 1.0};
+  EXPECT_EQ(allocator.Allocate(tau, cmd, produced), AllocStatus::kInvalid);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(cmd[i].thrust, 0.0);
+    EXPECT_EQ(cmd[i].speed, 0.0);
+    EXPECT_TRUE(cmd[i].held);
+    EXPECT_EQ(cmd[i].theta, held[i]);
+    EXPECT_EQ(allocator.last_angle(i), held[i]);
+  }
+  for (double p : produced) EXPECT_EQ(p, 0.0);
+}
+
+TEST(RuntimeAllocator, DemandsBeyondTheTablesRangeAreInvalidNotNaN) {
+  constexpr double kMax = std::numeric_limits<double>::max();
+  const double huge[3] = {kMax, -kMax, kMax};
+  TinyTable tiny;
+  TableCheck check;
+  const TableView box = TableView::Create(tiny.Box(), &check);
+  ASSERT_TRUE(check.ok()) << check.field << ": " << ToString(check.error);
+  Allocator a(box);
+  ExpectInvalidAndHeld(a, huge);
+  ThrusterCommand cmd[kMaxThrusters];
+  EXPECT_EQ(a.AllocatePinv(huge, cmd), AllocStatus::kInvalid);  // P tau = 2 (max - max + max): inf
+  const double fine[3] = {0.005, 0.0, 0.0};
+  EXPECT_EQ(a.Allocate(fine, cmd), AllocStatus::kOk);
+  TinyTable tiny_shells;
+  const TableView shells = TableView::Create(tiny_shells.Shells(), &check);
+  ASSERT_TRUE(check.ok()) << check.field << ": " << ToString(check.error);
+  Allocator b(shells);
+  ExpectInvalidAndHeld(b, huge);
+  const double large[3] = {1e307, 0.0, 0.0};  // 1e307 / 0.01 overflows the cube norm
+  ExpectInvalidAndHeld(b, large);
+}
+
+TEST(RuntimeTableView, AxesWithAnInfiniteSpanAreRefusedAndSubnormalStepsSearched) {
+  TinyTable tiny;
+  TableData d = tiny.Box();
+  const double wide[2] = {-std::numeric_limits<double>::max(), std::numeric_limits<double>::max()};
+  d.axis_y = wide;  // max - min overflows: cell fractions would be NaN
+  TableCheck check = TableView::Validate(d);
+  EXPECT_EQ(check.error, TableError::kAxisNotIncreasing);
+  EXPECT_EQ(std::string(check.field), "grid/Y");
+  const double subnormal[2] = {-std::numeric_limits<double>::denorm_min(), std::numeric_limits<double>::denorm_min()};
+  d = tiny.Box();
+  d.axis_n = subnormal;  // 1 / step overflows: the O(1) formula cannot be used
+  const TableView v = TableView::Create(d, &check);
+  ASSERT_TRUE(check.ok()) << check.field << ": " << ToString(check.error);
+  EXPECT_FALSE(v.uniform(2));
+  int i = -1;
+  double t = -1.0;
+  v.Locate(2, std::numeric_limits<double>::denorm_min(), &i, &t);
+  EXPECT_EQ(i, 0);
+  EXPECT_EQ(t, 1.0);
+  v.Locate(2, 0.0, &i, &t);
+  EXPECT_EQ(i, 0);
+  EXPECT_EQ(t, 0.5);
+  v.Locate(0, std::numeric_limits<double>::quiet_NaN(), &i, &t);  // defined: the first cell
+  EXPECT_EQ(i, 0);
 }
 
 TEST(RuntimeTableView, InfeasibleNodesAreReportedWhenUsed) {

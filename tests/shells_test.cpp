@@ -325,6 +325,15 @@ TEST(ShellsRuntime, ViewRefusesMalformedShellGeometry) {
   d = good;
   d.grid_kind = 2;
   EXPECT_EQ(TableView::Validate(d).error, TableError::kGridKind);
+  d = good;
+  d.face_points += 1;  // more face points than the face axis buffer holds
+  EXPECT_EQ(TableView::Validate(d).error, TableError::kBufferSize);
+  d = good;
+  d.shell_count += 1;
+  EXPECT_EQ(TableView::Validate(d).error, TableError::kBufferSize);
+  d = good;
+  d.scale_length = 2;
+  EXPECT_EQ(TableView::Validate(d).error, TableError::kBufferSize);
 }
 
 }  // namespace

@@ -127,12 +127,22 @@ std::string GenerateCppHeader(const Table& t) {
     Array(s, "inline constexpr double kShells[kShellCount]", t.shells.data(), t.shells.size(), 4, hex);
     Array(s, "inline constexpr double kScale[3]", t.scale_axes, 3, 3, hex);
   }
-  s << "\n/// The table, ready for thrustlut::TableView::Create.\n";
+  // Every array is followed by its length in elements, taken from the array itself by the compiler.
+  auto with_length = [](const std::string& name) {
+    return name + ", sizeof " + name + " / sizeof " + name + "[0]";
+  };
+  s << "\n/// The table, ready for thrustlut::TableView::Create (each array followed by its length).\n";
   s << "inline constexpr ::thrustlut::TableData kTable = {\n"
-       "    kThrusters, kSizeX, kSizeY, kSizeN, kAxisX, kAxisY, kAxisN, kT, kStatus, kA, kP,\n"
-       "    kMountAngle, kMaxSwing, kThrustCoefficient, kMaxThrust, kIdleThrust,\n"
-       "    static_cast<std::int8_t>(kSaturation)";
-  if (t.is_shells()) s << ",\n    1, kFacePoints, kFaceAxis, kShellCount, kShells, kScale";
+    << "    kThrusters, kSizeX, kSizeY, kSizeN,\n";
+  for (const char* f : {"kAxisX", "kAxisY", "kAxisN", "kT", "kStatus", "kA", "kP", "kMountAngle", "kMaxSwing",
+                        "kThrustCoefficient", "kMaxThrust", "kIdleThrust"}) {
+    s << "    " << with_length(f) << ",\n";
+  }
+  s << "    static_cast<std::int8_t>(kSaturation)";
+  if (t.is_shells()) {
+    s << ",\n    1, kFacePoints, " << with_length("kFaceAxis") << ", kShellCount, " << with_length("kShells")
+      << ", " << with_length("kScale");
+  }
   s << "};\n\n";
   s << "}  // namespace thrustlut::tables::" << ns << "\n";
   return s.str();
@@ -197,14 +207,19 @@ std::string GenerateCHeader(const Table& t) {
     << "  t.grid_kind = " << (t.is_shells() ? 1 : 0) << ";\n"
     << "  t.face_points = " << t.face_axis.size() << ";\n"
     << "  t.shell_count = " << t.shells.size() << ";\n";
+  // Each array's length in elements, computed by the compiler from the array itself.
+  auto assign = [&](const char* f) {
+    s << "  t." << f << " = " << p << f << ";\n"
+      << "  t." << f << "_length = sizeof " << p << f << " / sizeof " << p << f << "[0];\n";
+  };
   if (t.is_shells()) {
-    for (const char* f : {"face_axis", "shells", "scale"}) s << "  t." << f << " = " << p << f << ";\n";
+    for (const char* f : {"face_axis", "shells", "scale"}) assign(f);
   } else {
-    s << "  t.face_axis = 0;\n  t.shells = 0;\n  t.scale = 0;\n";
+    for (const char* f : {"face_axis", "shells", "scale"}) s << "  t." << f << " = 0;\n  t." << f << "_length = 0;\n";
   }
   for (const char* f : {"axis_x", "axis_y", "axis_n", "T", "status", "A", "P", "mount_angle", "max_swing",
                         "thrust_coefficient", "max_thrust", "idle_thrust"}) {
-    s << "  t." << f << " = " << p << f << ";\n";
+    assign(f);
   }
   s << "  return t;\n}\n\n";
   s << "/* Thruster positions (m; x forward, y starboard), [" << a.n << "] each. */\n";

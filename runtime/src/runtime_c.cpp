@@ -33,25 +33,40 @@ thrustlut::TableData ToData(const thrustlut_table& t) noexcept {
   d.size_y = t.size_y;
   d.size_n = t.size_n;
   d.axis_x = t.axis_x;
+  d.axis_x_length = t.axis_x_length;
   d.axis_y = t.axis_y;
+  d.axis_y_length = t.axis_y_length;
   d.axis_n = t.axis_n;
+  d.axis_n_length = t.axis_n_length;
   d.T = t.T;
+  d.T_length = t.T_length;
   d.status = reinterpret_cast<const std::int8_t*>(t.status);
+  d.status_length = t.status_length;
   d.A = t.A;
+  d.A_length = t.A_length;
   d.P = t.P;
+  d.P_length = t.P_length;
   d.mount_angle = t.mount_angle;
+  d.mount_angle_length = t.mount_angle_length;
   d.max_swing = t.max_swing;
+  d.max_swing_length = t.max_swing_length;
   d.thrust_coefficient = t.thrust_coefficient;
+  d.thrust_coefficient_length = t.thrust_coefficient_length;
   d.max_thrust = t.max_thrust;
+  d.max_thrust_length = t.max_thrust_length;
   d.idle_thrust = t.idle_thrust;
+  d.idle_thrust_length = t.idle_thrust_length;
   // An out-of-range code must fail validation, not wrap into a valid one.
   d.saturation = (t.saturation == 0 || t.saturation == 1) ? static_cast<std::int8_t>(t.saturation) : std::int8_t{-1};
   d.grid_kind = (t.grid_kind == 0 || t.grid_kind == 1) ? static_cast<std::int8_t>(t.grid_kind) : std::int8_t{-1};
   d.face_points = t.face_points;
   d.face_axis = t.face_axis;
+  d.face_axis_length = t.face_axis_length;
   d.shell_count = t.shell_count;
   d.shells = t.shells;
+  d.shells_length = t.shells_length;
   d.scale = t.scale;
+  d.scale_length = t.scale_length;
   return d;
 }
 

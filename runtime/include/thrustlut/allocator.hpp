@@ -18,6 +18,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <type_traits>
 
 #include "thrustlut/table_view.hpp"
@@ -29,7 +30,8 @@ enum class AllocStatus : std::int8_t {
   kOk = 0,          ///< tau inside the grid box, interpolated between optimal nodes: force exact
   kScaled = 1,      ///< table without thrust limits, tau outside the box: scaled in, interpolated,
                     ///< scaled back (still exact)
-  kInvalid = 2,     ///< tau had a NaN or infinity: zero thrust, angles held
+  kInvalid = 2,     ///< tau had a NaN or infinity, or a command or the produced force would not
+                    ///< be finite (a tau, or a table, beyond double's range): zero thrust, angles held
   kInfeasible = 3,  ///< a table node used by this call is infeasible: the commanded angles were
                     ///< clamped into the sectors, so the force is not exact (see `produced`)
   kSaturated = 4,   ///< tau beyond what the thrusters can give (a saturated node was used, or a
@@ -129,28 +131,50 @@ class Allocator {
     ForThrusters(view_.thrusters(), [&](auto tag) {
       constexpr int kN = decltype(tag)::value;
       double t[2 * kN];
+      double held[kN];
+      for (int i = 0; i < kN; ++i) held[i] = last_angle_[i];
       status = ForcesFixed<kN>(tau, t);
       if (ConvertFixed<kN>(t, /*sector=*/true, commands) && status == AllocStatus::kOk) status = AllocStatus::kDeadband;
-      if (produced != nullptr) ProducedFixed<kN>(commands, produced);
+      double force[3] = {0.0, 0.0, 0.0};
+      if (produced != nullptr) ProducedFixed<kN>(commands, force);
+      if (!FiniteFixed<kN>(commands, force)) {
+        // A finite tau so large (or a table so extreme) that a command or the force overflows
+        // double: nothing usable to command. The angles stay where they were.
+        for (int i = 0; i < kN; ++i) last_angle_[i] = held[i];
+        status = AllocStatus::kInvalid;
+      }
+      if (produced != nullptr) {
+        for (int a = 0; a < 3; ++a) produced[a] = status == AllocStatus::kInvalid ? 0.0 : force[a];
+      }
     });
-    return status;
+    return status == AllocStatus::kInvalid ? Invalid(commands) : status;
   }
 
   /// Pseudoinverse allocation T~ = P tau (no sector, no thrust limit, paper 001 eq. (2) with c = 0)
   /// with the same command conversion; theta is in (-pi, pi]. Returns kOk or kInvalid.
   AllocStatus AllocatePinv(const double tau[3], ThrusterCommand* commands) noexcept {
     if (!ready() || !Finite3(tau)) return Invalid(commands);
+    bool finite = true;
     ForThrusters(view_.thrusters(), [&](auto tag) {
       constexpr int kN = decltype(tag)::value;
       double t[2 * kN];
+      double held[kN];
+      for (int i = 0; i < kN; ++i) held[i] = last_angle_[i];
       PinvFixed<kN>(view_.data().P, tau, t);
       ConvertFixed<kN>(t, /*sector=*/false, commands);
+      const double no_force[3] = {0.0, 0.0, 0.0};
+      finite = FiniteFixed<kN>(commands, no_force);
+      if (!finite) {
+        for (int i = 0; i < kN; ++i) last_angle_[i] = held[i];
+      }
     });
-    return AllocStatus::kOk;
+    return finite ? AllocStatus::kOk : Invalid(commands);
   }
 
   /// The mounting-frame forces T~(tau) the table gives (2 * thrusters() entries; interpolated, and
-  /// scaled or saturated outside the box), before the command conversion. tau must be finite.
+  /// scaled or saturated outside the box), before the command conversion. tau must be finite; a
+  /// shell table returns kInvalid and zero forces when tau_a / S_a overflows double, and forces
+  /// scaled beyond double's range are infinite (Allocate reports both as kInvalid).
   /// Does not change the allocator's state.
   AllocStatus Forces(const double tau[3], double* t) const noexcept {
     AllocStatus status = AllocStatus::kOk;
@@ -223,9 +247,10 @@ class Allocator {
     double q[3];
     for (int a = 0; a < 3; ++a) q[a] = std::fabs(tau[a]) * view_.inv_scale(a);
     double s = q[0] > q[1] ? (q[0] > q[2] ? q[0] : q[2]) : (q[1] > q[2] ? q[1] : q[2]);
-    if (s == 0.0) {
+    if (s == 0.0 || !(s <= std::numeric_limits<double>::max())) {
+      // Zero, or a finite tau whose cube norm tau_a / S_a overflows double: no direction to look up.
       for (int j = 0; j < kM; ++j) t[j] = 0.0;
-      return AllocStatus::kOk;
+      return s == 0.0 ? AllocStatus::kOk : AllocStatus::kInvalid;
     }
     const bool limited = view_.limited();
     const double top = d.shells[d.shell_count - 1];
@@ -433,6 +458,18 @@ class Allocator {
 
   static bool Finite3(const double tau[3]) noexcept {
     return std::isfinite(tau[0]) && std::isfinite(tau[1]) && std::isfinite(tau[2]);
+  }
+
+  // True when every command field and the force are finite. x - x is 0 for a finite x and NaN for
+  // an infinity or NaN, so one sum of them decides (branch-free; no overflow from adding values).
+  template <int N>
+  static bool FiniteFixed(const ThrusterCommand* commands, const double force[3]) noexcept {
+    double z = (force[0] - force[0]) + (force[1] - force[1]) + (force[2] - force[2]);
+    for (int i = 0; i < N; ++i) {
+      const ThrusterCommand& c = commands[i];
+      z += (c.tx - c.tx) + (c.ty - c.ty) + (c.thrust - c.thrust) + (c.theta - c.theta) + (c.speed - c.speed);
+    }
+    return z == 0.0;
   }
 
   // The sizes come from the table: dispatch once to fixed-size loops the compiler unrolls.

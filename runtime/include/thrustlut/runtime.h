@@ -15,6 +15,8 @@
 #ifndef THRUSTLUT_RUNTIME_H_
 #define THRUSTLUT_RUNTIME_H_
 
+#include <stddef.h>
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -24,31 +26,49 @@ extern "C" {
 /* Bytes of opaque allocator state; checked against the C++ object at compile time. */
 #define THRUSTLUT_ALLOCATOR_BYTES 1024
 
-/* Non-owning description of a table; every array row-major, last index fastest. */
+/* Non-owning description of a table; every array row-major, last index fastest. Every array is
+ * followed by its buffer's length in elements (`<array>_length`); validation checks the sizes
+ * against these lengths before reading any element and refuses a mismatch ("declared size does not
+ * match the buffer length"). A NULL optional array has length 0. */
 typedef struct thrustlut_table {
   int thrusters; /* n, 2..16 */
   int size_x, size_y, size_n;
   const double* axis_x; /* [size_x] strictly increasing */
+  size_t axis_x_length;
   const double* axis_y; /* [size_y] */
+  size_t axis_y_length;
   const double* axis_n; /* [size_n] */
+  size_t axis_n_length;
   const double* T;      /* [size_x][size_y][size_n][2n] mounting-frame forces */
+  size_t T_length;
   const signed char* status; /* [size_x][size_y][size_n] (0 optimal, 1 infeasible, 2 saturated) or NULL */
+  size_t status_length;
   const double* A;           /* [3][2n] allocation matrix */
+  size_t A_length;
   const double* P;           /* [2n][3] its pseudoinverse */
+  size_t P_length;
   const double* mount_angle; /* [n] rad */
+  size_t mount_angle_length;
   const double* max_swing;   /* [n] rad */
+  size_t max_swing_length;
   const double* thrust_coefficient; /* [n] */
+  size_t thrust_coefficient_length;
   const double* max_thrust;  /* [n] > 0, HUGE_VAL = unlimited; or NULL (all unlimited) */
+  size_t max_thrust_length;
   const double* idle_thrust; /* [n] >= 0 absolute deadband; or NULL (none) */
+  size_t idle_thrust_length;
   int saturation;            /* 0 direction, 1 yaw-first */
   /* Grid kind shells (grid_kind 1): nodes [6][face_points][face_points][shell_count]; size_x/y/n
    * and axis_x/y/n are then not used. Box tables: grid_kind 0 and the rest 0 / NULL. */
   int grid_kind;
   int face_points;
   const double* face_axis;   /* [face_points], -1 .. 1 */
+  size_t face_axis_length;
   int shell_count;
   const double* shells;      /* [shell_count] cube-norm levels */
+  size_t shells_length;
   const double* scale;       /* [3] S_X, S_Y, S_N */
+  size_t scale_length;
 } thrustlut_table;
 
 typedef enum thrustlut_status {

@@ -26,6 +26,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 
@@ -55,31 +56,54 @@ enum class Saturation : std::int8_t {
 };
 
 /// Raw, non-owning description of a table: what a generated header or the HDF5 loader provides.
+///
+/// Every array comes with its buffer's length (`<array>_length`, in elements, not bytes): the
+/// number of elements the pointer may be read at. TableView::Create checks every declared size
+/// (thrusters, size_x/y/n, face_points, shell_count) against these lengths before it reads an
+/// element, so a TableData whose sizes disagree with its buffers is refused (kBufferSize) instead
+/// of being read out of bounds. A length must equal the element count the sizes imply, exactly.
+/// An optional array that is nullptr must have length 0; the arrays of the other grid kind are
+/// not read and their lengths are not checked.
 struct TableData {
   int thrusters = 0;  ///< n, 2..kMaxThrusters
   int size_x = 0;     ///< grid points along X
   int size_y = 0;     ///< grid points along Y
   int size_n = 0;     ///< grid points along N
   const double* axis_x = nullptr;  ///< [size_x] strictly increasing, N (force units)
+  std::size_t axis_x_length = 0;
   const double* axis_y = nullptr;  ///< [size_y] strictly increasing
+  std::size_t axis_y_length = 0;
   const double* axis_n = nullptr;  ///< [size_n] strictly increasing, moment units
+  std::size_t axis_n_length = 0;
   const double* T = nullptr;       ///< [size_x][size_y][size_n][2n] mounting-frame forces
+  std::size_t T_length = 0;
   const std::int8_t* status = nullptr;  ///< [size_x][size_y][size_n] or nullptr (all optimal)
+  std::size_t status_length = 0;
   const double* A = nullptr;            ///< [3][2n] allocation matrix A~
+  std::size_t A_length = 0;
   const double* P = nullptr;            ///< [2n][3] its pseudoinverse
+  std::size_t P_length = 0;
   const double* mount_angle = nullptr;  ///< [n] delta_i0, rad
+  std::size_t mount_angle_length = 0;
   const double* max_swing = nullptr;    ///< [n] theta_bar_i, rad, in (0, pi/2]
+  std::size_t max_swing_length = 0;
   const double* thrust_coefficient = nullptr;  ///< [n] k_i > 0
+  std::size_t thrust_coefficient_length = 0;
   const double* max_thrust = nullptr;   ///< [n] > 0, +inf = unlimited; nullptr: every thruster unlimited
+  std::size_t max_thrust_length = 0;
   const double* idle_thrust = nullptr;  ///< [n] >= 0 absolute deadband; nullptr: none
+  std::size_t idle_thrust_length = 0;
   std::int8_t saturation = 0;           ///< Saturation code (used when some max_thrust is finite)
   // Grid kind shells (grid_kind 1): size_x/y/n and axis_x/y/n are not used.
   std::int8_t grid_kind = 0;            ///< 0 box, 1 shells
   int face_points = 0;                  ///< M
   const double* face_axis = nullptr;    ///< [M] face coordinates, strictly increasing, -1 .. 1
+  std::size_t face_axis_length = 0;
   int shell_count = 0;                  ///< K
   const double* shells = nullptr;       ///< [K] cube-norm levels s_1 < ... < s_K
+  std::size_t shells_length = 0;
   const double* scale = nullptr;        ///< [3] S_X, S_Y, S_N > 0
+  std::size_t scale_length = 0;
 };
 
 /// Why a TableData cannot be used.
@@ -88,8 +112,8 @@ enum class TableError : std::uint8_t {
   kNullPointer,        ///< a required array is missing
   kThrusterCount,      ///< n outside [2, kMaxThrusters]
   kAxisTooShort,       ///< fewer than 2 points on an axis
-  kAxisNotIncreasing,  ///< axis values not finite and strictly increasing
-  kAxisExcludesZero,   ///< the grid box does not contain tau = 0
+  kAxisNotIncreasing,  ///< axis values not finite and strictly increasing, or max - min not finite
+  kAxisExcludesZero,   ///< the grid box does not contain tau = 0 inside (min < 0 < max)
   kNotFinite,          ///< NaN or infinity in c, P, V2 or thruster data
   kMaxSwing,           ///< max swing outside (0, pi/2]
   kThrustCoefficient,  ///< thrust coefficient not > 0
@@ -103,6 +127,7 @@ enum class TableError : std::uint8_t {
   kFaceAxis,           ///< shells: face axis not finite, strictly increasing from exactly -1 to exactly 1
   kShellLevels,        ///< shells: levels not finite, > 0 and strictly increasing, or none
   kScale,              ///< shells: an axis scale S_a is not finite and > 0
+  kBufferSize,         ///< a declared size does not match its buffer's length (or overflows)
 };
 
 /// Human-readable rule for a TableError. Never throws, does not allocate.
@@ -112,8 +137,8 @@ constexpr const char* ToString(TableError e) noexcept {
     case TableError::kNullPointer: return "required array is null";
     case TableError::kThrusterCount: return "thruster count must be in [2, 16]";
     case TableError::kAxisTooShort: return "axis must have at least 2 points";
-    case TableError::kAxisNotIncreasing: return "axis must be finite and strictly increasing";
-    case TableError::kAxisExcludesZero: return "axis range must contain 0 (min <= 0 <= max)";
+    case TableError::kAxisNotIncreasing: return "axis must be finite and strictly increasing, with a finite span max - min";
+    case TableError::kAxisExcludesZero: return "axis range must contain 0 inside (min < 0 < max)";
     case TableError::kNotFinite: return "value is not finite";
     case TableError::kMaxSwing: return "max swing must be in (0, pi/2]";
     case TableError::kThrustCoefficient: return "thrust coefficient must be > 0";
@@ -127,6 +152,7 @@ constexpr const char* ToString(TableError e) noexcept {
     case TableError::kFaceAxis: return "shells: face axis must be finite and strictly increasing from -1 to 1";
     case TableError::kShellLevels: return "shells: levels must be finite, > 0 and strictly increasing (at least one)";
     case TableError::kScale: return "shells: axis scales must be finite and > 0";
+    case TableError::kBufferSize: return "declared size does not match the buffer length";
   }
   return "unknown error";
 }
@@ -198,7 +224,8 @@ class TableView {
     return view;
   }
 
-  /// Checks a TableData against every rule. Never throws, does not allocate.
+  /// Checks a TableData against every rule. The declared sizes are checked against the buffers'
+  /// lengths before any element is read. Never throws, does not allocate.
   static TableCheck Validate(const TableData& d) noexcept {
     auto fail = [](TableError e, const char* field, long index = -1) {
       TableCheck c;
@@ -209,16 +236,55 @@ class TableView {
     };
     if (d.thrusters < 2 || d.thrusters > kMaxThrusters) return fail(TableError::kThrusterCount, "layout");
     if (d.grid_kind != 0 && d.grid_kind != 1) return fail(TableError::kGridKind, "grid/kind");
+    const std::size_t n = static_cast<std::size_t>(d.thrusters);
+    const double* axes[3] = {d.axis_x, d.axis_y, d.axis_n};
+    const std::size_t axis_lengths[3] = {d.axis_x_length, d.axis_y_length, d.axis_n_length};
+    const int sizes[3] = {d.size_x, d.size_y, d.size_n};
+    const char* names[3] = {"grid/X", "grid/Y", "grid/N"};
     if (d.grid_kind == 1) {
       if (d.face_axis == nullptr) return fail(TableError::kNullPointer, "grid/face");
       if (d.shells == nullptr) return fail(TableError::kNullPointer, "grid/shells");
       if (d.scale == nullptr) return fail(TableError::kNullPointer, "grid/scale");
       if (d.face_points < 2) return fail(TableError::kFacePoints, "grid/face");
+      if (d.shell_count < 1) return fail(TableError::kShellLevels, "grid/shells");
+      if (d.face_axis_length != static_cast<std::size_t>(d.face_points)) return fail(TableError::kBufferSize, "grid/face");
+      if (d.shells_length != static_cast<std::size_t>(d.shell_count)) return fail(TableError::kBufferSize, "grid/shells");
+      if (d.scale_length != 3) return fail(TableError::kBufferSize, "grid/scale");
+    } else {
+      for (int a = 0; a < 3; ++a) {
+        if (axes[a] == nullptr) return fail(TableError::kNullPointer, names[a]);
+        if (sizes[a] < 2) return fail(TableError::kAxisTooShort, names[a]);
+        if (axis_lengths[a] != static_cast<std::size_t>(sizes[a])) return fail(TableError::kBufferSize, names[a]);
+      }
+    }
+    if (d.T == nullptr) return fail(TableError::kNullPointer, "table/T");
+    if (d.A == nullptr) return fail(TableError::kNullPointer, "allocation/A");
+    if (d.P == nullptr) return fail(TableError::kNullPointer, "allocation/P");
+    if (d.mount_angle == nullptr) return fail(TableError::kNullPointer, "layout/mount_angle");
+    if (d.max_swing == nullptr) return fail(TableError::kNullPointer, "layout/max_swing");
+    if (d.thrust_coefficient == nullptr) return fail(TableError::kNullPointer, "layout/thrust_coefficient");
+    // Node and element counts, refused when they do not fit a long (the view's index type).
+    const long nodes = NodeCount(d);
+    if (nodes < 0) return fail(TableError::kBufferSize, "table/T");
+    std::size_t forces = 0;
+    if (!CheckedProduct(static_cast<std::size_t>(nodes), 2 * n, &forces)) return fail(TableError::kBufferSize, "table/T");
+    if (d.T_length != forces) return fail(TableError::kBufferSize, "table/T");
+    const bool status_ok = d.status == nullptr ? d.status_length == 0 : d.status_length == static_cast<std::size_t>(nodes);
+    if (!status_ok) return fail(TableError::kBufferSize, "table/status");
+    if (d.A_length != 3 * 2 * n) return fail(TableError::kBufferSize, "allocation/A");
+    if (d.P_length != 2 * n * 3) return fail(TableError::kBufferSize, "allocation/P");
+    if (d.mount_angle_length != n) return fail(TableError::kBufferSize, "layout/mount_angle");
+    if (d.max_swing_length != n) return fail(TableError::kBufferSize, "layout/max_swing");
+    if (d.thrust_coefficient_length != n) return fail(TableError::kBufferSize, "layout/thrust_coefficient");
+    if (d.max_thrust_length != (d.max_thrust == nullptr ? 0 : n)) return fail(TableError::kBufferSize, "layout/max_thrust");
+    if (d.idle_thrust_length != (d.idle_thrust == nullptr ? 0 : n)) return fail(TableError::kBufferSize, "layout/idle_thrust");
+
+    // Every length is now known to match: the elements can be read.
+    if (d.grid_kind == 1) {
       if (!(d.face_axis[0] == -1.0 && d.face_axis[d.face_points - 1] == 1.0)) return fail(TableError::kFaceAxis, "grid/face");
       for (int i = 1; i < d.face_points; ++i) {
         if (!(d.face_axis[i] > d.face_axis[i - 1])) return fail(TableError::kFaceAxis, "grid/face", i);
       }
-      if (d.shell_count < 1) return fail(TableError::kShellLevels, "grid/shells");
       for (int k = 0; k < d.shell_count; ++k) {
         const bool up = k == 0 ? d.shells[0] > 0.0 : d.shells[k] > d.shells[k - 1];
         if (!(up && std::isfinite(d.shells[k]))) return fail(TableError::kShellLevels, "grid/shells", k);
@@ -227,26 +293,18 @@ class TableView {
         if (!(d.scale[a] > 0.0 && std::isfinite(d.scale[a]))) return fail(TableError::kScale, "grid/scale", a);
       }
     }
-    const double* axes[3] = {d.axis_x, d.axis_y, d.axis_n};
-    const int sizes[3] = {d.size_x, d.size_y, d.size_n};
-    const char* names[3] = {"grid/X", "grid/Y", "grid/N"};
     for (int a = 0; a < (d.grid_kind == 1 ? 0 : 3); ++a) {
-      if (axes[a] == nullptr) return fail(TableError::kNullPointer, names[a]);
-      if (sizes[a] < 2) return fail(TableError::kAxisTooShort, names[a]);
       for (int i = 0; i < sizes[a]; ++i) {
         if (!std::isfinite(axes[a][i])) return fail(TableError::kAxisNotIncreasing, names[a], i);
         if (i > 0 && !(axes[a][i] > axes[a][i - 1])) return fail(TableError::kAxisNotIncreasing, names[a], i);
       }
-      if (!(axes[a][0] <= 0.0 && axes[a][sizes[a] - 1] >= 0.0)) return fail(TableError::kAxisExcludesZero, names[a]);
+      // Strictly inside: a demand outside the box is scaled in along its ray from 0, which never
+      // enters a box with 0 on its boundary (the factor would be 0 and its inverse infinite).
+      if (!(axes[a][0] < 0.0 && axes[a][sizes[a] - 1] > 0.0)) return fail(TableError::kAxisExcludesZero, names[a]);
+      // A finite span keeps every difference of axis values (cell widths, v - lower node) finite.
+      if (!std::isfinite(axes[a][sizes[a] - 1] - axes[a][0])) return fail(TableError::kAxisNotIncreasing, names[a]);
     }
-    if (d.T == nullptr) return fail(TableError::kNullPointer, "table/T");
-    if (d.A == nullptr) return fail(TableError::kNullPointer, "allocation/A");
-    if (d.P == nullptr) return fail(TableError::kNullPointer, "allocation/P");
-    if (d.mount_angle == nullptr) return fail(TableError::kNullPointer, "layout/mount_angle");
-    if (d.max_swing == nullptr) return fail(TableError::kNullPointer, "layout/max_swing");
-    if (d.thrust_coefficient == nullptr) return fail(TableError::kNullPointer, "layout/thrust_coefficient");
-    const long nodes = NodeCount(d);
-    if (const long k = FirstNonFinite(d.T, nodes * 2L * d.thrusters); k >= 0) return fail(TableError::kNotFinite, "table/T", k);
+    if (const long k = FirstNonFinite(d.T, static_cast<long>(forces)); k >= 0) return fail(TableError::kNotFinite, "table/T", k);
     if (const long k = FirstNonFinite(d.A, 3L * 2 * d.thrusters); k >= 0) return fail(TableError::kNotFinite, "allocation/A", k);
     if (const long k = FirstNonFinite(d.P, 2L * d.thrusters * 3); k >= 0) return fail(TableError::kNotFinite, "allocation/P", k);
     if (const long k = FirstNonFinite(d.mount_angle, d.thrusters); k >= 0) return fail(TableError::kNotFinite, "layout/mount_angle", k);
@@ -277,10 +335,16 @@ class TableView {
   constexpr const TableData& data() const noexcept { return data_; }
   constexpr int thrusters() const noexcept { return data_.thrusters; }
   constexpr long nodes() const noexcept { return NodeCount(data_); }
-  /// Number of nodes a TableData describes (box: size_x size_y size_n; shells: 6 M M K).
+  /// Number of nodes a TableData describes (box: size_x size_y size_n; shells: 6 M M K), or -1
+  /// when a size is negative or the product does not fit a long.
   static constexpr long NodeCount(const TableData& d) noexcept {
-    return d.grid_kind == 1 ? 6L * d.face_points * d.face_points * d.shell_count
-                            : static_cast<long>(d.size_x) * d.size_y * d.size_n;
+    const int f[4] = {d.grid_kind == 1 ? 6 : d.size_x, d.grid_kind == 1 ? d.face_points : d.size_y,
+                      d.grid_kind == 1 ? d.face_points : d.size_n, d.grid_kind == 1 ? d.shell_count : 1};
+    std::size_t count = 1;
+    for (int v : f) {
+      if (v < 0 || !CheckedProduct(count, static_cast<std::size_t>(v), &count)) return -1;
+    }
+    return static_cast<long>(count);
   }
   /// True for a shell table (grid kind 1).
   constexpr bool shells() const noexcept { return shells_; }
@@ -326,7 +390,7 @@ class TableView {
     double frac;
     if (ax.uniform) {
       const double f = (v - ax.lo) * ax.inv_step;
-      k = f <= 0.0 ? 0 : (f >= last ? last : static_cast<int>(f));
+      k = f > 0.0 ? (f < last ? static_cast<int>(f) : last) : 0;  // (a NaN f cannot reach the cast)
       // The formula can land one cell off by rounding: settle on the cell that holds v.
       if (k > 0 && v < ax.v[k]) --k;
       if (k < last && v >= ax.v[k + 1]) ++k;
@@ -359,6 +423,14 @@ class TableView {
 
   static constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
+  // *out = a * b; false (and *out unchanged) when the product exceeds the largest long.
+  static constexpr bool CheckedProduct(std::size_t a, std::size_t b, std::size_t* out) noexcept {
+    constexpr std::size_t kMax = static_cast<std::size_t>(std::numeric_limits<long>::max());
+    if (a != 0 && b > kMax / a) return false;
+    *out = a * b;
+    return true;
+  }
+
   static long FirstNonFinite(const double* x, long count) noexcept {
     for (long k = 0; k < count; ++k) {
       if (!std::isfinite(x[k])) return k;
@@ -378,9 +450,10 @@ class TableView {
     const double span = ax.hi - ax.lo;
     const double step = span / (size - 1);
     ax.inv_step = 1.0 / step;
-    ax.uniform = true;
-    for (int i = 0; i < size; ++i) {
-      if (std::fabs(v[i] - (ax.lo + i * step)) > kUniformTolerance * span) {
+    // A subnormal step has no finite inverse: such an axis is searched, not computed.
+    ax.uniform = std::isfinite(ax.inv_step);
+    for (int i = 0; ax.uniform && i < size; ++i) {
+      if (!(std::fabs(v[i] - (ax.lo + i * step)) <= kUniformTolerance * span)) {
         ax.uniform = false;
         break;
       }
