@@ -4,11 +4,16 @@ target_link_libraries(thrustlut_cli_common
   PUBLIC CLI11::CLI11 thrustlut_model
   PRIVATE thrustlut_solve thrustlut_table_io thrustlut_codegen thrustlut_warnings)
 
+# The CSV row parser of `allocate`, apart so that tests and the fuzz target link it alone.
+add_library(thrustlut_cli_csv STATIC csv_row.cpp)
+target_include_directories(thrustlut_cli_csv PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(thrustlut_cli_csv PRIVATE thrustlut_warnings)
+
 # The generator alone, used at build time by thrustlut_add_table() in this tree.
 add_executable(thrustlut-generate generate_main.cpp)
 target_link_libraries(thrustlut-generate PRIVATE thrustlut_cli_common thrustlut_warnings)
 
 add_executable(thrustlut main.cpp check_command.cpp allocate_command.cpp attainable_command.cpp simulate_command.cpp
                simulate_dp_command.cpp simulate_autopilot_command.cpp)
-target_link_libraries(thrustlut PRIVATE thrustlut_cli_common thrustlut_solve thrustlut_table_io thrustlut_sim
+target_link_libraries(thrustlut PRIVATE thrustlut_cli_common thrustlut_cli_csv thrustlut_solve thrustlut_table_io thrustlut_sim
                       thrustlut_sim_autopilot nlohmann_json::nlohmann_json thrustlut_warnings)

@@ -1,15 +1,13 @@
 // thrustlut allocate TABLE.h5 [--method lut|pinv|qp]: tau rows on stdin (CSV) -> commands on stdout.
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <sstream>
 #include <string>
-#include <vector>
 
 #include "commands.hpp"
+#include "csv_row.hpp"
 #include "thrustlut/allocator.hpp"
 #include "thrustlut/node_solver.hpp"
 #include "thrustlut/table_io.hpp"
@@ -21,39 +19,6 @@ struct AllocateOptions {
   std::string table;
   std::string method = "lut";
 };
-
-std::string Trim(const std::string& s) {
-  const size_t a = s.find_first_not_of(" \t\r");
-  if (a == std::string::npos) return "";
-  const size_t b = s.find_last_not_of(" \t\r");
-  return s.substr(a, b - a + 1);
-}
-
-// Parses "X,Y,N"; false with *why on a malformed row. "nan" and "inf" parse (status invalid).
-bool ParseRow(const std::string& line, double tau[3], std::string* why) {
-  std::vector<std::string> fields;
-  std::stringstream ss(line);
-  std::string f;
-  while (std::getline(ss, f, ',')) fields.push_back(Trim(f));
-  if (!line.empty() && line.back() == ',') fields.emplace_back("");
-  if (fields.size() != 3) {
-    *why = "expected 3 fields X,Y,N, got " + std::to_string(fields.size());
-    return false;
-  }
-  static const char* kNames[3] = {"X", "Y", "N"};
-  for (int k = 0; k < 3; ++k) {
-    const std::string& text = fields[static_cast<size_t>(k)];
-    char* end = nullptr;
-    errno = 0;
-    const double v = std::strtod(text.c_str(), &end);
-    if (text.empty() || end != text.c_str() + text.size()) {
-      *why = std::string(kNames[k]) + " = '" + text + "' is not a number";
-      return false;
-    }
-    tau[k] = v;  // out-of-range values become +-inf (strtod), which allocate() reports as invalid
-  }
-  return true;
-}
 
 std::string Num(double v) {
   char buf[40];
@@ -90,7 +55,7 @@ int RunAllocate(const AllocateOptions& o) {
   ThrusterCommand cmd[kMaxThrusters];
   while (std::getline(std::cin, line)) {
     ++line_number;
-    const std::string row = Trim(line);
+    const std::string row = TrimBlanks(line);
     if (row.empty()) continue;
     if (!header_seen) {
       std::string compact;
@@ -105,7 +70,7 @@ int RunAllocate(const AllocateOptions& o) {
     }
     double tau[3];
     std::string why;
-    if (!ParseRow(row, tau, &why)) {
+    if (!ParseTauRow(row, tau, &why)) {
       std::cerr << "thrustlut allocate: stdin:" << line_number << ": " << why << " (row skipped)\n";
       ++malformed;
       continue;

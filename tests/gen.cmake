@@ -17,6 +17,8 @@ target_compile_definitions(gen_cli_test PRIVATE THRUSTLUT_CXX_COMPILER="${CMAKE_
 # GCC's manual (-fsanitize=address): sanitizers raise the rate of false -Wmaybe-uninitialized
 # warnings; GCC 12 gives one inside <regex> (std::function in _State) when this file is built
 # with THRUSTLUT_SANITIZE. The normal build keeps the warning (and -Werror).
-if(THRUSTLUT_SANITIZE)
+if(THRUSTLUT_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(gen_cli_test PRIVATE -Wno-maybe-uninitialized)
 endif()
+# The CSV row parser of `thrustlut allocate` (issue 11: factored out to be fuzzed).
+thrustlut_add_gtest(gen_csv_row_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/csv_row_test.cpp LIBS thrustlut_cli_csv)
