@@ -8,6 +8,28 @@ option(THRUSTLUT_BUILD_BENCH "Build the Google Benchmark executable" ON)
 option(THRUSTLUT_WERROR "Treat warnings as errors" OFF)
 set(THRUSTLUT_SANITIZE "" CACHE STRING
     "Sanitizers for every project target, a list such as address,undefined (allowed: address, undefined, leak)")
+option(THRUSTLUT_FUZZ "Build the libFuzzer targets tests/fuzz/fuzz_<target> and their smoke tests (clang only)" OFF)
+
+# ---- fuzzing: libFuzzer needs clang. Every project target is compiled with the fuzzer's coverage
+# instrumentation (-fsanitize=fuzzer-no-link), so the fuzzer sees the branches of the libraries it
+# calls; the fuzz targets link libFuzzer (tests/fuzz/CMakeLists.txt). Address and undefined are
+# always among the sanitizers then.
+if(THRUSTLUT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "THRUSTLUT_FUZZ=ON needs clang (libFuzzer), but the C++ compiler is "
+                        "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER}: configure a fresh build folder with "
+                        "CC=clang CXX=clang++ (Debian packages clang and libclang-rt-14-dev), or use scripts/fuzz")
+  endif()
+  if(NOT THRUSTLUT_SANITIZE)
+    set(THRUSTLUT_SANITIZE "address,undefined")
+  endif()
+  string(REPLACE "," ";" _thrustlut_fuzz_sanitizers "${THRUSTLUT_SANITIZE}")
+  if(NOT "address" IN_LIST _thrustlut_fuzz_sanitizers OR NOT "undefined" IN_LIST _thrustlut_fuzz_sanitizers)
+    message(FATAL_ERROR "THRUSTLUT_FUZZ=ON needs THRUSTLUT_SANITIZE to contain address and undefined "
+                        "(got '${THRUSTLUT_SANITIZE}')")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 # ---- sanitizers: -fsanitize=<list> on compile and link of every target defined below (libraries,
 # executables, tests, and the build-time table generator, so thrustlut_add_table runs instrumented).

@@ -79,14 +79,29 @@ add_test(NAME generated_c_header_standalone
                  -I${PROJECT_SOURCE_DIR}/runtime/include
                  -include $<TARGET_PROPERTY:kajiwara2009,THRUSTLUT_TABLE_H> -x c /dev/null)
 
+if(THRUSTLUT_FUZZ)
+  add_subdirectory(fuzz)         # libFuzzer targets and their smoke tests (issue 11)
+endif()
+
 include(gen.cmake)                 # generator, model, table files, generate/check/allocate CLI (issue 2)
 include(sim_dp.cmake)              # DP simulator (issue 4)
 include(autopilot.cmake)           # relay tuner and autopilot (issue 5)
 
 # Staging install (issue 6): install, build examples/embed with find_package(thrustlut), run them.
+# The examples are built with this build's compilers; in a sanitized (or fuzz) build also with its
+# sanitizer flags, since the installed static libraries are instrumented and need their runtime.
+set(_consumer_flags "")
+if(THRUSTLUT_SANITIZE)
+  list(JOIN THRUSTLUT_SANITIZE_FLAGS " " _consumer_flags)
+endif()
+if(THRUSTLUT_FUZZ)
+  string(APPEND _consumer_flags " -fsanitize=fuzzer-no-link")
+endif()
 add_test(NAME install_staging
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_staging -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_staging
+                 -DC_COMPILER=${CMAKE_C_COMPILER} -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 "-DCONSUMER_FLAGS=${_consumer_flags}" -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(install_staging PROPERTIES TIMEOUT 300)
 
 # The h5py snippets of docs/formats.md run against a generated table (issue 6).
@@ -99,7 +114,13 @@ add_test(NAME docs_h5py_snippet
 add_test(NAME demo_report
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demo_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/demo_report)
-set_tests_properties(demo_report PROPERTIES TIMEOUT 300)
+# Under the sanitizers the pipeline (generation, simulations, checks) runs several times slower:
+# measured 300 s not enough with GCC's ASan; the sanitized build gives it more time instead of skipping it.
+if(THRUSTLUT_SANITIZE)
+  set_tests_properties(demo_report PROPERTIES TIMEOUT 1500)
+else()
+  set_tests_properties(demo_report PROPERTIES TIMEOUT 300)
+endif()
 
 # docs/cli.md is the executable's own --help text (scripts/cli-reference): it must not drift.
 add_test(NAME docs_cli_reference

@@ -1,0 +1,63 @@
+// Fuzz target: bytes -> a temporary file -> the HDF5 table loader (thrustlut::LoadTable).
+// A damaged file must be refused with an InputError naming the file and what is wrong; nothing else
+// may escape, crash, leak or trip a sanitizer. A file the loader accepts must give a TableView that
+// validates and allocates finite commands (the loader's checks imply the view's).
+//
+// The HDF5 library reads the file; it is not instrumented, so the sanitizers check this project's
+// code and what HDF5 hands back to it. Seed corpus: tests/fuzz/corpus/table_loader/ (small real
+// tables of every fixture kind and format version, see tests/fuzz/make_seed_tables.sh).
+#include <unistd.h>
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "thrustlut/allocator.hpp"
+#include "thrustlut/table_io.hpp"
+
+namespace {
+
+std::string TempPath() {
+  const char* dir = std::getenv("TMPDIR");
+  return std::string(dir != nullptr && *dir != '\0' ? dir : "/tmp") + "/thrustlut-fuzz-" + std::to_string(getpid()) + ".h5";
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  static const std::string path = TempPath();
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr) std::abort();
+  if (size > 0 && std::fwrite(data, 1, size, f) != size) std::abort();
+  if (std::fclose(f) != 0) std::abort();
+  thrustlut::Table table;
+  try {
+    table = thrustlut::LoadTable(path);
+  } catch (const thrustlut::InputError&) {
+    std::remove(path.c_str());
+    return 0;  // refused with a message
+  }
+  std::remove(path.c_str());
+  thrustlut::TableCheck check;
+  const thrustlut::TableView view = thrustlut::TableView::Create(table.Data(), &check);
+  if (!check.ok()) {
+    std::fprintf(stderr, "loaded table refused by the view: %s: %s (index %ld)\n", check.field,
+                 thrustlut::ToString(check.error), check.index);
+    std::abort();
+  }
+  thrustlut::Allocator allocator(view);
+  thrustlut::ThrusterCommand cmd[thrustlut::kMaxThrusters];
+  const double taus[3][3] = {{0.0, 0.0, 0.0}, {view.upper(0) * 0.5, view.lower(1) * 0.25, view.upper(2) * 0.75},
+                             {view.upper(0) * 3.0, 0.0, view.lower(2) * 2.0}};
+  for (const auto& tau : taus) {
+    double produced[3];
+    (void)allocator.Allocate(tau, cmd, produced);
+    for (int i = 0; i < view.thrusters(); ++i) {
+      if (!std::isfinite(cmd[i].thrust) || !std::isfinite(cmd[i].theta) || !std::isfinite(cmd[i].speed)) std::abort();
+    }
+  }
+  return 0;
+}
