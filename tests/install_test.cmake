@@ -26,8 +26,21 @@ foreach(f include/thrustlut/allocator.hpp include/thrustlut/runtime.h include/th
   endif()
 endforeach()
 
+# The consumer uses the compilers of the build under test and, for a sanitized build, its
+# sanitizer flags (C_COMPILER, CXX_COMPILER, CONSUMER_FLAGS; all optional).
+set(consumer_args)
+if(C_COMPILER)
+  list(APPEND consumer_args "-DCMAKE_C_COMPILER=${C_COMPILER}")
+endif()
+if(CXX_COMPILER)
+  list(APPEND consumer_args "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}")
+endif()
+if(CONSUMER_FLAGS)
+  list(APPEND consumer_args "-DCMAKE_C_FLAGS=${CONSUMER_FLAGS}" "-DCMAKE_CXX_FLAGS=${CONSUMER_FLAGS}"
+       "-DCMAKE_EXE_LINKER_FLAGS=${CONSUMER_FLAGS}")
+endif()
 run(${CMAKE_COMMAND} -S "${SOURCE_DIR}/examples/embed" -B "${build}" -DCMAKE_BUILD_TYPE=Release
-    "-DCMAKE_PREFIX_PATH=${prefix}")
+    "-DCMAKE_PREFIX_PATH=${prefix}" ${consumer_args})
 run(${CMAKE_COMMAND} --build "${build}" -j 2)
 
 run("${build}/controller")
