@@ -33,7 +33,15 @@ HTML_ANCHOR = re.compile(r"<a\s+(?:id|name)=\"([^\"]+)\"")
 SKIP_DIRS = {".git", "runs"}
 
 
+# Fuzz corpora are machine-mutated inputs (tests/fuzz/), not documents: their text is not checked.
+SKIP_PREFIXES = ("tests/fuzz/corpus/",)
+
+
 def tracked_files(src):
+    return [f for f in all_files(src) if not f.startswith(SKIP_PREFIXES)]
+
+
+def all_files(src):
     try:
         out = subprocess.run(["git", "-C", src, "ls-files", "-z"], capture_output=True, check=True).stdout
         files = [f for f in out.decode("utf-8", "replace").split("\0") if f]
