@@ -18,6 +18,25 @@ function(run)
   set(last_output "${out}" PARENT_SCOPE)
 endfunction()
 
+# The consumer uses the compilers of the build under test and, for a sanitized build, its
+# sanitizer flags (C_COMPILER, CXX_COMPILER, CONSUMER_FLAGS; all optional): appended to every
+# configure of a consumer project below, the README's included.
+set(consumer_args)
+if(C_COMPILER)
+  list(APPEND consumer_args "-DCMAKE_C_COMPILER=${C_COMPILER}")
+endif()
+if(CXX_COMPILER)
+  list(APPEND consumer_args "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}")
+endif()
+if(CONSUMER_FLAGS)
+  list(APPEND consumer_args "-DCMAKE_C_FLAGS=${CONSUMER_FLAGS}" "-DCMAKE_CXX_FLAGS=${CONSUMER_FLAGS}"
+       "-DCMAKE_EXE_LINKER_FLAGS=${CONSUMER_FLAGS}")
+endif()
+set(consumer_shell_args "")
+foreach(a IN LISTS consumer_args)
+  string(APPEND consumer_shell_args " '${a}'")
+endforeach()
+
 # The README's own commands (between the install-commands markers), in their order, with the
 # README's folders replaced by this test's: build -> BUILD_DIR, /opt/thrustlut -> the staging
 # prefix, build-embed -> WORK_DIR/build. So the README cannot drift from what is tested.
@@ -38,6 +57,9 @@ foreach(line IN LISTS lines)
   string(REPLACE "/opt/thrustlut" "${prefix}" line "${line}")
   string(REGEX REPLACE "(^| )build( |/|$)" "\\1${BUILD_DIR}\\2" line "${line}")
   string(REPLACE "examples/embed" "${SOURCE_DIR}/examples/embed" line "${line}")
+  if(line MATCHES "cmake -S .*examples/embed")
+    string(APPEND line "${consumer_shell_args}")
+  endif()
   message(STATUS "README: ${line}")
   run(sh -c "${line}")
   math(EXPR commands "${commands} + 1")
@@ -102,13 +124,13 @@ int main() {
   return view.valid() && loaded.layout.name == "vessel" && loaded.thrusters() == compiled.thrusters ? 0 : 1;
 }
 ]=])
-run(${CMAKE_COMMAND} -S "${cxx}" -B "${cxx}/build" "-DCMAKE_PREFIX_PATH=${prefix}")
+run(${CMAKE_COMMAND} -S "${cxx}" -B "${cxx}/build" "-DCMAKE_PREFIX_PATH=${prefix}" ${consumer_args})
 run(${CMAKE_COMMAND} --build "${cxx}/build" -j 2)
 run("${cxx}/build/main")
 message(STATUS "LANGUAGES CXX consumer: ${last_output}")
 
 # Without HDF5 the required component fails and says what is missing.
-execute_process(COMMAND ${CMAKE_COMMAND} -S "${cxx}" -B "${cxx}/build-no-hdf5" "-DCMAKE_PREFIX_PATH=${prefix}"
+execute_process(COMMAND ${CMAKE_COMMAND} -S "${cxx}" -B "${cxx}/build-no-hdf5" "-DCMAKE_PREFIX_PATH=${prefix}" ${consumer_args}
                         -DCMAKE_DISABLE_FIND_PACKAGE_HDF5=ON
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(rc EQUAL 0 OR NOT err MATCHES "component table_io \\(thrustlut::table_io\\) needs what was not found: HDF5 C")
@@ -121,7 +143,7 @@ project(bad_name LANGUAGES CXX)
 find_package(thrustlut REQUIRED)
 thrustlut_add_table(MyShip LAYOUT \"${SOURCE_DIR}/examples/embed/myship.yaml\")
 ")
-execute_process(COMMAND ${CMAKE_COMMAND} -S "${cxx}/bad" -B "${cxx}/bad/build" "-DCMAKE_PREFIX_PATH=${prefix}"
+execute_process(COMMAND ${CMAKE_COMMAND} -S "${cxx}/bad" -B "${cxx}/bad/build" "-DCMAKE_PREFIX_PATH=${prefix}" ${consumer_args}
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(rc EQUAL 0 OR NOT err MATCHES "thrustlut_add_table\\(MyShip\\): the name must match")
   message(FATAL_ERROR "thrustlut_add_table(MyShip): expected a refusal, got ${rc}:\n${out}\n${err}")
