@@ -711,8 +711,9 @@ TEST(GenTableIo, CheckAndAllocateTakeMaxTableBytes) {
   const test::CommandResult ok = test::Run(Q(test::Exe()) + " check " + Q(QUAD_H5) + " --max-table-bytes 1G");
   EXPECT_EQ(ok.exit_code, 0) << ok.out << ok.err;
   const test::CommandResult c = test::Run(Q(test::Exe()) + " check " + Q(QUAD_H5) + " --max-table-bytes 1K");
-  EXPECT_EQ(c.exit_code, 1) << c.out << c.err;
-  EXPECT_NE(c.out.find("more than the loader's limit of 1024 bytes"), std::string::npos) << c.out;
+  // A file the loader refuses is bad input: exit 2, the reason on stderr (docs/cli.md).
+  EXPECT_EQ(c.exit_code, 2) << c.out << c.err;
+  EXPECT_NE(c.err.find("more than the loader's limit of 1024 bytes"), std::string::npos) << c.err;
   const test::CommandResult a =
       test::Run(Q(test::Exe()) + " allocate " + Q(QUAD_H5) + " --max-table-bytes 1K", "0.1,0.1,0.1\n");
   EXPECT_EQ(a.exit_code, 2) << a.out << a.err;
