@@ -1,16 +1,14 @@
 // thrustlut allocate TABLE.h5 [--method lut|pinv|qp]: tau rows on stdin (CSV) -> commands on stdout.
-#include <cerrno>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <sstream>
 #include <string>
-#include <vector>
 
 #include "commands.hpp"
+#include "csv_row.hpp"
 #include "thrustlut/allocator.hpp"
 #include "thrustlut/node_solver.hpp"
 #include "thrustlut/table_io.hpp"
@@ -20,43 +18,11 @@ namespace {
 
 struct AllocateOptions {
   std::string table;
+  std::string max_table_bytes;  // --max-table-bytes, empty: LoadOptions default
   std::string method = "lut";
   double bias = -1.0;       // < 0: the table's level
   double bias_fade = -1.0;  // < 0: not given
 };
-
-std::string Trim(const std::string& s) {
-  const size_t a = s.find_first_not_of(" \t\r");
-  if (a == std::string::npos) return "";
-  const size_t b = s.find_last_not_of(" \t\r");
-  return s.substr(a, b - a + 1);
-}
-
-// Parses "X,Y,N"; false with *why on a malformed row. "nan" and "inf" parse (status invalid).
-bool ParseRow(const std::string& line, double tau[3], std::string* why) {
-  std::vector<std::string> fields;
-  std::stringstream ss(line);
-  std::string f;
-  while (std::getline(ss, f, ',')) fields.push_back(Trim(f));
-  if (!line.empty() && line.back() == ',') fields.emplace_back("");
-  if (fields.size() != 3) {
-    *why = "expected 3 fields X,Y,N, got " + std::to_string(fields.size());
-    return false;
-  }
-  static const char* kNames[3] = {"X", "Y", "N"};
-  for (int k = 0; k < 3; ++k) {
-    const std::string& text = fields[static_cast<size_t>(k)];
-    char* end = nullptr;
-    errno = 0;
-    const double v = std::strtod(text.c_str(), &end);
-    if (text.empty() || end != text.c_str() + text.size()) {
-      *why = std::string(kNames[k]) + " = '" + text + "' is not a number";
-      return false;
-    }
-    tau[k] = v;  // out-of-range values become +-inf (strtod), which allocate() reports as invalid
-  }
-  return true;
-}
 
 std::string Num(double v) {
   char buf[40];
@@ -65,7 +31,7 @@ std::string Num(double v) {
 }
 
 int RunAllocate(const AllocateOptions& o) {
-  const Table table = LoadTable(o.table);
+  const Table table = LoadTable(o.table, TableLoadOptions(o.max_table_bytes));
   TableCheck check;
   const TableView view = TableView::Create(table.Data(), &check);
   if (!check.ok()) throw InputError(o.table + ": " + check.field + ": " + ToString(check.error));
@@ -107,7 +73,7 @@ int RunAllocate(const AllocateOptions& o) {
   ThrusterCommand cmd[kMaxThrusters];
   while (std::getline(std::cin, line)) {
     ++line_number;
-    const std::string row = Trim(line);
+    const std::string row = TrimBlanks(line);
     if (row.empty()) continue;
     if (!header_seen) {
       std::string compact;
@@ -122,7 +88,7 @@ int RunAllocate(const AllocateOptions& o) {
     }
     double tau[3];
     std::string why;
-    if (!ParseRow(row, tau, &why)) {
+    if (!ParseTauRow(row, tau, &why)) {
       std::cerr << "thrustlut allocate: stdin:" << line_number << ": " << why << " (row skipped)\n";
       ++malformed;
       continue;
@@ -176,6 +142,7 @@ void AddAllocateCommand(CLI::App& app, Status* status) {
   CLI::App* sub = app.add_subcommand(
       "allocate", "Allocate tau rows (CSV X,Y,N on stdin) to thruster commands (CSV on stdout)");
   sub->add_option("table", o->table, "HDF5 table file")->required();
+  AddMaxTableBytesOption(sub, &o->max_table_bytes);
   sub->add_option("--method", o->method,
                   "lut: the runtime on the table; pinv: pseudoinverse, no sectors; qp: exact QP online (Ipopt)")
       ->check(CLI::IsMember({"lut", "pinv", "qp"}))

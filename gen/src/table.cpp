@@ -2,6 +2,7 @@
 
 #include <openssl/evp.h>
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 
@@ -93,6 +94,66 @@ Eigen::Vector3d Table::FaceDirection(int face, int i, int j) const {
   return p;
 }
 
+void TableSlice::Resize(long nodes, int thrusters) {
+  const size_t k = static_cast<size_t>(nodes);
+  T.resize(k * 2 * static_cast<size_t>(thrusters));
+  status.resize(k);
+  path.resize(k);
+  iterations.resize(k);
+  objective.resize(k);
+  max_violation.resize(k);
+  kkt_residual.resize(k);
+  scale.resize(k);
+  target.resize(k * 3);
+}
+
+namespace {
+
+// Copies `count` elements at `from` of every per-node array of `src` to `to` of `dst` (a Table or
+// a TableSlice); `w2` = 2n doubles of T per node.
+template <typename Src, typename Dst>
+void CopyNodes(const Src& src, size_t from, Dst* dst, size_t to, size_t count, size_t w2) {
+  auto copy = [&](const auto& a, auto& b, size_t width) {
+    std::copy(a.begin() + static_cast<std::ptrdiff_t>(from * width),
+              a.begin() + static_cast<std::ptrdiff_t>((from + count) * width),
+              b.begin() + static_cast<std::ptrdiff_t>(to * width));
+  };
+  copy(src.T, dst->T, w2);
+  copy(src.status, dst->status, 1);
+  copy(src.path, dst->path, 1);
+  copy(src.iterations, dst->iterations, 1);
+  copy(src.objective, dst->objective, 1);
+  copy(src.max_violation, dst->max_violation, 1);
+  copy(src.kkt_residual, dst->kkt_residual, 1);
+  copy(src.scale, dst->scale, 1);
+  copy(src.target, dst->target, 3);
+}
+
+}  // namespace
+
+void Table::CopySlice(long s, TableSlice* out) const {
+  const long per = slice_nodes();
+  out->Resize(per, thrusters());
+  CopyNodes(*this, static_cast<size_t>(s * per), out, 0, static_cast<size_t>(per), 2 * static_cast<size_t>(thrusters()));
+}
+
+void Table::StoreSlice(long s, const TableSlice& slice) {
+  const size_t count = static_cast<size_t>(nodes());
+  if (T.size() != count * 2 * static_cast<size_t>(thrusters())) {
+    T.resize(count * 2 * static_cast<size_t>(thrusters()));
+    status.resize(count);
+    path.resize(count);
+    iterations.resize(count);
+    objective.resize(count);
+    max_violation.resize(count);
+    kkt_residual.resize(count);
+    scale.resize(count);
+    target.resize(count * 3);
+  }
+  const long per = slice_nodes();
+  CopyNodes(slice, 0, this, static_cast<size_t>(s * per), static_cast<size_t>(per), 2 * static_cast<size_t>(thrusters()));
+}
+
 Eigen::Vector3d Table::TauAt(long k) const {
   if (is_shells()) {
     const long K = static_cast<long>(shells.size());
@@ -166,25 +227,40 @@ TableData Table::Data() const {
     d.bias_level = is_bias_shells() ? layout.objective.bias : 0.0;
     d.face_points = static_cast<int>(face_axis.size());
     d.face_axis = face_axis.data();
+    d.face_axis_length = face_axis.size();
     d.shell_count = static_cast<int>(shells.size());
     d.shells = shells.data();
+    d.shells_length = shells.size();
     d.scale = scale_axes;
+    d.scale_length = 3;
   }
   d.size_x = static_cast<int>(axis_x.size());
   d.size_y = static_cast<int>(axis_y.size());
   d.size_n = static_cast<int>(axis_n.size());
   d.axis_x = axis_x.data();
+  d.axis_x_length = axis_x.size();
   d.axis_y = axis_y.data();
+  d.axis_y_length = axis_y.size();
   d.axis_n = axis_n.data();
+  d.axis_n_length = axis_n.size();
   d.T = T.data();
+  d.T_length = T.size();
   d.status = status.empty() ? nullptr : status.data();
+  d.status_length = status.size();
   d.A = A.data();
+  d.A_length = static_cast<std::size_t>(A.size());
   d.P = P.data();
+  d.P_length = static_cast<std::size_t>(P.size());
   d.mount_angle = mount_angle.data();
+  d.mount_angle_length = mount_angle.size();
   d.max_swing = max_swing.data();
+  d.max_swing_length = max_swing.size();
   d.thrust_coefficient = thrust_coefficient.data();
+  d.thrust_coefficient_length = thrust_coefficient.size();
   d.max_thrust = max_thrust.data();
+  d.max_thrust_length = max_thrust.size();
   d.idle_thrust = idle_thrust.data();
+  d.idle_thrust_length = idle_thrust.size();
   d.saturation = static_cast<std::int8_t>(layout.saturation);
   return d;
 }

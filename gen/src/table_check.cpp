@@ -53,6 +53,50 @@ std::string CheckReport::ToJson() const {
   return j.dump(2);
 }
 
+double Amplification::max() const {
+  double m = 0.0;
+  for (double a : per_thruster) m = std::max(m, a);
+  return m;
+}
+
+std::string Amplification::ToText(const Layout& layout) const {
+  std::ostringstream s;
+  s.precision(3);
+  for (size_t i = 0; i < per_thruster.size(); ++i) {
+    s << (i > 0 ? ", " : "") << layout.thrusters[i].name << " " << per_thruster[i];
+  }
+  return s.str();
+}
+
+Amplification Amplification::For(const Layout& layout) {
+  Amplification a;
+  for (const Thruster& th : layout.thrusters) a.reference_length = std::max(a.reference_length, std::hypot(th.x, th.y));
+  a.per_thruster.assign(layout.thrusters.size(), 0.0);
+  return a;
+}
+
+void Amplification::Add(const double* T, const std::int8_t* status, const double* target, long nodes) {
+  const double length = reference_length > 0.0 ? reference_length : 1.0;
+  const long n = static_cast<long>(per_thruster.size());
+  for (long k = 0; k < nodes; ++k) {
+    if (status[k] == static_cast<std::int8_t>(NodeStatus::kInfeasible)) continue;
+    const double* tk = target + 3 * k;
+    const double norm = std::sqrt(tk[0] * tk[0] + tk[1] * tk[1] + (tk[2] / length) * (tk[2] / length));
+    if (!(norm > 0.0)) continue;
+    for (long i = 0; i < n; ++i) {
+      const double* ti = T + k * 2 * n + 2 * i;
+      double& worst = per_thruster[static_cast<size_t>(i)];
+      worst = std::max(worst, std::hypot(ti[0], ti[1]) / norm);
+    }
+  }
+}
+
+Amplification ThrustAmplification(const Table& t) {
+  Amplification a = Amplification::For(t.layout);
+  a.Add(t.T.data(), t.status.data(), t.target.data(), t.nodes());
+  return a;
+}
+
 CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
   CheckReport rep;
   const AllocationModel fresh(t.layout);  // A~, P = pinv(A~), G, h recomputed from the stored layout
