@@ -168,11 +168,13 @@ int RunCheck(const CheckOptions& o) {
   if (o.json) {
     nlohmann::ordered_json j = nlohmann::ordered_json::parse(r.ToJson());
     j["amplification"] = {{"reference_length", amp.reference_length}, {"per_thruster", amp.per_thruster}};
+    j["objective"] = ObjectiveText(table);
     std::cout << j.dump(2) << "\n";
   } else {
     std::cout << "thrustlut check: " << o.table << " (layout " << table.layout.name << ", sha256 "
               << table.layout_sha256 << ", " << table.generator << ", solver " << table.solver << ")\n"
               << "  PASS  schema, format version " << kTableFormatVersion << ", checksums, layout hash\n"
+              << "  INFO  objective " << ObjectiveText(table) << "\n"
               << "  INFO  amplification (max |T_i| / |tau|_L, L = " << std::setprecision(4) << amp.reference_length
               << " m): " << amp.ToText(table.layout) << (amp.max() > kAmplificationWarning ? "  (extreme)" : "") << "\n"
               << r.ToText();

@@ -210,8 +210,9 @@ void RunGenerate(const GenerateOptions& o) {
   // The amplification is accumulated as the slices pass (a streamed table is never whole in memory).
   Amplification amp;
   stream.slice = [&](long s, const TableSlice& slice) {
-    if (amp.per_thruster.empty()) amp = Amplification::For(table.layout);
-    amp.Add(slice.T.data(), slice.status.data(), slice.target.data(), static_cast<long>(slice.status.size()));
+    if (amp.per_thruster.empty()) amp = Amplification::For(table);
+    amp.Add(slice.T.data(), slice.status.data(), slice.target.data(), static_cast<long>(slice.status.size()),
+            s * table.slice_nodes());
     writer->WriteSlice(s, slice);
     if (s == 0) TestStopPoint("write");  // slice 0 is flushed into the temporary file
     if (keep_table) table.StoreSlice(s, slice);
@@ -251,7 +252,12 @@ void RunGenerate(const GenerateOptions& o) {
   s << "thrustlut generate: " << layout.name << " (" << table.thrusters() << " thrusters, from " << layout.source
     << ")\n";
   const Grid& grid = table.layout.grid;  // with automatic axes resolved to the attainable box
-  if (table.is_shells()) {
+  if (table.is_bias_shells()) {
+    s << "  grid              bias shells: 6 faces x " << table.face_axis.size() << " x " << table.face_axis.size()
+      << " (" << (grid.equiangular ? "equiangular" : "uniform") << ") x " << table.shells.size()
+      << " levels of |tau| : b (every demand and every run-time bias level), S = (" << table.scale_axes[0] << ", "
+      << table.scale_axes[1] << ", " << table.scale_axes[2] << ")";
+  } else if (table.is_shells()) {
     s << "  grid              shells: 6 faces x " << table.face_axis.size() << " x " << table.face_axis.size() << " ("
       << (grid.equiangular ? "equiangular" : "uniform") << ") x " << table.shells.size() << " shell"
       << (table.shells.size() == 1 ? " (homogeneous: every magnitude)" : "s up to cube norm ") ;
@@ -270,6 +276,7 @@ void RunGenerate(const GenerateOptions& o) {
       << " %), saturation policy " << ToString(table.layout.saturation) << "\n";
     s << "  saturated         " << stats.saturated << " nodes beyond the attainable set\n";
   }
+  s << "  objective         " << ObjectiveText(table) << "\n";
   s << "  nodes             " << stats.nodes << " (continuation " << stats.by_continuation << ", " << o.solver << " "
     << stats.by_solver << ", exact fallback " << stats.by_fallback;
   if (stats.by_boundary > 0) s << ", saturation boundary " << stats.by_boundary;

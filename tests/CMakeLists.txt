@@ -47,7 +47,7 @@ target_compile_definitions(shells_test PRIVATE
 # No heap: this executable replaces malloc and operator new with counting versions.
 add_executable(runtime_noheap_test noheap_test.cpp alloc_counter.cpp)
 target_link_libraries(runtime_noheap_test PRIVATE thrustlut_runtime thrustlut_runtime_c kajiwara2009
-                      quad_azimuth_limited_shells
+                      quad_azimuth_limited_shells kajiwara2009_biased
                       GTest::gtest_main thrustlut_warnings)
 target_include_directories(runtime_noheap_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 gtest_discover_tests(runtime_noheap_test PROPERTIES FAIL_REGULAR_EXPRESSION "${THRUSTLUT_TEST_FAIL_REGEX}")

@@ -9,6 +9,8 @@
 #include "alloc_counter.hpp"
 #include "kajiwara2009.h"
 #include "kajiwara2009.hpp"
+#include "kajiwara2009_biased.h"
+#include "kajiwara2009_biased.hpp"
 #include "quad_azimuth_limited_shells.h"
 #include "quad_azimuth_limited_shells.hpp"
 #include "thrustlut/allocator.hpp"
@@ -100,6 +102,41 @@ TEST(NoHeap, ShellTablesDoNotAllocateEither) {
   EXPECT_TRUE(check.ok());
   ASSERT_EQ(rc, 0);
   EXPECT_EQ(counted, 0) << "shell-table calls allocated " << counted << " times";
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+TEST(NoHeap, BiasShellTablesAndTheirLevelDoNotAllocate) {
+  // The bias-shell lookup, and changing the run-time level and fade, in C++ and C.
+  double sink = 0.0;
+  test::AllocationCounter::Begin();
+  TableCheck check;
+  const TableView view = TableView::Create(tables::kajiwara2009_biased::kTable, &check);
+  Allocator allocator(view);
+  ThrusterCommand cmd[kMaxThrusters];
+  double produced[3];
+  const thrustlut_table table = thrustlut_kajiwara2009_biased_table();
+  thrustlut_allocator alloc;
+  const int rc = thrustlut_allocator_init(&alloc, &table, -1.0, nullptr);
+  thrustlut_command ccmd[THRUSTLUT_MAX_THRUSTERS];
+  bool set = true;
+  for (long k = 0; k < kCalls; ++k) {
+    AllocatorOptions o;
+    o.bias = 0.01 * static_cast<double>(k % 7);
+    o.bias_fade = k % 3 == 0 ? 0.3 : 0.0;
+    set = allocator.SetOptions(o) && set;
+    set = thrustlut_set_bias(&alloc, o.bias, o.bias_fade) == 0 && set;
+    double tau[3];
+    Tau(k, tau);
+    allocator.Allocate(tau, cmd, produced);
+    sink += cmd[1].thrust + produced[0];
+    thrustlut_allocate(&alloc, tau, ccmd, produced);
+    sink += ccmd[2].speed;
+  }
+  const long counted = test::AllocationCounter::End();
+  EXPECT_TRUE(check.ok());
+  ASSERT_EQ(rc, 0);
+  EXPECT_TRUE(set);
+  EXPECT_EQ(counted, 0) << "bias-shell calls allocated " << counted << " times";
   EXPECT_TRUE(std::isfinite(sink));
 }
 

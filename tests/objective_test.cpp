@@ -6,7 +6,10 @@
 
 #include "fixtures.hpp"
 #include "thrustlut/allocation_model.hpp"
+#include "thrustlut/node_solver.hpp"
 #include "thrustlut/objective.hpp"
+#include "thrustlut/table_builder.hpp"
+#include "thrustlut/table_check.hpp"
 
 namespace thrustlut {
 namespace {
@@ -14,8 +17,17 @@ namespace {
 using test::kPaperYaml;
 using test::kQuadYaml;
 
-// Appends top-level YAML to a fixture layout.
-std::string With(const char* yaml, const std::string& extra) { return std::string(yaml) + extra; }
+// Appends top-level YAML to a fixture layout; a biased objective without thrust limits takes a
+// (small) bias-shell grid instead of the fixture's box.
+std::string With(const char* yaml, const std::string& extra) {
+  std::string s(yaml);
+  if (extra.find("biased") != std::string::npos) {
+    const size_t grid = s.find("grid:\n");
+    if (grid != std::string::npos) s = s.substr(0, grid);
+    s += "grid: {kind: shells, face_points: 5, shells: 2}\n";
+  }
+  return s + extra;
+}
 
 // The message of the InputError that parsing (and, with `bias`, computing B) throws; "" if none.
 std::string ErrorOf(const std::string& yaml, bool bias = false) {
@@ -182,6 +194,31 @@ TEST(GenObjective, RefusesPatternsThatProduceForceOrLeaveASector) {
 TEST(GenObjective, RefusesALayoutWithoutBias) {
   const std::string message = ErrorOf(With(test::kInfeasibleYaml, "objective: {kind: biased, bias: 0.1}\n"), true);
   EXPECT_NE(message.find("this layout has no bias allocation"), std::string::npos) << message;
+}
+
+// A weight makes a unit the less preferred one (a thrust coefficient cannot: the optimum does not
+// depend on k), and a weighted table is certified node by node like any other.
+TEST(GenObjective, WeightMakesAUnitWorkLess) {
+  std::string yaml = kPaperYaml;
+  const std::string bow = "thrust_coefficient: 10}\ngrid";
+  const size_t at = yaml.find(bow);
+  ASSERT_NE(at, std::string::npos);
+  std::string heavy = yaml;
+  heavy.replace(at, bow.size() - 5, "thrust_coefficient: 10, weight: 4}");
+  const Layout plain = ParseLayout(yaml, "plain.yaml"), weighted = ParseLayout(heavy, "weighted.yaml");
+  const AllocationModel mp(plain), mw(weighted);
+  NodeSolver sp(mp, SolverKind::kActiveSet), sw(mw, SolverKind::kActiveSet);
+  const Eigen::Vector3d tau(0.3, 0.4, 0.1);
+  const NodeSolution a = sp.Solve(tau), b = sw.Solve(tau);
+  const Eigen::VectorXd ta = mp.Thrust(tau, Eigen::VectorXd(a.c)), tb = mw.Thrust(tau, Eigen::VectorXd(b.c));
+  EXPECT_LE((mp.A() * tb - tau).norm(), 1e-12);
+  EXPECT_LT(tb.segment<2>(4).norm(), 0.8 * ta.segment<2>(4).norm()) << "the bow (weight 4) should give less";
+  // The weighted optimum minimises sum w |T~|^2: the unweighted one is worse for it, never better.
+  EXPECT_LE(mw.Objective(tb), mw.Objective(ta) * (1 + 1e-12));
+  BuildOptions options;
+  options.jobs = 1;
+  const Table t = BuildTable(weighted, options, nullptr);
+  for (const CheckItem& item : CheckTable(t, 50, 7).items) EXPECT_TRUE(item.pass) << item.name << ": " << item.value;
 }
 
 }  // namespace

@@ -68,14 +68,16 @@ std::string Amplification::ToText(const Layout& layout) const {
   return s.str();
 }
 
-Amplification Amplification::For(const Layout& layout) {
+Amplification Amplification::For(const Table& header) {
   Amplification a;
+  const Layout& layout = header.layout;
   for (const Thruster& th : layout.thrusters) a.reference_length = std::max(a.reference_length, std::hypot(th.x, th.y));
   a.per_thruster.assign(layout.thrusters.size(), 0.0);
+  if (!header.bias_pattern.empty()) a.header_ = &header;
   return a;
 }
 
-void Amplification::Add(const double* T, const std::int8_t* status, const double* target, long nodes) {
+void Amplification::Add(const double* T, const std::int8_t* status, const double* target, long nodes, long first) {
   const double length = reference_length > 0.0 ? reference_length : 1.0;
   const long n = static_cast<long>(per_thruster.size());
   for (long k = 0; k < nodes; ++k) {
@@ -83,16 +85,44 @@ void Amplification::Add(const double* T, const std::int8_t* status, const double
     const double* tk = target + 3 * k;
     const double norm = std::sqrt(tk[0] * tk[0] + tk[1] * tk[1] + (tk[2] / length) * (tk[2] / length));
     if (!(norm > 0.0)) continue;
+    const double b = header_ != nullptr ? header_->BiasAt(first + k) : 0.0;
     for (long i = 0; i < n; ++i) {
       const double* ti = T + k * 2 * n + 2 * i;
+      const double bx = b != 0.0 ? b * header_->bias_pattern[static_cast<size_t>(2 * i)] : 0.0;
+      const double by = b != 0.0 ? b * header_->bias_pattern[static_cast<size_t>(2 * i + 1)] : 0.0;
       double& worst = per_thruster[static_cast<size_t>(i)];
-      worst = std::max(worst, std::hypot(ti[0], ti[1]) / norm);
+      worst = std::max(worst, std::hypot(ti[0] - bx, ti[1] - by) / norm);
     }
   }
 }
 
+std::string ObjectiveText(const Table& t) {
+  std::ostringstream s;
+  s.precision(4);
+  s << ToString(t.layout.objective.kind);
+  if (t.layout.weighted()) {
+    s << ", weights";
+    for (const Thruster& th : t.layout.thrusters) s << " " << th.name << " " << th.weight;
+  }
+  if (t.layout.objective.kind == ObjectiveKind::kBiased) {
+    s << ", bias " << t.layout.objective.bias << " N, B (" << (t.layout.objective.pattern.empty() ? "computed" : "given")
+      << ") =";
+    for (int i = 0; i < t.thrusters(); ++i) {
+      const double bx = t.bias_pattern[static_cast<size_t>(2 * i)], by = t.bias_pattern[static_cast<size_t>(2 * i + 1)];
+      s << (i ? ", " : " ") << t.layout.thrusters[static_cast<size_t>(i)].name << " " << std::hypot(bx, by) << " at "
+        << std::atan2(by, bx) * 180.0 / 3.14159265358979323846 << " deg";
+    }
+    if (t.is_bias_shells()) {
+      s << "; bias-shell table: every run-time level (b_ref " << t.bias_reference << " N)";
+    } else {
+      s << "; fixed level (thrust limits)";
+    }
+  }
+  return s.str();
+}
+
 Amplification ThrustAmplification(const Table& t) {
-  Amplification a = Amplification::For(t.layout);
+  Amplification a = Amplification::For(t);
   a.Add(t.T.data(), t.status.data(), t.target.data(), t.nodes());
   return a;
 }

@@ -447,7 +447,7 @@ TableFileWriter::TableFileWriter(const Table& t, const std::string& file, const 
   w.Doubles("/layout/max_thrust", {n}, tmax.data(), "N");
   w.Doubles("/layout/idle_thrust", {n}, idle.data(), "N");
   w.Dataset("/layout/chords", H5T_STD_I32LE, H5T_NATIVE_INT32, {n}, chords.data(), nullptr);
-  // Objectives (docs/formats.md#objectives): written only when used, so that a quadratic,
+  // Objectives (docs/allocation.md#objectives): written only when used, so that a quadratic,
   // unweighted table has the bytes it always had.
   if (t.layout.weighted()) w.Doubles("/layout/weight", {n}, t.weight.data(), nullptr);
   if (t.layout.objective.kind == ObjectiveKind::kBiased) {

@@ -40,11 +40,20 @@ struct Amplification {
   double max() const;
   /// "aft-port 0.71, aft-starboard 0.71, bow 0.52".
   std::string ToText(const Layout& layout) const;
-  /// An empty accumulation for a layout (L from its thruster positions).
-  static Amplification For(const Layout& layout);
-  /// Adds `nodes` nodes: T [nodes][2n], status [nodes], target [nodes][3] (a slice, or a table).
-  void Add(const double* T, const std::int8_t* status, const double* target, long nodes);
+  /// An empty accumulation for a table (L from its thruster positions). A biased table's thrusts
+  /// count without their bias part b B (which is there by design, even at tau = 0).
+  static Amplification For(const Table& header);
+  /// Adds `nodes` nodes starting at flat index `first`: T [nodes][2n], status [nodes], target
+  /// [nodes][3] (a slice, or a table).
+  void Add(const double* T, const std::int8_t* status, const double* target, long nodes, long first = 0);
+
+ private:
+  const Table* header_ = nullptr;  // biased tables: BiasAt and the bias allocation
 };
+
+/// The objective in words: "quadratic", "quadratic, weights ...", "biased, bias 0.05, B = ...",
+/// "power" (for check and generate).
+std::string ObjectiveText(const Table& table);
 /// Over every stored node of a table (in memory). `generate` accumulates it slice by slice instead.
 Amplification ThrustAmplification(const Table& table);
 /// `generate` warns above this: no sound layout needs a thruster to give 10x the demanded force.

@@ -1,0 +1,36 @@
+# The paper layout with a biased objective whose bias allocation puts more thrust on the bow: the
+# aft units push 30 deg off their mounts (thrust 1/sqrt(3) of the bow's), the bow forward
+# (docs/allocation.md#biased-tables). Compared with the default B in `scripts/swing-study`.
+name: kajiwara2009-biased-bow
+description: >-
+  Kajiwara, Ueda, Nakamura, Kimura: three azimuth thrusters, two aft at +-120 deg swinging 60 deg,
+  one forward swinging 90 deg; k = 10.
+thrusters:
+  - name: aft-starboard       # y is starboard-positive
+    x: -0.8660254037844386   # -sqrt(3)/2
+    y: 0.5
+    mount_angle_deg: 120     # 2 pi / 3
+    max_swing_deg: 60        # pi / 3
+    thrust_coefficient: 10
+  - name: aft-port
+    x: -0.8660254037844386
+    y: -0.5
+    mount_angle_deg: -120
+    max_swing_deg: 60
+    thrust_coefficient: 10
+  - name: bow
+    x: 1.0
+    y: 0.0
+    mount_angle_deg: 0
+    max_swing_deg: 90        # pi / 2
+    thrust_coefficient: 10
+# B in mounting-frame components: aft units at theta = +-30 deg with thrust 1/sqrt(3), bow (1, 0);
+# it produces no force (X: 2 (1/sqrt 3) cos 150 deg + 1 = 0; Y and N cancel by symmetry).
+objective: {kind: biased, bias: 0.05, pattern: [0.5, 0.28867513459481287, 0.5, -0.28867513459481287, 1, 0]}
+grid:
+  kind: shells
+  face_points: 25  # 25 x 25 directions per face, 2 x 16 + 1 levels of (|tau| : b):
+  shells: 16       # worst sub-optimality 3e-4 (tests/biased_test.cpp)
+  X: {min: -1.0, max: 1.0}
+  Y: {min: -1.0, max: 1.0}
+  N: {min: -1.0, max: 1.0}
