@@ -5,6 +5,7 @@
 #include <IpTNLP.hpp>
 #include <nlopt.hpp>
 
+#include "linear_rows_tnlp.hpp"
 #include "thrustlut/power.hpp"
 
 #include <sstream>
@@ -14,35 +15,20 @@
 namespace thrustlut {
 namespace {
 
-constexpr double kIpoptInfinity = 2e19;
-
 // min |c|^2 s.t. B c <= d as an Ipopt TNLP: dense constant Jacobian B, constant Hessian 2I.
-class NodeTnlp : public Ipopt::TNLP {
+class NodeTnlp : public LinearRowsTnlp {
  public:
-  NodeTnlp() = default;
   /// The problem of the next solve; the structure (sizes, Jacobian pattern) never changes, so the
   /// application can re-optimise with its algorithm and MUMPS instance kept.
-  void Set(const qp::Problem* p) { p_ = p; }
+  void Set(const qp::Problem* p) { SetRows(p); }
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override {
-    n = p_->vars();
-    m = p_->rows();
+    n = rows_->vars();
+    m = rows_->rows();
     nnz_jac_g = n * m;
     nnz_h_lag = n;
     index_style = C_STYLE;
-    return true;
-  }
-  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index m, Ipopt::Number* g_l,
-                       Ipopt::Number* g_u) override {
-    for (int i = 0; i < n; ++i) {
-      x_l[i] = -kIpoptInfinity;
-      x_u[i] = kIpoptInfinity;
-    }
-    for (int r = 0; r < m; ++r) {
-      g_l[r] = -kIpoptInfinity;
-      g_u[r] = p_->d(r);
-    }
     return true;
   }
   bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number*, Ipopt::Number*,
@@ -62,29 +48,6 @@ class NodeTnlp : public Ipopt::TNLP {
     for (int i = 0; i < n; ++i) grad[i] = 2.0 * x[i];
     return true;
   }
-  bool eval_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Number* g) override {
-    for (int r = 0; r < m; ++r) {
-      double s = 0.0;
-      for (int i = 0; i < n; ++i) s += (*p_->B)(r, i) * x[i];
-      g[r] = s;
-    }
-    return true;
-  }
-  bool eval_jac_g(Ipopt::Index n, const Ipopt::Number*, bool, Ipopt::Index m, Ipopt::Index, Ipopt::Index* i_row,
-                  Ipopt::Index* j_col, Ipopt::Number* values) override {
-    int k = 0;
-    for (int r = 0; r < m; ++r) {
-      for (int i = 0; i < n; ++i, ++k) {
-        if (values == nullptr) {
-          i_row[k] = r;
-          j_col[k] = i;
-        } else {
-          values[k] = (*p_->B)(r, i);
-        }
-      }
-    }
-    return true;
-  }
   bool eval_h(Ipopt::Index n, const Ipopt::Number*, bool, Ipopt::Number obj_factor, Ipopt::Index, const Ipopt::Number*,
               bool, Ipopt::Index, Ipopt::Index* i_row, Ipopt::Index* j_col, Ipopt::Number* values) override {
     for (int i = 0; i < n; ++i) {
@@ -97,20 +60,6 @@ class NodeTnlp : public Ipopt::TNLP {
     }
     return true;
   }
-  void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number*,
-                         const Ipopt::Number*, Ipopt::Index m, const Ipopt::Number*, const Ipopt::Number* lambda,
-                         Ipopt::Number, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
-    status_ = status;
-    x_ = qp::VarVector::Map(x, n);
-    lambda_ = qp::RowVector::Map(lambda, m);
-  }
-
-  Ipopt::SolverReturn status_ = Ipopt::INTERNAL_ERROR;
-  qp::VarVector x_;
-  qp::RowVector lambda_;
-
- private:
-  const qp::Problem* p_ = nullptr;
 };
 
 // The record of a certified optimum.

@@ -1,7 +1,7 @@
 #include "thrustlut/power.hpp"
 
 #include <IpIpoptApplication.hpp>
-#include <IpTNLP.hpp>
+#include "linear_rows_tnlp.hpp"
 #include <nlopt.hpp>
 
 #include <cmath>
@@ -138,6 +138,23 @@ void DropSectorRows(const AllocationModel& model, int i, qp::ActiveSet* rows) {
   *rows = kept;
 }
 
+// Holds every thruster whose thrust at c is (numerically) zero at T~_i = 0, dropping its sector
+// rows; returns whether one was added.
+bool HoldZeroThrusters(const Problem& p, const qp::VarVector& c, Working* w) {
+  const AllocationModel& model = p.model();
+  const Eigen::VectorXd t = p.Thrust(c);
+  const double largest = Largest(t);
+  bool added = false;
+  for (int i = 0; i < model.thrusters(); ++i) {
+    if (!w->IsZero(i) && t.segment<2>(2 * i).norm() <= kZeroThrust * largest) {
+      w->zero.push_back(i);
+      DropSectorRows(model, i, &w->rows);
+      added = true;
+    }
+  }
+  return added;
+}
+
 }  // namespace
 
 Problem::Problem(const AllocationModel& model, const Eigen::Vector3d& tau)
@@ -208,18 +225,10 @@ Certificate CertifyWorking(const Problem& p, const AllocationModel& model, const
 
 Certificate Certify(const Problem& p, const qp::VarVector& c, qp::ActiveSet active) {
   // Thrusters at (numerically) zero thrust are held there; their sector rows are implied.
-  const AllocationModel& model = p.model();
   Working w;
   w.rows = active;
-  const Eigen::VectorXd t = p.Thrust(c);
-  const double largest = Largest(t);
-  for (int i = 0; i < model.thrusters(); ++i) {
-    if (t.segment<2>(2 * i).norm() <= kZeroThrust * largest) {
-      w.zero.push_back(i);
-      DropSectorRows(model, i, &w.rows);
-    }
-  }
-  return CertifyWorking(p, model, c, w);
+  HoldZeroThrusters(p, c, &w);
+  return CertifyWorking(p, p.model(), c, w);
 }
 
 Result Polish(const Problem& p, const qp::VarVector& start, qp::ActiveSet guess, int max_iterations) {
@@ -234,14 +243,7 @@ Result Polish(const Problem& p, const qp::VarVector& start, qp::ActiveSet guess,
     for (int j = 0; j < guess.size(); ++j) {
       if (std::fabs(slack(guess[j])) <= 1e-12 * q.scale && !w.rows.Add(guess[j])) break;
     }
-    const Eigen::VectorXd t = p.Thrust(c);
-    const double largest = Largest(t);
-    for (int i = 0; i < model.thrusters(); ++i) {
-      if (t.segment<2>(2 * i).norm() <= kZeroThrust * largest) {
-        w.zero.push_back(i);
-        DropSectorRows(model, i, &w.rows);
-      }
-    }
+    HoldZeroThrusters(p, c, &w);
     Project(p, model, w, &c);
   }
   for (int it = 0; it < max_iterations; ++it) {
@@ -293,16 +295,7 @@ Result Polish(const Problem& p, const qp::VarVector& start, qp::ActiveSet guess,
         Project(p, model, w, &c);
       }
       // A thruster driven to (numerically) zero thrust is held there.
-      const Eigen::VectorXd t = p.Thrust(c);
-      const double largest = Largest(t);
-      bool zeroed = false;
-      for (int i = 0; i < model.thrusters(); ++i) {
-        if (!w.IsZero(i) && t.segment<2>(2 * i).norm() <= kZeroThrust * largest) {
-          w.zero.push_back(i);
-          DropSectorRows(model, i, &w.rows);
-          zeroed = true;
-        }
-      }
+      const bool zeroed = HoldZeroThrusters(p, c, &w);
       if (zeroed) Project(p, model, w, &c);
       stationary = blocking < 0 && !zeroed && alpha * dc.lpNorm<Eigen::Infinity>() <= 1e-17 * q.scale;
     }
@@ -334,11 +327,9 @@ Result Polish(const Problem& p, const qp::VarVector& start, qp::ActiveSet guess,
 
 namespace {
 
-constexpr double kIpoptInfinity = 2e19;
-
-class PowerTnlp : public Ipopt::TNLP {
+class PowerTnlp : public LinearRowsTnlp {
  public:
-  PowerTnlp(const Problem& p, const qp::VarVector& start) : p_(p), start_(start) {}
+  PowerTnlp(const Problem& p, const qp::VarVector& start) : p_(p), start_(start) { SetRows(&p.qp()); }
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override {
     n = p_.vars();
@@ -346,18 +337,6 @@ class PowerTnlp : public Ipopt::TNLP {
     nnz_jac_g = n * m;
     nnz_h_lag = n * (n + 1) / 2;
     index_style = C_STYLE;
-    return true;
-  }
-  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index m, Ipopt::Number* g_l,
-                       Ipopt::Number* g_u) override {
-    for (int i = 0; i < n; ++i) {
-      x_l[i] = -kIpoptInfinity;
-      x_u[i] = kIpoptInfinity;
-    }
-    for (int r = 0; r < m; ++r) {
-      g_l[r] = -kIpoptInfinity;
-      g_u[r] = p_.qp().d(r);
-    }
     return true;
   }
   bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number*, Ipopt::Number*,
@@ -378,26 +357,6 @@ class PowerTnlp : public Ipopt::TNLP {
     for (int i = 0; i < n; ++i) grad[i] = g(i);
     return true;
   }
-  bool eval_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Number* g) override {
-    const Eigen::VectorXd v = *p_.qp().B * Eigen::VectorXd::Map(x, n);
-    for (int r = 0; r < m; ++r) g[r] = v(r);
-    return true;
-  }
-  bool eval_jac_g(Ipopt::Index n, const Ipopt::Number*, bool, Ipopt::Index m, Ipopt::Index, Ipopt::Index* i_row,
-                  Ipopt::Index* j_col, Ipopt::Number* values) override {
-    int k = 0;
-    for (int r = 0; r < m; ++r) {
-      for (int i = 0; i < n; ++i, ++k) {
-        if (values == nullptr) {
-          i_row[k] = r;
-          j_col[k] = i;
-        } else {
-          values[k] = (*p_.qp().B)(r, i);
-        }
-      }
-    }
-    return true;
-  }
   bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number obj_factor, Ipopt::Index, const Ipopt::Number*,
               bool, Ipopt::Index, Ipopt::Index* i_row, Ipopt::Index* j_col, Ipopt::Number* values) override {
     Eigen::MatrixXd h;
@@ -415,17 +374,6 @@ class PowerTnlp : public Ipopt::TNLP {
     }
     return true;
   }
-  void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number*,
-                         const Ipopt::Number*, Ipopt::Index m, const Ipopt::Number*, const Ipopt::Number* lambda,
-                         Ipopt::Number, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
-    status_ = status;
-    x_ = qp::VarVector::Map(x, n);
-    lambda_ = qp::RowVector::Map(lambda, m);
-  }
-
-  Ipopt::SolverReturn status_ = Ipopt::INTERNAL_ERROR;
-  qp::VarVector x_;
-  qp::RowVector lambda_;
 
  private:
   const Problem& p_;
