@@ -319,6 +319,28 @@ def main():
     r.figure(os.path.join(runs, "case5.png"), "case5.png", "case 5: heading error; shaded where a thruster runs at max_thrust")
 
     # ------------------------------------------------------------------ autopilot
+    sw = load(os.path.join(runs, "swing", "swing-study.json"))
+    r.w("## Swing-free allocation: the paper's open question (issue 12, beyond the papers)")
+    r.w()
+    r.w("Paper 001 ends on case 3: a little sensor noise makes the optimal table swing the azimuths "
+        "endlessly, and case 4's filter and dead zone stop it at a price in tracking. Biased tables "
+        "(units pushing against each other, the level a run-time setting; docs/allocation.md#biased-tables) "
+        "and the power objective, all with the case-3 signal over 60 s (`scripts/swing-study`):")
+    r.w()
+    r.table(["configuration", "travel [rad]", "x case 3", "RMS x, y, psi x case 2", "shaft-speed int. x case 2",
+             "power int. x case 2"],
+            [[q["config"], f(q["travel_rad"], 1), f(q["travel_vs_case3"], 2),
+              "%s, %s, %s" % (f(q["rms_x_vs_case2"], 3), f(q["rms_y_vs_case2"], 3), f(q["rms_psi_vs_case2"], 3)),
+              f(q["shaft_vs_case2"], 2), f(q["power_vs_case2"], 2)] for q in sw["runs"]])
+    r.figure(os.path.join(runs, "swing", "swing-study.png"), "swing_study.png",
+             "azimuth travel against shaft-speed integral, case-3 signal (dashed: issue 12's goal)")
+    goal = sw["goal"]
+    r.w("Issue 12's goal (travel <= %s x case 3, every RMS <= %s x case 2, shaft-speed integral <= %s x "
+        "case 2): %s." % (goal["travel_vs_case3_max"], goal["rms_vs_case2_max"], goal["shaft_vs_case2_max"],
+                          ("met by " + "; ".join(sw["goal_met_by"])) if sw["goal_met_by"] else
+                          "**missed** by every configuration above (README, Objectives)"))
+    r.w()
+
     r.w("## Relay-tuned autopilot (Nakatani et al., paper 000), training ship Wakashio-maru")
     r.w()
     r.w("Model, relay method and estimates: [docs/autopilot.md](../docs/autopilot.md).")
@@ -401,6 +423,21 @@ def main():
     rows.append(["001 §3.1: the printed parameters (omega = 0.1 rad/s) reproduce the phenomena",
                  "read literally the loop diverges (`thrustlut simulate dp --azimuth-omega 0.1`); omega = 10 rad/s used",
                  "**does not hold** as printed (docs/dp.md#decisions: 0.1 read as the 0.1 s time scale)"])
+    swr = {q["config"]: q for q in sw["runs"]}
+    cured = [q for q in sw["runs"] if q["group"] in ("biased", "fading", "bow-weighted") and q["travel_vs_case3"] <= 0.4
+             and max(q["rms_x_vs_case2"], q["rms_y_vs_case2"], q["rms_psi_vs_case2"]) <= 1.05]
+    best = min(cured, key=lambda q: q["shaft_vs_case2"]) if cured else None
+    rows.append(["beyond 001: a biased table stops the case-3 swinging without case 4's tracking loss",
+                 ("%s: travel x%s of case 3, worst RMS x%s of case 2, shaft-speed integral x%s" % (
+                     best["config"], f(best["travel_vs_case3"], 2),
+                     f(max(best["rms_x_vs_case2"], best["rms_y_vs_case2"], best["rms_psi_vs_case2"]), 3),
+                     f(best["shaft_vs_case2"], 2))) if best else "no biased configuration reaches travel x0.4",
+                 yes(best is not None)])
+    pc = sw["power_objective_power_integral_change"]
+    rows.append(["beyond 001: the power objective spends less power (literature: 2-5 %)",
+                 "power integral %+.1f %% (case 2), %+.1f %% (case 3) against the quadratic table" % (
+                     100 * pc["case2"], 100 * pc["case3"]),
+                 yes(pc["case2"] < 0 and pc["case3"] < 0)])
     an = ap0["analytic"]
     rows.append(["000 eq. (4), (5): K_c = (T + T_r)/(T K T_r) = 3.332, T_c = 2 pi sqrt(T T_r) = 31.29 s",
                  "K_c = %s, T_c = %s s" % (f(an["Kc"]), f(an["Tc"], 3)),
