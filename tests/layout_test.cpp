@@ -208,3 +208,27 @@ TEST(GenLayout, HashIsSha256OfTheDocumentedCanonicalBytes) {
 
 }  // namespace
 }  // namespace thrustlut
+
+namespace thrustlut {
+namespace {
+
+// Found by the layout fuzzer (tests/fuzz/corpus/layout/regression-complex-key*): a complex key made
+// yaml-cpp's string conversion throw past the parser (std::terminate in the fuzzer, exit 1 with an
+// unrelated message in the CLI). It is an InputError naming the place now.
+TEST(GenLayout, ComplexKeysAreRefusedWithAMessage) {
+  const std::string texts[] = {std::string("? An exabowe \x05s:"), "? [a, b]\n: 1\n", "name: x\n? {a: 1}\n: 2\n",
+                               "name: x\nthrusters:\n  - ? [x]\n    : 1\n"};
+  for (const std::string& text : texts) {
+    try {
+      ParseLayout(text, "bad.yaml");
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("bad.yaml", 0), 0u) << e.what();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "not an InputError: " << e.what() << " for " << text;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace thrustlut

@@ -60,7 +60,10 @@ class Reader {
     if (!map.IsMap()) Fail(map, path.empty() ? "(top level)" : path, "must be a mapping (key: value pairs)");
     std::set<std::string> seen;
     for (const auto& kv : map) {
-      const std::string key = kv.first.as<std::string>();
+      // A complex key ("? [a, b]: 1", "? {a: 1}: 2") is not a name: refuse it rather than let
+      // yaml-cpp's conversion throw (found by the layout fuzzer).
+      if (!kv.first.IsScalar()) Fail(kv.first, path.empty() ? "(top level)" : path, "keys must be plain names, not lists or mappings");
+      const std::string key = kv.first.Scalar();
       // yaml-cpp keeps the first of repeated keys: a repeated key is an ignored value.
       if (!seen.insert(key).second) Fail(kv.first, path.empty() ? key : path + "." + key, "duplicate key");
       if (allowed.count(key) == 0) {
@@ -330,7 +333,8 @@ Layout ParseLayout(const std::string& yaml_text, const std::string& source) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
+  } catch (const YAML::Exception& e) {
+    // ParserException and every other yaml-cpp error while loading: a syntax error at a mark.
     std::ostringstream s;
     s << source << ":" << e.mark.line + 1 << ":" << e.mark.column + 1 << ": YAML syntax error: " << e.msg;
     throw InputError(s.str());
