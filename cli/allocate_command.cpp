@@ -103,11 +103,7 @@ int RunAllocate(const AllocateOptions& o) {
       status = allocator.Allocate(tau, cmd);  // invalid: zero thrust, angles held, as lut
     } else {
       const Eigen::Vector3d tv(tau[0], tau[1], tau[2]);
-      if (view.bias_shells() && options.bias_fade > 0.0) {
-        double q = 0.0;
-        for (int a = 0; a < 3; ++a) q = std::max(q, std::fabs(tau[a]) * view.inv_scale(a));
-        model->SetBias((q < options.bias_fade ? allocator.bias() * (1.0 - q / options.bias_fade) : 0.0) * pattern);
-      }
+      if (view.bias_shells() && options.bias_fade > 0.0) model->SetBias(allocator.BiasAt(tau) * pattern);
       // The same limited problem and saturation policy as the table, solved online (the reference).
       const NodeSolution s = solver->Solve(tv);
       const Eigen::VectorXd t = model->Thrust(s.target, Eigen::VectorXd(s.c));

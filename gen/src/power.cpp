@@ -209,7 +209,6 @@ Certificate CertifyWorking(const Problem& p, const AllocationModel& model, const
   if (scale > 0.0) {
     cert.stationarity = stat / scale;
     const Split split = SplitMultipliers(model, w, mu, scale);
-    cert.min_multiplier = std::fmin(split.min_row, -split.max_polar);
     cert.zero_ok = split.max_polar <= Tolerance::kZeroMultiplier;
     cert.min_multiplier = split.min_row;
     cert.max_polar_excess = split.max_polar;

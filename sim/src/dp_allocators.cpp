@@ -77,8 +77,7 @@ class QpAllocator final : public DpAllocator {
     // Biased objective: the same problem as the table's, at the same level (and fade) each step.
     if (plant.layout.objective.kind == ObjectiveKind::kBiased) {
       pattern_ = ComputeBiasAllocation(plant.layout).B;
-      level_ = plant.table.bias_shells() ? allocator_.bias() : plant.layout.objective.bias;
-      fade_ = plant.lut_options.bias_fade;
+      fixed_level_ = plant.layout.objective.bias;
     }
   }
   const char* name() const override { return "qp"; }
@@ -87,12 +86,8 @@ class QpAllocator final : public DpAllocator {
       out->status = allocator_.Allocate(tau, out->thruster);  // invalid: zero thrust, angles held
     } else {
       if (pattern_.size() > 0) {
-        double b = level_;
-        if (fade_ > 0.0) {
-          double q = 0.0;
-          for (int a = 0; a < 3; ++a) q = std::max(q, std::fabs(tau[a]) * allocator_.view().inv_scale(a));
-          b = q < fade_ ? level_ * (1.0 - q / fade_) : 0.0;
-        }
+        // A bias-shell table's run-time level (and fade), or a limited table's fixed level.
+        const double b = allocator_.view().bias_shells() ? allocator_.BiasAt(tau) : fixed_level_;
         if (b != bias_) {
           model_.SetBias(b * pattern_);
           bias_ = b;
@@ -116,7 +111,7 @@ class QpAllocator final : public DpAllocator {
   Allocator allocator_;
   qp::ActiveSet active_;
   Eigen::VectorXd pattern_;  // biased objective: B (empty otherwise)
-  double level_ = 0.0, fade_ = 0.0, bias_ = 0.0;
+  double fixed_level_ = 0.0, bias_ = 0.0;
 };
 
 }  // namespace

@@ -146,6 +146,17 @@ class Allocator {
   }
   /// Bias shells: the level at tau = 0 in force, units (before any fade); 0 for other tables.
   constexpr double bias() const noexcept { return bias_; }
+  /// Bias shells: the level this allocator uses at demand tau (force units): bias(), faded by
+  /// options().bias_fade; 0 for other tables. tau must be finite. What an online reference solves
+  /// with to match the table.
+  double BiasAt(const double tau[3]) const noexcept {
+    double s = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      const double q = std::fabs(tau[a]) * view_.inv_scale(a);
+      s = q > s ? q : s;
+    }
+    return FadedBias(s);
+  }
 
   /// Last commanded swing angle of thruster i (rad, relative to the mount).
   constexpr double last_angle(int i) const noexcept { return last_angle_[i]; }
@@ -408,12 +419,7 @@ class Allocator {
     double q[3];
     for (int a = 0; a < 3; ++a) q[a] = std::fabs(tau[a]) * view_.inv_scale(a);
     const double s = q[0] > q[1] ? (q[0] > q[2] ? q[0] : q[2]) : (q[1] > q[2] ? q[1] : q[2]);
-    double b = bias_;
-    if (options_.bias_fade > 0.0) {
-      const double f = 1.0 - s / options_.bias_fade;
-      b = f > 0.0 ? b * f : 0.0;
-    }
-    const double r = b * view_.inv_bias_reference();
+    const double r = FadedBias(s) * view_.inv_bias_reference();
     const double m = s > r ? s : r;
     if (m == 0.0) {
       for (int j = 0; j < kM; ++j) t[j] = 0.0;
@@ -459,6 +465,13 @@ class Allocator {
       }
     }
     return AllocStatus::kOk;
+  }
+
+  // The run-time level at cube norm s: bias_ falling linearly to 0 at s = bias_fade (if set).
+  double FadedBias(double s) const noexcept {
+    if (!(options_.bias_fade > 0.0)) return bias_;
+    const double f = 1.0 - s / options_.bias_fade;
+    return f > 0.0 ? bias_ * f : 0.0;
   }
 
   void SyncBias() noexcept {
