@@ -23,7 +23,7 @@ endif()
 
 # Objectives beyond the paper's (issue 12): layout keys, the bias allocation.
 thrustlut_add_gtest(gen_objective_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/objective_test.cpp
-                    LIBS thrustlut_solve thrustlut_model)
+                    LIBS thrustlut_solve thrustlut_model thrustlut_table_io)
 thrustlut_add_gtest(gen_power_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/power_test.cpp
                     LIBS thrustlut_solve thrustlut_model)
 # Crash safety of `generate` (issue 11 §4): SIGKILL and SIGINT at the test points of

@@ -12,6 +12,8 @@
 #include "thrustlut/objective.hpp"
 #include "thrustlut/table_builder.hpp"
 #include "thrustlut/table_check.hpp"
+#include "thrustlut/table_io.hpp"
+#include "test_util.hpp"
 
 namespace thrustlut {
 namespace {
@@ -103,6 +105,19 @@ TEST(GenObjective, RefusesBadWeights) {
   power += "objective: power\n";
   EXPECT_NE(ErrorOf(power).find("applies to objective quadratic and biased only"), std::string::npos)
       << ErrorOf(power);
+  for (const char* w : {"0", "-1", ".nan"}) {
+    std::string bad = yaml;
+    bad.replace(at, bow.size() - 5, std::string("thrust_coefficient: 10, swing_weight: ") + w + "}");
+    const std::string message = ErrorOf(bad);
+    EXPECT_NE(message.find("thrusters[2] (\"bow\").swing_weight"), std::string::npos) << w << ": " << message;
+    EXPECT_NE(message.find("must be finite"), std::string::npos) << w << ": " << message;
+  }
+  std::string swing_power = yaml;
+  swing_power.replace(at, bow.size() - 5, "thrust_coefficient: 10, swing_weight: 3}");
+  swing_power += "objective: power\n";
+  EXPECT_NE(ErrorOf(swing_power).find(".swing_weight = 3: applies to objective quadratic and biased only"),
+            std::string::npos)
+      << ErrorOf(swing_power);
   std::string good = yaml;
   good.replace(at, bow.size() - 5, "thrust_coefficient: 10, weight: 2.5}");
   const Layout layout = ParseLayout(good, "w.yaml");
@@ -231,6 +246,77 @@ TEST(GenObjective, WeightMakesAUnitWorkLess) {
   options.jobs = 1;
   const Table t = BuildTable(weighted, options, nullptr);
   for (const CheckItem& item : CheckTable(t, 50, 7).items) EXPECT_TRUE(item.pass) << item.name << ": " << item.value;
+}
+
+// B depends on the sectors and A~ only: weights and swing weights change neither the computed B nor
+// a given one (a given pattern in the null space is kept as typed, to round-off).
+TEST(GenObjective, WeightsDoNotChangeTheBiasAllocation) {
+  const std::string pattern =
+      "objective: {kind: biased, bias: 0.05, pattern: [0.2955114688927061, 0.4067366430758002, "
+      "0.2955114688927061, -0.4067366430758002, 1, 0]}\n";
+  for (const std::string& extra : {std::string("objective: {kind: biased, bias: 0.05}\n"), pattern}) {
+    std::string weighted = kPaperYaml;
+    const size_t at = weighted.find("thrust_coefficient: 10}\ngrid");
+    ASSERT_NE(at, std::string::npos);
+    weighted.replace(at, 23, "thrust_coefficient: 10, weight: 4, swing_weight: 3}");
+    const BiasAllocation plain = ComputeBiasAllocation(ParseLayout(With(kPaperYaml, extra), "plain.yaml"));
+    const BiasAllocation heavy = ComputeBiasAllocation(ParseLayout(With(weighted.c_str(), extra), "heavy.yaml"));
+    EXPECT_LE((plain.B - heavy.B).cwiseAbs().maxCoeff(), 1e-12) << extra;
+  }
+  const BiasAllocation given = ComputeBiasAllocation(ParseLayout(With(kPaperYaml, pattern), "given.yaml"));
+  EXPECT_NEAR(given.B(0), 0.2955114688927061, 1e-12);
+  EXPECT_NEAR(given.B(1), 0.4067366430758002, 1e-12);
+  EXPECT_NEAR(given.B(4), 1.0, 1e-12);
+}
+
+// A layout with swing_weight s on every unit (the paper's fixture).
+std::string SwingWeighted(const char* s) {
+  std::string yaml = kPaperYaml;
+  for (size_t at = yaml.find("thrust_coefficient: 10}"); at != std::string::npos;
+       at = yaml.find("thrust_coefficient: 10}", at + 1)) {
+    yaml.replace(at, 23, std::string("thrust_coefficient: 10, swing_weight: ") + s + "}");
+  }
+  return yaml;
+}
+
+// A swing weight makes the units resist turning off their mounts: over a seeded sample the
+// transverse (mounting-frame y) thrust falls, the force stays exact, the weighted objective is no
+// worse than at the unweighted optimum; the table is certified node by node, its file keeps the
+// swing weights and its hash tells them apart, and `swing_weight: 1` changes nothing.
+TEST(GenObjective, SwingWeightTurnsUnitsTowardTheirMounts) {
+  const Layout plain = ParseLayout(kPaperYaml, "plain.yaml"), swing = ParseLayout(SwingWeighted("4"), "swing.yaml");
+  ASSERT_TRUE(swing.swing_weighted());
+  ASSERT_EQ(swing.component_weights()[5], 4.0);
+  const AllocationModel mp(plain), ms(swing);
+  NodeSolver sp(mp, SolverKind::kActiveSet), ss(ms, SolverKind::kActiveSet);
+  std::mt19937_64 rng(20261216);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double across_plain = 0.0, across_swing = 0.0;
+  for (int k = 0; k < 300; ++k) {
+    const Eigen::Vector3d tau(u(rng), u(rng), u(rng));
+    const NodeSolution a = sp.Solve(tau), b = ss.Solve(tau);
+    const Eigen::VectorXd ta = mp.Thrust(tau, Eigen::VectorXd(a.c)), tb = ms.Thrust(tau, Eigen::VectorXd(b.c));
+    EXPECT_LE((mp.A() * tb - tau).norm(), 1e-12);
+    EXPECT_LE(ms.Objective(tb), ms.Objective(ta) * (1 + 1e-12));
+    for (int i = 0; i < 3; ++i) {
+      across_plain += std::fabs(ta(2 * i + 1));
+      across_swing += std::fabs(tb(2 * i + 1));
+    }
+  }
+  std::printf("transverse thrust, sum over 300 demands: %.4f unweighted, %.4f with swing weight 4\n", across_plain,
+              across_swing);
+  EXPECT_LT(across_swing, 0.85 * across_plain);  // measured 0.77
+  BuildOptions options;
+  options.jobs = 1;
+  const Table t = BuildTable(swing, options, nullptr);
+  for (const CheckItem& item : CheckTable(t, 50, 7).items) EXPECT_TRUE(item.pass) << item.name << ": " << item.value;
+  test::TempDir dir;
+  WriteTable(t, dir / "swing.h5");
+  const Table back = LoadTable(dir / "swing.h5");
+  for (size_t i = 0; i < 3; ++i) EXPECT_EQ(back.layout.thrusters[i].swing_weight, 4.0) << i;
+  EXPECT_EQ(LayoutSha256(back.layout), t.layout_sha256);
+  EXPECT_NE(LayoutSha256(swing), LayoutSha256(plain));
+  EXPECT_EQ(LayoutSha256(ParseLayout(SwingWeighted("1"), "one.yaml")), LayoutSha256(plain));
 }
 
 }  // namespace

@@ -82,10 +82,13 @@ void AllocationModel::BuildAG(const Layout& layout) {
   bias_ = Eigen::VectorXd::Zero(2 * n_);
   g_thruster_.assign(static_cast<size_t>(rows), 0);
   int next = 2 * n_;
+  const std::vector<double> component_weights = layout.component_weights();
+  for (int j = 0; j < 2 * n_; ++j) {
+    weight_(j) = component_weights[static_cast<size_t>(j)];
+    sigma_w_(j) = weight_(j) == 1.0 ? 1.0 : 1.0 / std::sqrt(weight_(j));
+  }
   for (int i = 0; i < n_; ++i) {
     const Thruster& t = layout.thrusters[static_cast<size_t>(i)];
-    weight_(2 * i) = weight_(2 * i + 1) = t.weight;
-    sigma_w_(2 * i) = sigma_w_(2 * i + 1) = t.weight == 1.0 ? 1.0 : 1.0 / std::sqrt(t.weight);
     // Columns 2i, 2i+1: [1 0; 0 1; -y_i x_i] R(delta_i0) (paper 001 §2.1, eq. (1)).
     Eigen::Matrix<double, 3, 2> arm;
     arm << 1.0, 0.0, 0.0, 1.0, -t.y, t.x;

@@ -115,7 +115,8 @@ class Reader {
 // Lines of each field, remembered so that range errors found after parsing can point at them.
 struct Lines {
   int name = 0;
-  std::vector<std::vector<int>> thruster;  // per thruster: name, x, y, mount, swing, k, max, idle, weight
+  std::vector<std::vector<int>> thruster;  // per thruster: name, x, y, mount, swing, k, max, idle, weight,
+                                           // swing_weight
   int grid[3][3] = {};                     // per axis: min, max, points
   int thrusters = 0;
   int polygon_chords = 0;
@@ -198,6 +199,10 @@ void ValidateWithLines(const Layout& layout, const Lines& lines, const std::stri
             p + ".weight", shown(i, 8, t.weight),
             "applies to objective quadratic and biased only (the power objective weighs each unit by its "
             "thrust coefficient)");
+    Require(std::isfinite(t.swing_weight) && t.swing_weight > 0.0, line_of(i, 9), source, p + ".swing_weight",
+            shown(i, 9, t.swing_weight), "must be finite and > 0 (1 = the paper's objective)");
+    Require(t.swing_weight == 1.0 || layout.objective.kind != ObjectiveKind::kPower, line_of(i, 9), source,
+            p + ".swing_weight", shown(i, 9, t.swing_weight), "applies to objective quadratic and biased only");
   }
   const Objective& objective = layout.objective;
   if (objective.kind == ObjectiveKind::kBiased) {
@@ -359,7 +364,7 @@ Layout ParseLayout(const std::string& yaml_text, const std::string& source) {
     const std::string p = "thrusters[" + std::to_string(index) + "]";
     const std::set<std::string> keys = {"name", "x", "y", "mount_angle_deg", "max_swing_deg", "thrust_coefficient"};
     std::set<std::string> allowed = keys;
-    allowed.insert({"max_thrust", "idle_thrust", "weight"});
+    allowed.insert({"max_thrust", "idle_thrust", "weight", "swing_weight"});
     r.CheckKeys(item, p, allowed, keys);
     Thruster t;
     t.name = r.String(item["name"], p + ".name");
@@ -374,17 +379,19 @@ Layout ParseLayout(const std::string& yaml_text, const std::string& source) {
     if (item["max_thrust"]) t.max_thrust = r.Number(item["max_thrust"], q + ".max_thrust");
     if (item["idle_thrust"]) t.idle_thrust = r.Number(item["idle_thrust"], q + ".idle_thrust");
     if (item["weight"]) t.weight = r.Number(item["weight"], q + ".weight");
+    if (item["swing_weight"]) t.swing_weight = r.Number(item["swing_weight"], q + ".swing_weight");
     layout.thrusters.push_back(t);
     lines.thruster.push_back({LineOf(item["name"]), LineOf(item["x"]), LineOf(item["y"]),
                               LineOf(item["mount_angle_deg"]), LineOf(item["max_swing_deg"]),
                               LineOf(item["thrust_coefficient"]), LineOf(item["max_thrust"]),
-                              LineOf(item["idle_thrust"]), LineOf(item["weight"])});
+                              LineOf(item["idle_thrust"]), LineOf(item["weight"]), LineOf(item["swing_weight"])});
     lines.thruster_text.push_back({item["name"].Scalar(), item["x"].Scalar(), item["y"].Scalar(),
                                    item["mount_angle_deg"].Scalar(), item["max_swing_deg"].Scalar(),
                                    item["thrust_coefficient"].Scalar(),
                                    item["max_thrust"] ? item["max_thrust"].Scalar() : "",
                                    item["idle_thrust"] ? item["idle_thrust"].Scalar() : "",
-                                   item["weight"] ? item["weight"].Scalar() : ""});
+                                   item["weight"] ? item["weight"].Scalar() : "",
+                                   item["swing_weight"] ? item["swing_weight"].Scalar() : ""});
     ++index;
   }
 

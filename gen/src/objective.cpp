@@ -33,9 +33,14 @@ std::string Format(double v) {
 }  // namespace
 
 BiasAllocation ComputeBiasAllocation(const Layout& layout) {
-  // B is a direction in thrust space: the sectors and A~ alone define it.
+  // B is a direction in thrust space: the sectors and A~ alone define it. Not the weights either:
+  // with weights V2 is W-orthonormal (V2^T W V2 = I), and the projections below need V2^T V2 = I.
   Layout unlimited = layout;
-  for (Thruster& t : unlimited.thrusters) t.max_thrust = std::numeric_limits<double>::infinity();
+  for (Thruster& t : unlimited.thrusters) {
+    t.max_thrust = std::numeric_limits<double>::infinity();
+    t.weight = 1.0;
+    t.swing_weight = 1.0;
+  }
   const AllocationModel model(unlimited);
   const int n = model.thrusters();
   const double a_norm = model.A().cwiseAbs().maxCoeff();

@@ -62,7 +62,7 @@ static std::string CanonicalLayoutHash(const Layout& layout, int version) {
     AppendU32(&bytes, static_cast<std::uint32_t>(layout.saturation));
     // Objectives (issue 12) extend the serialisation only when used, so that every quadratic,
     // unweighted layout keeps the hash it had: a tag, the kind, the level, the given pattern
-    // (count, values), then the weights when any is not 1.
+    // (count, values), then the weights when any is not 1, then the swing weights when any is not 1.
     if (!layout.objective.is_default() || layout.weighted()) {
       bytes += std::string("objective", 9);
       bytes.push_back('\0');
@@ -73,6 +73,11 @@ static std::string CanonicalLayoutHash(const Layout& layout, int version) {
       AppendU32(&bytes, layout.weighted() ? 1u : 0u);
       if (layout.weighted()) {
         for (const Thruster& t : layout.thrusters) AppendF64(&bytes, t.weight);
+      }
+      if (layout.swing_weighted()) {
+        bytes += std::string("swing_weight", 12);
+        bytes.push_back('\0');
+        for (const Thruster& t : layout.thrusters) AppendF64(&bytes, t.swing_weight);
       }
     }
   }
@@ -180,6 +185,7 @@ void Table::SyncThrusterArrays() {
   max_thrust.clear();
   idle_thrust.clear();
   weight.clear();
+  swing_weight.clear();
   for (const Thruster& t : layout.thrusters) {
     mount_angle.push_back(t.mount_angle);
     max_swing.push_back(t.max_swing);
@@ -187,6 +193,7 @@ void Table::SyncThrusterArrays() {
     max_thrust.push_back(t.max_thrust);
     idle_thrust.push_back(t.idle_thrust);
     weight.push_back(t.weight);
+    swing_weight.push_back(t.swing_weight);
   }
 }
 
@@ -202,8 +209,8 @@ void Table::SyncCoefficients() {
   const int w = 2 * thrusters();
   const long count = nodes();
   c.assign(static_cast<size_t>(count) * m, 0.0);
-  Eigen::VectorXd weights = Eigen::VectorXd::Ones(w);
-  for (int i = 0; i < thrusters(); ++i) weights(2 * i) = weights(2 * i + 1) = layout.thrusters[static_cast<size_t>(i)].weight;
+  const std::vector<double> component_weights = layout.component_weights();
+  const Eigen::Map<const Eigen::VectorXd> weights(component_weights.data(), w);
   const bool biased = !bias_pattern.empty();
   const Eigen::Map<const Eigen::VectorXd> pattern(biased ? bias_pattern.data() : T.data(), biased ? w : 0);
   for (long k = 0; k < count; ++k) {

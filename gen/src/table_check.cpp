@@ -104,6 +104,10 @@ std::string ObjectiveText(const Table& t) {
     s << ", weights";
     for (const Thruster& th : t.layout.thrusters) s << " " << th.name << " " << th.weight;
   }
+  if (t.layout.swing_weighted()) {
+    s << ", swing weights";
+    for (const Thruster& th : t.layout.thrusters) s << " " << th.name << " " << th.swing_weight;
+  }
   if (t.layout.objective.kind == ObjectiveKind::kBiased) {
     s << ", bias " << t.layout.objective.bias << " N, B (" << (t.layout.objective.pattern.empty() ? "computed" : "given")
       << ") =";

@@ -450,6 +450,7 @@ TableFileWriter::TableFileWriter(const Table& t, const std::string& file, const 
   // Objectives (docs/allocation.md#objectives): written only when used, so that a quadratic,
   // unweighted table has the bytes it always had.
   if (t.layout.weighted()) w.Doubles("/layout/weight", {n}, t.weight.data(), nullptr);
+  if (t.layout.swing_weighted()) w.Doubles("/layout/swing_weight", {n}, t.swing_weight.data(), nullptr);
   if (t.layout.objective.kind == ObjectiveKind::kBiased) {
     w.Group("/objective");
     const double bias = t.layout.objective.bias;
@@ -598,6 +599,7 @@ Table LoadTable(const std::string& path, const LoadOptions& options) {
   std::vector<double> tmax(n, std::numeric_limits<double>::infinity());
   std::vector<double> idle(n, 0.0);
   std::vector<double> weight(n, 1.0);
+  std::vector<double> swing_weight(n, 1.0);
   if (v2) {
     const std::string policy = r.StringAttribute("saturation_policy");
     if (policy == "direction") {
@@ -621,6 +623,7 @@ Table LoadTable(const std::string& path, const LoadOptions& options) {
     tmax = r.Doubles("/layout/max_thrust", {n}, per_thruster, nullptr, /*allow_inf=*/true);
     idle = r.Doubles("/layout/idle_thrust", {n}, per_thruster);
     if (r.Exists("/layout/weight")) weight = r.Doubles("/layout/weight", {n}, per_thruster);
+    if (r.Exists("/layout/swing_weight")) swing_weight = r.Doubles("/layout/swing_weight", {n}, per_thruster);
     if (t.layout.objective.kind == ObjectiveKind::kBiased) {
       t.layout.objective.bias = r.Doubles("/objective/bias", {1}, "one level")[0];
       t.bias_pattern = r.Doubles("/objective/bias_pattern", {n, 2}, per_thruster + " and 2 components");
@@ -643,6 +646,7 @@ Table LoadTable(const std::string& path, const LoadOptions& options) {
     th.max_thrust = tmax[i];
     th.idle_thrust = idle[i];
     th.weight = weight[i];
+    th.swing_weight = swing_weight[i];
     t.layout.thrusters.push_back(th);
   }
   // The grid kind takes part in the layout's rules (a biased table without limits is a shell table).

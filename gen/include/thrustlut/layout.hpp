@@ -30,6 +30,11 @@ struct Thruster {
   /// Weight w_i of the thruster in the quadratic and biased objectives (sum_i w_i |T~_i - b B_i|^2);
   /// > 0, default 1. A larger weight makes the unit less preferred.
   double weight = 1.0;
+  /// Swing weight s_i: the weight of the thrust component across the mount direction (mounting-frame
+  /// T~_iy) relative to the component along it, in the quadratic and biased objectives
+  /// (w_i [(T~_ix - b B_ix)^2 + s_i (T~_iy - b B_iy)^2]); > 0, default 1. A larger s_i makes the unit
+  /// resist turning off its mount direction (docs/allocation.md#swing-weight).
+  double swing_weight = 1.0;
   bool limited() const { return max_thrust < std::numeric_limits<double>::infinity(); }
 };
 
@@ -121,12 +126,29 @@ struct Layout {
     }
     return false;
   }
-  /// True when some thruster's weight is not 1.
+  /// True when some thruster's weight or swing weight is not 1.
   bool weighted() const {
     for (const Thruster& t : thrusters) {
-      if (t.weight != 1.0) return true;
+      if (t.weight != 1.0 || t.swing_weight != 1.0) return true;
     }
     return false;
+  }
+  /// True when some thruster's swing weight is not 1.
+  bool swing_weighted() const {
+    for (const Thruster& t : thrusters) {
+      if (t.swing_weight != 1.0) return true;
+    }
+    return false;
+  }
+  /// The objective's weight per thrust component, (w_i, w_i s_i) for thruster i in the order of T~.
+  std::vector<double> component_weights() const {
+    std::vector<double> w;
+    w.reserve(2 * thrusters.size());
+    for (const Thruster& t : thrusters) {
+      w.push_back(t.weight);
+      w.push_back(t.weight * t.swing_weight);
+    }
+    return w;
   }
   bool all_limited() const {
     for (const Thruster& t : thrusters) {

@@ -59,7 +59,8 @@ struct Table {
   std::vector<double> scale;          ///< [nx][ny][nn] saturation factor (1 unless saturated)
   std::vector<double> target;         ///< [nx][ny][nn][3] the force A~ T~ the node produces
   /// Per-thruster arrays in the order of layout.thrusters (kept for the runtime view).
-  std::vector<double> mount_angle, max_swing, thrust_coefficient, max_thrust, idle_thrust, weight;
+  std::vector<double> mount_angle, max_swing, thrust_coefficient, max_thrust, idle_thrust, weight,
+      swing_weight;
   /// Biased objective: the bias allocation B [2n] (largest thrust 1); empty otherwise.
   std::vector<double> bias_pattern;
   /// Bias-shell tables: the reference level b_ref (force units) of the levels kappa in `shells`
