@@ -424,7 +424,7 @@ def main():
                  "read literally the loop diverges (`thrustlut simulate dp --azimuth-omega 0.1`); omega = 10 rad/s used",
                  "**does not hold** as printed (docs/dp.md#decisions: 0.1 read as the 0.1 s time scale)"])
     swr = {q["config"]: q for q in sw["runs"]}
-    cured = [q for q in sw["runs"] if q["group"] in ("biased", "fading", "bow-weighted") and q["travel_vs_case3"] <= 0.4
+    cured = [q for q in sw["runs"] if q["group"] in ("biased", "fading", "bow-weighted", "swing-weighted") and q["travel_vs_case3"] <= 0.4
              and max(q["rms_x_vs_case2"], q["rms_y_vs_case2"], q["rms_psi_vs_case2"]) <= 1.05]
     best = min(cured, key=lambda q: q["shaft_vs_case2"]) if cured else None
     rows.append(["beyond 001: a biased table stops the case-3 swinging without case 4's tracking loss",
@@ -433,6 +433,19 @@ def main():
                      f(max(best["rms_x_vs_case2"], best["rms_y_vs_case2"], best["rms_psi_vs_case2"]), 3),
                      f(best["shaft_vs_case2"], 2))) if best else "no biased configuration reaches travel x0.4",
                  yes(best is not None)])
+    goal = sw["goal"]
+    met = [swr[name] for name in sw["goal_met_by"]]
+    lowest = min(met, key=lambda q: q["shaft_vs_case2"]) if met else None
+    rows.append(["beyond 001: some table cuts travel to x%s of case 3 with RMS within %d %% of case 2 and shaft-speed "
+                 "integral <= x%s (issue 12's goal)" % (f(goal["travel_vs_case3_max"], 2),
+                                                       round(100 * (goal["rms_vs_case2_max"] - 1)),
+                                                       f(goal["shaft_vs_case2_max"], 2)),
+                 ("%s: travel x%s, worst RMS x%s, shaft-speed integral x%s (met by %d of %d configurations)" % (
+                     lowest["config"], f(lowest["travel_vs_case3"], 3),
+                     f(max(lowest["rms_x_vs_case2"], lowest["rms_y_vs_case2"], lowest["rms_psi_vs_case2"]), 3),
+                     f(lowest["shaft_vs_case2"], 3), len(met), len(sw["runs"]))) if lowest else
+                 "no configuration of the study meets it",
+                 yes(lowest is not None)])
     pc = sw["power_objective_power_integral_change"]
     rows.append(["beyond 001: the power objective spends less power (literature: 2-5 %)",
                  "power integral %+.1f %% (case 2), %+.1f %% (case 3) against the quadratic table" % (

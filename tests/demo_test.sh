@@ -22,7 +22,7 @@ done
 for claim in "without much more shaft speed" "weak but frequent swinging" "2.33 % and 1.16 %" \
              "holds the angle limits" "bias correction" "5.62 % and 2.21 %" \
              "never commands more than a thruster can give" "exact along every ray" \
-             "stops the case-3 swinging" "spends less power"; do
+             "stops the case-3 swinging" "spends less power" "issue 12's goal"; do
   grep -q "^| .*$claim" "$readme" || { echo "FAIL: no claims row for '$claim'"; exit 1; }
 done
 grep -q "The papers' claims, checked" "$readme" || { echo "FAIL: no claims section"; exit 1; }
