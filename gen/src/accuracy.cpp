@@ -40,7 +40,18 @@ AccuracyReport EvaluateAccuracy(const Table& table, const AccuracyOptions& optio
   rep.samples = options.samples;
   rep.seed = options.seed;
   rep.limited = table.layout.limited();
-  const AllocationModel model(table.layout, table.P, table.V2);
+  AllocationModel model(table.layout, table.P, table.V2);
+  // The reference is the exact optimum of the table's own objective: sum w |T~ - b B|^2 with the
+  // weights and, for a biased table, the runtime's default level b (the layout's). The power
+  // objective's tables are compared with the quadratic optimum in |T~|^2 (its exact reference is
+  // not a QP; tests/power_test.cpp certifies those nodes by their KKT conditions instead).
+  const bool power = table.layout.objective.kind == ObjectiveKind::kPower;
+  if (!table.bias_pattern.empty()) {
+    model.SetBias(table.layout.objective.bias *
+                  Eigen::Map<const Eigen::VectorXd>(table.bias_pattern.data(), static_cast<long>(table.bias_pattern.size())));
+  }
+  const auto objective = [&](const Eigen::VectorXd& t) { return power ? t.squaredNorm() : model.Objective(t); };
+  rep.objective_text = power ? "|T|^2" : !table.bias_pattern.empty() ? "sum w |T - b B|^2" : table.layout.weighted() ? "sum w |T|^2" : "|T|^2";
   TableCheck check;
   const TableView view = TableView::Create(table.Data(), &check);
   if (!check.ok()) throw InputError(std::string("table is invalid: ") + check.field + ": " + ToString(check.error));
@@ -101,8 +112,8 @@ AccuracyReport EvaluateAccuracy(const Table& table, const AccuracyOptions& optio
       }
       continue;
     }
-    const double t_opt = model.Thrust(opt.target, Eigen::VectorXd(opt.c)).squaredNorm();
-    const double t_lut = t.squaredNorm();
+    const double t_opt = objective(model.Thrust(opt.target, Eigen::VectorXd(opt.c)));
+    const double t_lut = objective(t);
     if (t_opt > 0.0) subopt.push_back((t_lut - t_opt) / t_opt);
   }
   const Summary so = Summarise(subopt);
@@ -141,8 +152,8 @@ AccuracyReport EvaluateAccuracy(const Table& table, const AccuracyOptions& optio
       const NodeSolution opt = exact.SolveWarm(tv, &prev, 1);
       prev = opt.active;
       if (opt.status != NodeStatus::kOptimal) continue;
-      const double t_opt = model.Thrust(opt.target, Eigen::VectorXd(opt.c)).squaredNorm();
-      if (t_opt > 0.0) sub.push_back((t.squaredNorm() - t_opt) / t_opt);
+      const double t_opt = objective(model.Thrust(opt.target, Eigen::VectorXd(opt.c)));
+      if (t_opt > 0.0) sub.push_back((objective(t) - t_opt) / t_opt);
     }
     row.samples = static_cast<long>(sub.size());
     const Summary m = Summarise(sub);
@@ -158,6 +169,7 @@ std::string AccuracyReport::ToJson() const {
   nlohmann::ordered_json j;
   j["samples"] = samples;
   j["seed"] = seed;
+  j["objective"] = objective_text;
   j["suboptimality"] = {{"mean", suboptimality_mean}, {"p99", suboptimality_p99}, {"max", suboptimality_max}};
   j["max_relative_force_error"] = max_force_error;
   j["max_sector_violation_rad"] = max_sector_violation;
@@ -190,7 +202,7 @@ std::string AccuracyReport::ToText() const {
   s << "accuracy: " << samples << " random tau in the grid box (seed " << seed << "), " << grid_kind
     << " table vs exact QP\n";
   s << "  sub-optimality   mean " << suboptimality_mean << ", p99 " << suboptimality_p99 << ", max "
-    << suboptimality_max << "   ((|T_lut|^2 - |T_opt|^2) / |T_opt|^2)\n";
+    << suboptimality_max << "   ((J_lut - J_opt) / J_opt, J = " << objective_text << ")\n";
   s << "  force error      max " << max_force_error << "   (|A T - tau| / |tau|)\n";
   s << "  sector           max |theta| - theta_bar = " << max_sector_violation << " rad   (negative: always inside)\n";
   s << "  half-planes      max (G T)_i / max(1, |tau|) = " << max_halfplane_violation << "\n";

@@ -35,8 +35,10 @@ thrusters:
 objective: {kind: biased, bias: 0.045, pattern: [0.5, 0.28867513459481287, 0.5, -0.28867513459481287, 1, 0]}
 grid:
   kind: shells
-  face_points: 25  # 25 x 25 directions per face, 2 x 16 + 1 levels of (|tau| : b):
-  shells: 16       # worst sub-optimality 3e-4 (tests/biased_test.cpp)
+  face_points: 25  # 25 x 25 directions per face, 2 x 16 + 1 levels of (|tau| : b); `check --accuracy`:
+  shells: 16       # sub-optimality in sum |T - b B|^2 mean 1.6e-5, p99 3.1e-4 over the box; up to
+                   # 0.54 at |tau| <= b / 10 (the aft units, at 0.58 b, reach their sector edges
+                   # between the first levels, where the interpolation cannot follow the kink)
   X: {min: -1.0, max: 1.0}
   Y: {min: -1.0, max: 1.0}
   N: {min: -1.0, max: 1.0}

@@ -29,7 +29,10 @@ struct MagnitudeRow {
 struct AccuracyReport {
   long samples = 0;
   std::uint64_t seed = 0;
-  /// Relative sub-optimality (|T_lut|^2 - |T_opt|^2) / |T_opt|^2 over the samples.
+  /// The objective J the sub-optimality is measured in: the table's own (sum w |T~ - b B|^2 with
+  /// its weights and, biased, its default run-time level b), |T~|^2 for power tables.
+  std::string objective_text = "|T|^2";
+  /// Relative sub-optimality (J_lut - J_opt) / J_opt over the samples.
   double suboptimality_mean = 0.0;
   double suboptimality_p99 = 0.0;
   double suboptimality_max = 0.0;
