@@ -230,5 +230,25 @@ TEST(GenLayout, ComplexKeysAreRefusedWithAMessage) {
   }
 }
 
+// Found by the layout fuzzer (tests/fuzz/corpus/layout/regression-axis-end-snapped): the "tau = 0
+// exactly on the grid" rounding snapped an axis end to 0 when it was tiny against the span (max 1 on
+// an axis from -1.3e14), so the axis no longer ended at max and no longer held 0 strictly inside.
+// The ends are min and max exactly now, and the nodes strictly increasing.
+TEST(GenLayout, AxisEndsAreExactWhateverTheSpan) {
+  for (const double min : {-133333333333333.0, -1e300, -1.0}) {
+    for (const double max : {1.0, 1e-300, 5e-15}) {
+      GridAxis axis;
+      axis.min = min;
+      axis.max = max;
+      axis.points = 33;
+      const std::vector<double> v = axis.Values();
+      ASSERT_EQ(v.size(), 33u);
+      EXPECT_EQ(v.front(), min);
+      EXPECT_EQ(v.back(), max) << min << " .. " << max;
+      for (size_t i = 1; i < v.size(); ++i) EXPECT_GT(v[i], v[i - 1]) << min << " .. " << max << " at " << i;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace thrustlut

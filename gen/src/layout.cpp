@@ -324,9 +324,11 @@ std::vector<double> GridAxis::Values() const {
   const double step = (max - min) / (points - 1);
   for (int i = 0; i < points; ++i) v[i] = min + i * step;
   v.back() = max;
-  // Keep tau = 0 exactly on the grid when the evenly spaced axis passes through it.
-  for (double& x : v) {
-    if (std::fabs(x) < 1e-14 * (max - min)) x = 0.0;
+  // Keep tau = 0 exactly on the grid when the evenly spaced axis passes through it. Interior nodes
+  // only: an end is min or max exactly, even when it is tiny against the span (found by the layout
+  // fuzzer: max 1 on an axis from -1.3e14 was snapped to 0).
+  for (size_t i = 1; i + 1 < v.size(); ++i) {
+    if (std::fabs(v[i]) < 1e-14 * (max - min)) v[i] = 0.0;
   }
   return v;
 }
