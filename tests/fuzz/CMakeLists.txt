@@ -44,7 +44,27 @@ endfunction()
 thrustlut_add_fuzzer(layout LIBS thrustlut_model DICT layout.dict)
 # The HDF5 library has no frame pointers: the slow unwinder gives the full stack of an allocation
 # inside it, which the leak suppressions (tests/sanitizers/lsan.supp) match by function.
-thrustlut_add_fuzzer(table_loader LIBS thrustlut_table_io thrustlut_runtime ASAN fast_unwind_on_malloc=0
+thrustlut_add_fuzzer(table_loader LIBS thrustlut_table_io thrustlut_runtime hdf5::hdf5 ASAN fast_unwind_on_malloc=0
                      RUNS ${THRUSTLUT_FUZZ_LOADER_RUNS})
 thrustlut_add_fuzzer(csv LIBS thrustlut_cli_csv DICT csv.dict)
 thrustlut_add_fuzzer(table_view LIBS thrustlut_runtime)
+
+# The leak suppressions' proof (tests/sanitizers/lsan.supp): a plain C program, no project code,
+# reproduces each suppressed HDF5 leak on the regression input that shows it, with every HDF5
+# identifier closed (it exits 3 without a leak report otherwise). Each test passes only when
+# LeakSanitizer reports the suppressed function, so a suppression that stops being needed, or one
+# whose leak turns out to be this project's, fails here. Its own environment: no suppressions, and
+# no abort (scripts/test --sanitize exports abort_on_error=1, which would end it before the match).
+add_executable(hdf5_leak_repro ${PROJECT_SOURCE_DIR}/tests/sanitizers/hdf5_leak_repro.c)
+target_link_libraries(hdf5_leak_repro PRIVATE hdf5::hdf5)
+foreach(_case "dataset-open;H5D__layout_oh_read" "object-type;H5O_protect")
+  list(GET _case 0 _input)
+  list(GET _case 1 _function)
+  add_test(NAME hdf5_leak_repro.${_input}
+           COMMAND hdf5_leak_repro ${CMAKE_CURRENT_SOURCE_DIR}/corpus/table_loader/regression-hdf5-leak-${_input}
+                   ${PROJECT_SOURCE_DIR}/tests/sanitizers/table_datasets.txt)
+  set_tests_properties(hdf5_leak_repro.${_input} PROPERTIES
+                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0:abort_on_error=0;LSAN_OPTIONS=print_suppressions=0:abort_on_error=0;UBSAN_OPTIONS=abort_on_error=0"
+                       PASS_REGULAR_EXPRESSION "every identifier closed; open identifiers: 0.*LeakSanitizer: detected memory leaks.*in ${_function}"
+                       TIMEOUT 60 LABELS fuzz)
+endforeach()

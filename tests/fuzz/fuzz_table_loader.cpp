@@ -1,7 +1,9 @@
 // Fuzz target: bytes -> a temporary file -> the HDF5 table loader (thrustlut::LoadTable).
 // A damaged file must be refused with an InputError naming the file and what is wrong; nothing else
 // may escape, crash, leak or trip a sanitizer. A file the loader accepts must give a TableView that
-// validates and allocates finite commands (the loader's checks imply the view's).
+// validates and allocates finite commands (the loader's checks imply the view's). Whether it
+// accepts or refuses, the loader must leave no HDF5 identifier open (H5Fget_obj_count): so a leak
+// that LeakSanitizer reports inside HDF5 is HDF5's own (tests/sanitizers/lsan.supp).
 //
 // The HDF5 library reads the file; it is not instrumented, so the sanitizers check this project's
 // code and what HDF5 hands back to it. Seed corpus: tests/fuzz/corpus/table_loader/ (small real
@@ -14,6 +16,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+
+#include <hdf5.h>
 
 #include "thrustlut/allocator.hpp"
 #include "thrustlut/table_io.hpp"
@@ -34,13 +38,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size > 0 && std::fwrite(data, 1, size, f) != size) std::abort();
   if (std::fclose(f) != 0) std::abort();
   thrustlut::Table table;
+  bool refused = false;
   try {
     table = thrustlut::LoadTable(path);
   } catch (const thrustlut::InputError&) {
-    std::remove(path.c_str());
-    return 0;  // refused with a message
+    refused = true;  // with a message
   }
   std::remove(path.c_str());
+  const ssize_t open = H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL);
+  if (open != 0) {
+    std::fprintf(stderr, "the loader left %ld HDF5 identifiers open\n", static_cast<long>(open));
+    std::abort();
+  }
+  if (refused) return 0;
   thrustlut::TableCheck check;
   const thrustlut::TableView view = thrustlut::TableView::Create(table.Data(), &check);
   if (!check.ok()) {
