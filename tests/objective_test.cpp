@@ -213,6 +213,25 @@ TEST(GenObjective, RefusesALayoutWithoutBias) {
   EXPECT_NE(message.find("this layout has no bias allocation"), std::string::npos) << message;
 }
 
+// Over a seeded sample of 300 demands in [-1, 1]^3: the optimum of `plain` and of `weighted`, both
+// with the force exact and `weighted`'s never worse in its own objective than `plain`'s; `each`
+// sees the two allocations.
+template <class Each>
+void CompareOverSample(const Layout& plain, const Layout& weighted, Each each) {
+  const AllocationModel mp(plain), mw(weighted);
+  NodeSolver sp(mp, SolverKind::kActiveSet), sw(mw, SolverKind::kActiveSet);
+  std::mt19937_64 rng(20261216);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int s = 0; s < 300; ++s) {
+    const Eigen::Vector3d tau(u(rng), u(rng), u(rng));
+    const NodeSolution a = sp.Solve(tau), b = sw.Solve(tau);
+    const Eigen::VectorXd ta = mp.Thrust(tau, Eigen::VectorXd(a.c)), tb = mw.Thrust(tau, Eigen::VectorXd(b.c));
+    EXPECT_LE((mp.A() * tb - tau).norm(), 1e-12);
+    EXPECT_LE(mw.Objective(tb), mw.Objective(ta) * (1 + 1e-12));
+    each(ta, tb);
+  }
+}
+
 // A weight makes a unit the less preferred one (a thrust coefficient cannot: the optimum does not
 // depend on k), and a weighted table is certified node by node like any other.
 TEST(GenObjective, WeightMakesAUnitWorkLess) {
@@ -223,23 +242,13 @@ TEST(GenObjective, WeightMakesAUnitWorkLess) {
   std::string heavy = yaml;
   heavy.replace(at, bow.size() - 5, "thrust_coefficient: 10, weight: 4}");
   const Layout plain = ParseLayout(yaml, "plain.yaml"), weighted = ParseLayout(heavy, "weighted.yaml");
-  const AllocationModel mp(plain), mw(weighted);
-  NodeSolver sp(mp, SolverKind::kActiveSet), sw(mw, SolverKind::kActiveSet);
-  // Over a seeded sample: exact force, never worse for sum w |T~|^2 than the unweighted optimum,
-  // and the bow (weight 4) gives less thrust on average (at a single demand the sectors may make
-  // it give more).
-  std::mt19937_64 rng(20261216);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  // The bow (weight 4) gives less thrust on average (at a single demand the sectors may make it
+  // give more).
   double bow_plain = 0.0, bow_weighted = 0.0;
-  for (int s = 0; s < 300; ++s) {
-    const Eigen::Vector3d tau(u(rng), u(rng), u(rng));
-    const NodeSolution a = sp.Solve(tau), b = sw.Solve(tau);
-    const Eigen::VectorXd ta = mp.Thrust(tau, Eigen::VectorXd(a.c)), tb = mw.Thrust(tau, Eigen::VectorXd(b.c));
-    EXPECT_LE((mp.A() * tb - tau).norm(), 1e-12);
-    EXPECT_LE(mw.Objective(tb), mw.Objective(ta) * (1 + 1e-12));
+  CompareOverSample(plain, weighted, [&](const Eigen::VectorXd& ta, const Eigen::VectorXd& tb) {
     bow_plain += ta.segment<2>(4).norm();
     bow_weighted += tb.segment<2>(4).norm();
-  }
+  });
   std::printf("bow thrust, mean over 300 demands: %.4f unweighted, %.4f with weight 4\n", bow_plain / 300, bow_weighted / 300);
   EXPECT_LT(bow_weighted, 0.9 * bow_plain);  // measured 0.80
   BuildOptions options;
@@ -287,22 +296,13 @@ TEST(GenObjective, SwingWeightTurnsUnitsTowardTheirMounts) {
   const Layout plain = ParseLayout(kPaperYaml, "plain.yaml"), swing = ParseLayout(SwingWeighted("4"), "swing.yaml");
   ASSERT_TRUE(swing.swing_weighted());
   ASSERT_EQ(swing.component_weights()[5], 4.0);
-  const AllocationModel mp(plain), ms(swing);
-  NodeSolver sp(mp, SolverKind::kActiveSet), ss(ms, SolverKind::kActiveSet);
-  std::mt19937_64 rng(20261216);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
   double across_plain = 0.0, across_swing = 0.0;
-  for (int k = 0; k < 300; ++k) {
-    const Eigen::Vector3d tau(u(rng), u(rng), u(rng));
-    const NodeSolution a = sp.Solve(tau), b = ss.Solve(tau);
-    const Eigen::VectorXd ta = mp.Thrust(tau, Eigen::VectorXd(a.c)), tb = ms.Thrust(tau, Eigen::VectorXd(b.c));
-    EXPECT_LE((mp.A() * tb - tau).norm(), 1e-12);
-    EXPECT_LE(ms.Objective(tb), ms.Objective(ta) * (1 + 1e-12));
+  CompareOverSample(plain, swing, [&](const Eigen::VectorXd& ta, const Eigen::VectorXd& tb) {
     for (int i = 0; i < 3; ++i) {
       across_plain += std::fabs(ta(2 * i + 1));
       across_swing += std::fabs(tb(2 * i + 1));
     }
-  }
+  });
   std::printf("transverse thrust, sum over 300 demands: %.4f unweighted, %.4f with swing weight 4\n", across_plain,
               across_swing);
   EXPECT_LT(across_swing, 0.85 * across_plain);  // measured 0.77
