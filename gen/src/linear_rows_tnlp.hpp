@@ -14,6 +14,25 @@ class LinearRowsTnlp : public Ipopt::TNLP {
   /// The rows of the next solve (the structure never changes between solves of one model).
   void SetRows(const qp::Problem* p) { rows_ = p; }
 
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
+                    IndexStyleEnum& index_style) override {
+    n = rows_->vars();
+    m = rows_->rows();
+    nnz_jac_g = n * m;
+    nnz_h_lag = HessianNonzeros(n);
+    index_style = C_STYLE;
+    return true;
+  }
+  /// Starts from start_, or from c = 0 when it is empty; no dual starting point.
+  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number*, Ipopt::Number*,
+                          Ipopt::Index, bool init_lambda, Ipopt::Number*) override {
+    if (init_z || init_lambda) return false;
+    if (init_x) {
+      for (int i = 0; i < n; ++i) x[i] = start_.size() == n ? start_(i) : 0.0;
+    }
+    return true;
+  }
+
   bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index m, Ipopt::Number* g_l,
                        Ipopt::Number* g_u) override {
     for (int i = 0; i < n; ++i) {
@@ -63,7 +82,11 @@ class LinearRowsTnlp : public Ipopt::TNLP {
 
  protected:
   static constexpr double kInfinity = 2e19;  // Ipopt's "no bound"
+  /// Non-zeros of the lower triangle of the objective's Hessian in n variables.
+  virtual Ipopt::Index HessianNonzeros(Ipopt::Index n) const = 0;
+
   const qp::Problem* rows_ = nullptr;
+  qp::VarVector start_;  ///< the starting point (empty: c = 0)
 };
 
 }  // namespace thrustlut

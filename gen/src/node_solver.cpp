@@ -22,23 +22,11 @@ class NodeTnlp : public LinearRowsTnlp {
   /// application can re-optimise with its algorithm and MUMPS instance kept.
   void Set(const qp::Problem* p) { SetRows(p); }
 
-  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
-                    IndexStyleEnum& index_style) override {
-    n = rows_->vars();
-    m = rows_->rows();
-    nnz_jac_g = n * m;
-    nnz_h_lag = n;
-    index_style = C_STYLE;
-    return true;
-  }
-  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number*, Ipopt::Number*,
-                          Ipopt::Index, bool init_lambda, Ipopt::Number*) override {
-    if (init_z || init_lambda) return false;
-    if (init_x) {
-      for (int i = 0; i < n; ++i) x[i] = 0.0;
-    }
-    return true;
-  }
+ protected:
+  Ipopt::Index HessianNonzeros(Ipopt::Index n) const override { return n; }  // |c|^2: the diagonal
+
+ public:
+
   bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number& obj) override {
     obj = 0.0;
     for (int i = 0; i < n; ++i) obj += x[i] * x[i];

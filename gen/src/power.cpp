@@ -328,24 +328,15 @@ namespace {
 
 class PowerTnlp : public LinearRowsTnlp {
  public:
-  PowerTnlp(const Problem& p, const qp::VarVector& start) : p_(p), start_(start) { SetRows(&p.qp()); }
-  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
-                    IndexStyleEnum& index_style) override {
-    n = p_.vars();
-    m = p_.qp().rows();
-    nnz_jac_g = n * m;
-    nnz_h_lag = n * (n + 1) / 2;
-    index_style = C_STYLE;
-    return true;
+  PowerTnlp(const Problem& p, const qp::VarVector& start) : p_(p) {
+    SetRows(&p.qp());
+    start_ = start;
   }
-  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number*, Ipopt::Number*,
-                          Ipopt::Index, bool init_lambda, Ipopt::Number*) override {
-    if (init_z || init_lambda) return false;
-    if (init_x) {
-      for (int i = 0; i < n; ++i) x[i] = start_(i);
-    }
-    return true;
-  }
+
+ protected:
+  Ipopt::Index HessianNonzeros(Ipopt::Index n) const override { return n * (n + 1) / 2; }  // dense
+
+ public:
   bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number& obj) override {
     obj = p_.Evaluate(qp::VarVector::Map(x, n), nullptr, nullptr);
     return true;
@@ -376,7 +367,6 @@ class PowerTnlp : public LinearRowsTnlp {
 
  private:
   const Problem& p_;
-  qp::VarVector start_;
 };
 
 }  // namespace
