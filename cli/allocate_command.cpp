@@ -18,7 +18,7 @@ namespace {
 
 struct AllocateOptions {
   std::string table;
-  std::string max_table_bytes;  // --max-table-bytes, empty: LoadOptions default
+  TableLoadFlags load;  // --max-table-bytes, --untrusted
   std::string method = "lut";
   double bias = -1.0;       // < 0: the table's level
   double bias_fade = -1.0;  // < 0: not given
@@ -31,7 +31,7 @@ std::string Num(double v) {
 }
 
 int RunAllocate(const AllocateOptions& o) {
-  const Table table = LoadTable(o.table, TableLoadOptions(o.max_table_bytes));
+  const Table table = LoadTable(o.table, TableLoadOptions(o.load));
   TableCheck check;
   const TableView view = TableView::Create(table.Data(), &check);
   if (!check.ok()) throw InputError(o.table + ": " + check.field + ": " + ToString(check.error));
@@ -138,7 +138,7 @@ void AddAllocateCommand(CLI::App& app, Status* status) {
   CLI::App* sub = app.add_subcommand(
       "allocate", "Allocate tau rows (CSV X,Y,N on stdin) to thruster commands (CSV on stdout)");
   sub->add_option("table", o->table, "HDF5 table file")->required();
-  AddMaxTableBytesOption(sub, &o->max_table_bytes);
+  AddTableLoadOptions(sub, &o->load);
   sub->add_option("--method", o->method,
                   "lut: the runtime on the table; pinv: pseudoinverse, no sectors; qp: exact QP online (Ipopt)")
       ->check(CLI::IsMember({"lut", "pinv", "qp"}))

@@ -17,7 +17,7 @@ namespace {
 
 struct AttainableOptions {
   std::string table;
-  std::string max_table_bytes;  // --max-table-bytes, empty: LoadOptions default
+  TableLoadFlags load;  // --max-table-bytes, --untrusted
   std::string output;
   std::vector<double> n_slices = {0.0, 0.5};  // as fractions of the box's largest |N|
   int directions = 180;
@@ -30,7 +30,7 @@ std::string Num(double v) {
 }
 
 void RunAttainable(const AttainableOptions& o) {
-  const Table table = LoadTable(o.table, TableLoadOptions(o.max_table_bytes));
+  const Table table = LoadTable(o.table, TableLoadOptions(o.load));
   if (!table.layout.all_limited()) {
     throw InputError(o.table + ": layout '" + table.layout.name +
                      "' has a thruster without max_thrust: its attainable set is unbounded");
@@ -85,7 +85,7 @@ void AddAttainableCommand(CLI::App& app, Status* /*status*/) {
   CLI::App* sub = app.add_subcommand(
       "attainable", "Boundary of the attainable set of a limited table's layout, as slices (CSV)");
   sub->add_option("table", o->table, "HDF5 table file of a layout whose every thruster has max_thrust")->required();
-  AddMaxTableBytesOption(sub, &o->max_table_bytes);
+  AddTableLoadOptions(sub, &o->load);
   sub->add_option("-o,--output", o->output, "CSV file (slice,value,angle,X,Y,N); default: stdout");
   sub->add_option("--n-slices", o->n_slices, "N = const slices, as fractions of the largest attainable |N|")
       ->capture_default_str();

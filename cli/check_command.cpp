@@ -20,7 +20,7 @@ namespace {
 
 struct CheckOptions {
   std::string table;
-  std::string max_table_bytes;  // --max-table-bytes, empty: LoadOptions default
+  TableLoadFlags load;  // --max-table-bytes, --untrusted
   bool accuracy = false;
   long samples = -1;
   std::uint64_t seed = 1;
@@ -142,7 +142,7 @@ int GateAccuracy(const CheckOptions& o, const AccuracyReport& r) {
 }
 
 int RunCheck(const CheckOptions& o) {
-  const LoadOptions load = TableLoadOptions(o.max_table_bytes);  // a bad value is a usage error (exit 2)
+  const LoadOptions load = TableLoadOptions(o.load);  // a bad value is a usage error (exit 2)
   Table table;
   try {
     table = LoadTable(o.table, load);
@@ -189,7 +189,7 @@ void AddCheckCommand(CLI::App& app, Status* status) {
   CLI::App* sub = app.add_subcommand(
       "check", "Verify a table file (schema, hash, matrices, KKT certificates), or measure its accuracy");
   sub->add_option("table", o->table, "HDF5 table file")->required();
-  AddMaxTableBytesOption(sub, &o->max_table_bytes);
+  AddTableLoadOptions(sub, &o->load);
   sub->add_flag("--accuracy", o->accuracy,
                 "Compare the runtime's allocation with the exact QP at random tau in the box");
   sub->add_option("--samples", o->samples, "Nodes re-solved (default 200), or tau sampled with --accuracy (default 10000)")

@@ -41,9 +41,14 @@ std::uint64_t ParseByteSize(const std::string& text, const std::string& option);
 /// Bytes as a short text with a binary unit ("1.5 GiB", "812 MiB", "3.2 KiB", "17 B").
 std::string FormatBytes(std::uint64_t bytes);
 
-/// Adds --max-table-bytes (the table loader's limit, LoadOptions::max_bytes) to a command that
-/// loads tables; `text` receives the value. TableLoadOptions turns it into LoadOptions.
-void AddMaxTableBytesOption(CLI::App* sub, std::string* text);
-LoadOptions TableLoadOptions(const std::string& text);
+/// The table-loading options of every command that loads tables: --max-table-bytes TEXT (empty:
+/// LoadOptions' default) and --untrusted. AddTableLoadOptions declares them; TableLoadOptions turns
+/// them into LoadOptions (a bad size is a usage error).
+struct TableLoadFlags {
+  std::string max_table_bytes;
+  bool untrusted = false;
+};
+void AddTableLoadOptions(CLI::App* sub, TableLoadFlags* flags);
+LoadOptions TableLoadOptions(const TableLoadFlags& flags);
 
 }  // namespace thrustlut::cli

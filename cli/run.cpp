@@ -78,15 +78,19 @@ std::string FormatBytes(std::uint64_t bytes) {
   return buf;
 }
 
-void AddMaxTableBytesOption(CLI::App* sub, std::string* text) {
-  sub->add_option("--max-table-bytes", *text,
+void AddTableLoadOptions(CLI::App* sub, TableLoadFlags* flags) {
+  sub->add_option("--max-table-bytes", flags->max_table_bytes,
                   "Refuse table files whose declared arrays need more memory than this (K, M, G, T suffixes; "
                   "default 4G), checked before anything is allocated");
+  sub->add_flag("--untrusted", flags->untrusted,
+                "The table comes from elsewhere: refuse variable-length strings before HDF5 reads them (HDF5 "
+                "1.10 reads them unsafely from crafted files); tables from older thrustlut versions have them");
 }
 
-LoadOptions TableLoadOptions(const std::string& text) {
+LoadOptions TableLoadOptions(const TableLoadFlags& flags) {
   LoadOptions options;
-  if (!text.empty()) options.max_bytes = ParseByteSize(text, "--max-table-bytes");
+  if (!flags.max_table_bytes.empty()) options.max_bytes = ParseByteSize(flags.max_table_bytes, "--max-table-bytes");
+  options.untrusted = flags.untrusted;
   return options;
 }
 

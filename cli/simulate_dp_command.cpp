@@ -27,7 +27,7 @@ struct DpCli {
   bool all = false;
   std::string allocator;
   std::string table;
-  std::string max_table_bytes;  // --max-table-bytes, empty: LoadOptions default
+  TableLoadFlags load;  // --max-table-bytes, --untrusted
   std::string layout;
   std::string noise;
   std::string filter;
@@ -116,7 +116,7 @@ std::unique_ptr<Source> ResolveTable(const DpCli& o, bool case5) {
   if (std::unique_ptr<Source> limited = ResolveLimited(o, case5)) return limited;
   auto src = std::make_unique<Source>();
   if (!o.table.empty()) {
-    src->table = LoadTable(o.table, TableLoadOptions(o.max_table_bytes));
+    src->table = LoadTable(o.table, TableLoadOptions(o.load));
     if (!o.layout.empty()) {
       const Layout layout = LoadLayout(o.layout);
       const std::string hash = LayoutSha256(layout);
@@ -276,7 +276,7 @@ void AddSimulateDpCommand(CLI::App& simulate, Status* /*status*/) {
   sub->add_flag("--all", o->all, "Run cases 1-4 (with --out: DIR/case1..case4 and DIR/summary.json)");
   sub->add_option("--allocator", o->allocator, "Override the case's allocator")->check(CLI::IsMember({"pinv", "lut", "qp"}));
   sub->add_option("--table", o->table, "HDF5 table (default: the built-in paper table)");
-  AddMaxTableBytesOption(sub, &o->max_table_bytes);
+  AddTableLoadOptions(sub, &o->load);
   sub->add_option("--layout", o->layout, "Layout YAML: checked against --table, or a table is generated from it");
   sub->add_option("--noise", o->noise, "Sensor signal on the measurements (default: on for cases 3, 4)")
       ->check(CLI::IsMember({"on", "off"}));

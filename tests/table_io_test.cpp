@@ -260,16 +260,13 @@ TEST(GenTableIo, FileFollowsFormatVersion2) {
     const hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
     if (a < 0) return std::string("<missing>");
     const hid_t type = H5Aget_type(a);
-    std::string value;
-    if (H5Tget_class(type) == H5T_STRING && H5Tis_variable_str(type) > 0) {
-      char* p = nullptr;
-      const hid_t mem = H5Tcopy(H5T_C_S1);
-      H5Tset_size(mem, H5T_VARIABLE);
-      H5Tset_cset(mem, H5Tget_cset(type));
-      H5Aread(a, mem, &p);
-      value = p != nullptr ? p : "";
-      H5free_memory(p);
-      H5Tclose(mem);
+    // Strings are fixed-length, NUL-terminated UTF-8 (no global heap: docs/formats.md#strings).
+    std::string value = "<not a fixed-length NUL-terminated UTF-8 string>";
+    if (H5Tget_class(type) == H5T_STRING && H5Tis_variable_str(type) == 0 && H5Tget_strpad(type) == H5T_STR_NULLTERM &&
+        H5Tget_cset(type) == H5T_CSET_UTF8) {
+      std::vector<char> buf(H5Tget_size(type) + 1, '\0');
+      H5Aread(a, type, buf.data());
+      value = buf.data();
     }
     H5Tclose(type);
     H5Aclose(a);

@@ -2,6 +2,7 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -21,6 +22,7 @@ class Handle {
     if (id_ >= 0) close_(id_);
   }
   Handle(const Handle&) = delete;
+  Handle(Handle&& other) noexcept : id_(other.id_), close_(other.close_) { other.id_ = -1; }
   Handle& operator=(const Handle&) = delete;
   hid_t get() const { return id_; }
   bool ok() const { return id_ >= 0; }
@@ -36,6 +38,13 @@ class Handle {
 };
 
 using Dims = std::vector<hsize_t>;
+
+// Half the entries of a chunk-index B-tree node (HDF5's "istore_k"; its default is 32).
+constexpr unsigned kChunkIndexK = 2;
+
+// Longest string attribute the loader reads (bytes, terminator included); the tools write a few
+// hundred at most (a layout's description).
+constexpr size_t kMaxAttributeStringBytes = size_t{1} << 20;
 
 std::uint64_t SaturatingMultiply(std::uint64_t a, std::uint64_t b) {
   if (a != 0 && b > std::numeric_limits<std::uint64_t>::max() / a) return std::numeric_limits<std::uint64_t>::max();
@@ -85,6 +94,10 @@ class Writer {
     Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
     // No modification times anywhere: the same table gives the same bytes.
     Check(H5Pset_obj_track_times(fcpl.get(), 0), "file properties");
+    // Chunk-index B-tree nodes of 2 * kChunkIndexK entries instead of HDF5's 64: a node is written at
+    // full size however few chunks it holds, and at 64 entries the index was three quarters of a
+    // small table's bytes. Readable by every HDF5 since 1.6 (superblock version 1).
+    Check(H5Pset_istore_k(fcpl.get(), kChunkIndexK), "file properties");
     file_.reset(H5Fcreate(temp.c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT));
     if (!file_.ok()) throw std::runtime_error(target_ + ": cannot create HDF5 file " + temp + " (" + Hdf5Reason() + ")");
   }
@@ -105,14 +118,22 @@ class Writer {
     if (!g.ok()) throw std::runtime_error(target_ + ": cannot create group " + name);
   }
 
-  void StringAttribute(hid_t obj, const char* name, const std::string& value) {
+  // Strings are fixed-length (NUL-terminated UTF-8, the longest value's length + 1): a
+  // variable-length string lives in HDF5's global heap, whose reader in HDF5 1.10 a crafted file can
+  // make read out of bounds (docs/formats.md#strings). Every reader of this format reads both kinds.
+  Handle FixedStringType(size_t longest, const char* name) const {
     Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-    Check(H5Tset_size(type.get(), H5T_VARIABLE), name);
+    Check(H5Tset_size(type.get(), longest + 1), name);
+    Check(H5Tset_strpad(type.get(), H5T_STR_NULLTERM), name);
     Check(H5Tset_cset(type.get(), H5T_CSET_UTF8), name);
+    return type;
+  }
+
+  void StringAttribute(hid_t obj, const char* name, const std::string& value) {
+    Handle type = FixedStringType(value.size(), name);
     Handle space(H5Screate(H5S_SCALAR), H5Sclose);
     Handle attr(H5Acreate2(obj, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-    const char* p = value.c_str();
-    Check(attr.ok() ? H5Awrite(attr.get(), type.get(), &p) : -1, name);
+    Check(attr.ok() ? H5Awrite(attr.get(), type.get(), value.c_str()) : -1, name);
   }
 
   void IntAttribute(hid_t obj, const char* name, int value) {
@@ -139,17 +160,18 @@ class Writer {
   }
 
   void Strings(const char* name, const std::vector<std::string>& values) {
-    Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-    Check(H5Tset_size(type.get(), H5T_VARIABLE), name);
-    Check(H5Tset_cset(type.get(), H5T_CSET_UTF8), name);
+    size_t longest = 0;
+    for (const auto& v : values) longest = std::max(longest, v.size());
+    Handle type = FixedStringType(longest, name);
+    const size_t width = longest + 1;
+    std::vector<char> packed(values.size() * width, '\0');
+    for (size_t k = 0; k < values.size(); ++k) std::copy(values[k].begin(), values[k].end(), packed.begin() + k * width);
     const Dims dims = {values.size()};
     Handle space(H5Screate_simple(1, dims.data(), nullptr), H5Sclose);
     Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
     Check(H5Pset_obj_track_times(dcpl.get(), 0), name);
     Handle ds(H5Dcreate2(file(), name, type.get(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
-    std::vector<const char*> ptrs;
-    for (const auto& v : values) ptrs.push_back(v.c_str());
-    Check(ds.ok() ? H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()) : -1, name);
+    Check(ds.ok() ? H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, packed.data()) : -1, name);
   }
 
   void Close() {
@@ -167,7 +189,8 @@ class Writer {
 
 class Reader {
  public:
-  Reader(const std::string& path, std::uint64_t max_bytes) : path_(path), max_bytes_(max_bytes), file_(-1, H5Fclose) {
+  Reader(const std::string& path, const LoadOptions& options)
+      : path_(path), max_bytes_(options.max_bytes), untrusted_(options.untrusted), file_(-1, H5Fclose) {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     if (H5Fis_hdf5(path.c_str()) <= 0) {
       Fail("", "not an HDF5 file (missing, unreadable, truncated or corrupted)");
@@ -190,7 +213,7 @@ class Reader {
     Handle type(H5Aget_type(attr.get()), H5Tclose);
     if (H5Tget_class(type.get()) != H5T_STRING) Fail(where + "attribute '" + name + "'", "must be a string");
     std::string value;
-    if (H5Tis_variable_str(type.get()) > 0) {
+    if (IsVariableString(where + "attribute '" + name + "'", type.get())) {
       Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
       H5Tset_size(mem.get(), H5T_VARIABLE);
       H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
@@ -200,11 +223,27 @@ class Reader {
       H5free_memory(p);
     } else {
       const size_t size = H5Tget_size(type.get());
+      if (size == 0 || size > kMaxAttributeStringBytes) {
+        Fail(where + "attribute '" + name + "'", "declares a string of " + std::to_string(size) + " bytes, must be 1 to " +
+                                                     std::to_string(kMaxAttributeStringBytes));
+      }
       std::vector<char> buf(size + 1, '\0');
       if (H5Aread(attr.get(), type.get(), buf.data()) < 0) Fail(where + "attribute '" + name + "'", "cannot be read");
       value.assign(buf.data());
     }
     return value;
+  }
+
+  // Whether a string type is variable-length; refused (before HDF5 reads the value) when untrusted.
+  bool IsVariableString(const std::string& object, hid_t type) const {
+    const htri_t variable = H5Tis_variable_str(type);
+    if (variable < 0) Fail(object, "has an unreadable string type");
+    if (variable > 0 && untrusted_) {
+      Fail(object, "is a variable-length string, refused with --untrusted (LoadOptions::untrusted): HDF5 reads "
+                   "those through its global heap, which a crafted file can make read out of bounds; a table "
+                   "written by an older thrustlut has them: load it without --untrusted only if you trust it");
+    }
+    return variable > 0;
   }
 
   bool HasAttribute(const char* name) const { return H5Aexists(file_.get(), name) > 0; }
@@ -260,12 +299,79 @@ class Reader {
                    " bytes: raise it with --max-table-bytes (LoadOptions::max_bytes) if the file is trusted");
   }
 
+  // The storage must be what a table writer produces, checked before HDF5 reads any data: HDF5
+  // 1.10 sizes its chunk buffers from what the file claims, so a corrupted layout message or chunk
+  // index (a chunk larger than the dataset, a chunk shorter than its shape) makes it read or
+  // allocate out of bounds inside H5Dread. Contiguous storage must hold exactly the declared
+  // shape; chunked storage needs chunk dimensions within the dataset's, no filter but Fletcher-32,
+  // and every stored chunk exactly its shape's bytes (+ 4 for the checksum). Compact storage is
+  // refused (no writer of this format uses it).
+  void CheckStorage(const std::string& name, Handle& ds, size_t element, const Dims& dims) const {
+    Handle dcpl(H5Dget_create_plist(ds.get()), H5Pclose);
+    if (!dcpl.ok()) Fail(name, "has unreadable creation properties (corrupted file?)");
+    std::uint64_t bytes = element;
+    for (hsize_t d : dims) bytes = SaturatingMultiply(bytes, d);
+    const H5D_layout_t layout = H5Pget_layout(dcpl.get());
+    if (layout == H5D_CONTIGUOUS) {
+      const std::uint64_t stored = H5Dget_storage_size(ds.get());
+      if (stored != bytes) {
+        Fail(name, "stores " + std::to_string(stored) + " bytes, its shape needs " + std::to_string(bytes) +
+                       " (corrupted file?)");
+      }
+      return;
+    }
+    if (layout != H5D_CHUNKED) Fail(name, "has a storage layout other than contiguous or chunked (corrupted file?)");
+    const int rank = static_cast<int>(dims.size());
+    if (rank == 0 || H5Pget_chunk(dcpl.get(), 0, nullptr) != rank) Fail(name, "has a chunk shape of the wrong rank");
+    Dims chunk(dims.size());
+    H5Pget_chunk(dcpl.get(), rank, chunk.data());
+    std::uint64_t chunk_bytes = element, chunks = 1;
+    for (int k = 0; k < rank; ++k) {
+      if (chunk[k] == 0 || chunk[k] > std::max<hsize_t>(dims[k], 1)) {
+        Fail(name, "chunk shape " + DimsText(chunk) + " must lie within the shape " + DimsText(dims) + " (corrupted file?)");
+      }
+      chunk_bytes = SaturatingMultiply(chunk_bytes, chunk[k]);
+      chunks = SaturatingMultiply(chunks, (dims[k] + chunk[k] - 1) / chunk[k]);
+    }
+    std::uint64_t overhead = 0;
+    const int filters = H5Pget_nfilters(dcpl.get());
+    for (int f = 0; f < filters; ++f) {
+      unsigned flags = 0;
+      size_t nvalues = 0;
+      const H5Z_filter_t id = H5Pget_filter2(dcpl.get(), static_cast<unsigned>(f), &flags, &nvalues, nullptr, 0,
+                                             nullptr, nullptr);
+      if (id != H5Z_FILTER_FLETCHER32 || overhead != 0) Fail(name, "has a filter other than one Fletcher-32 checksum");
+      overhead = 4;
+    }
+    if (filters < 0) Fail(name, "has an unreadable filter pipeline (corrupted file?)");
+    Handle space(H5Dget_space(ds.get()), H5Sclose);
+    hsize_t stored_chunks = 0;
+    if (H5Dget_num_chunks(ds.get(), space.get(), &stored_chunks) < 0) Fail(name, "has an unreadable chunk index");
+    if (stored_chunks != chunks) {
+      Fail(name, "stores " + std::to_string(stored_chunks) + " chunks of " + DimsText(chunk) + ", its shape " +
+                     DimsText(dims) + " has " + std::to_string(chunks) + " (truncated or corrupted file)");
+    }
+    for (hsize_t c = 0; c < stored_chunks; ++c) {
+      unsigned mask = 0;
+      haddr_t address = 0;
+      hsize_t size = 0;
+      if (H5Dget_chunk_info(ds.get(), space.get(), c, nullptr, &mask, &address, &size) < 0) {
+        Fail(name, "has an unreadable chunk index");
+      }
+      if (size != chunk_bytes + overhead || mask != 0) {
+        Fail(name, "chunk " + std::to_string(c) + " stores " + std::to_string(size) + " bytes, its shape " +
+                       DimsText(chunk) + " needs " + std::to_string(chunk_bytes + overhead) + " (corrupted chunk index)");
+      }
+    }
+  }
+
   template <typename T>
   std::vector<T> Read(const std::string& name, Handle& ds, hid_t mem_type, const Dims& dims) const {
     std::uint64_t count = 1;
     for (hsize_t d : dims) count = SaturatingMultiply(count, d);
     RequireWithinLimit(name, "declares " + DimsText(dims) + " elements of " + std::to_string(sizeof(T)) + " bytes",
                        SaturatingMultiply(count, sizeof(T)));
+    CheckStorage(name, ds, sizeof(T), dims);
     std::vector<T> v(static_cast<size_t>(count));
     if (count > 0 && H5Dread(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0) {
       Fail(name, "cannot be read (checksum mismatch: the file is corrupted or truncated)");
@@ -309,7 +415,7 @@ class Reader {
     ExpectShape(name, got, want, why);
     Handle type(H5Dget_type(ds.get()), H5Tclose);
     std::vector<std::string> out;
-    if (H5Tis_variable_str(type.get()) > 0) {
+    if (IsVariableString(name, type.get())) {
       Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
       H5Tset_size(mem.get(), H5T_VARIABLE);
       H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
@@ -324,6 +430,9 @@ class Reader {
     } else {
       const size_t size = H5Tget_size(type.get());
       const size_t n = got.empty() ? 0 : got[0];
+      RequireWithinLimit(name, "declares " + DimsText(got) + " strings of " + std::to_string(size) + " bytes",
+                         SaturatingMultiply(n, size));
+      CheckStorage(name, ds, size, got);
       std::vector<char> buf(size * n, '\0');
       if (n > 0 && H5Dread(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0) {
         Fail(name, "cannot be read");
@@ -336,6 +445,7 @@ class Reader {
  private:
   std::string path_;
   std::uint64_t max_bytes_;
+  bool untrusted_;
   Handle file_;
 };
 
@@ -563,7 +673,7 @@ bool LoadOptions::IsValid(std::string* why) const {
 Table LoadTable(const std::string& path, const LoadOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("LoadOptions: " + why);
-  Reader r(path, options.max_bytes);
+  Reader r(path, options);
   const std::string format = r.StringAttribute("format");
   if (format != kTableFormatName) {
     r.Fail("attribute 'format'", "is '" + format + "', must be '" + kTableFormatName + "' (not a thrustlut table)");
@@ -699,6 +809,8 @@ Table LoadTable(const std::string& path, const LoadOptions& options) {
       if (!((*v)[i] > (*v)[i - 1])) r.Fail(name, "must be strictly increasing (element " + std::to_string(i) + ")");
     }
     if (!(v->front() < 0.0 && v->back() > 0.0)) r.Fail(name, "range must contain 0 inside (min < 0 < max)");
+    // As the runtime view requires: every difference of axis values (cell widths) stays finite.
+    if (!std::isfinite(v->back() - v->front())) r.Fail(name, "span max - min must be finite");
   }
   t.layout.grid.X = AxisOf(t.axis_x);
   t.layout.grid.Y = AxisOf(t.axis_y);

@@ -37,10 +37,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (f == nullptr) std::abort();
   if (size > 0 && std::fwrite(data, 1, size, f) != size) std::abort();
   if (std::fclose(f) != 0) std::abort();
+  // As for a file from elsewhere (check --untrusted): variable-length strings are refused before
+  // HDF5 reads them (its global-heap reader is unsafe on crafted files). The array limit is lowered
+  // from 4 GiB to 64 MiB so that a lying shape is refused without allocating gigabytes (the seeds need
+  // under 100 KiB; the limit logic itself is what table_io_test checks).
+  thrustlut::LoadOptions options;
+  options.untrusted = true;
+  options.max_bytes = std::uint64_t{64} << 20;
   thrustlut::Table table;
   bool refused = false;
   try {
-    table = thrustlut::LoadTable(path);
+    table = thrustlut::LoadTable(path, options);
   } catch (const thrustlut::InputError&) {
     refused = true;  // with a message
   }

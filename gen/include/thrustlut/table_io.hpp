@@ -20,6 +20,12 @@ struct LoadOptions {
   /// Most bytes LoadTable may allocate for a file's arrays, computed from the declared dataset
   /// shapes before anything is read (bytes; > 0). The CLI sets it with --max-table-bytes.
   std::uint64_t max_bytes = kDefaultMaxTableBytes;
+  /// The file comes from elsewhere: refuse what HDF5 1.10 is known to read unsafely from a crafted
+  /// file before HDF5 reads it. Today that is variable-length strings, which HDF5 reads through its
+  /// global heap (an out-of-bounds read and an endless loop there, docs/formats.md#strings). Tables
+  /// written by this version use fixed-length strings and load either way; older files (whose
+  /// strings are variable-length) load only without it. The CLI sets it with --untrusted.
+  bool untrusted = false;
   /// Names the violated rule in *why (if not null) and returns false when an option is invalid.
   bool IsValid(std::string* why) const;
 };
