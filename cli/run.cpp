@@ -84,13 +84,16 @@ void AddTableLoadOptions(CLI::App* sub, TableLoadFlags* flags) {
                   "default 4G), checked before anything is allocated");
   sub->add_flag("--untrusted", flags->untrusted,
                 "The table comes from elsewhere: refuse variable-length strings before HDF5 reads them (HDF5 "
-                "1.10 reads them unsafely from crafted files); tables from older thrustlut versions have them");
+                "1.10 reads them unsafely from crafted files; tables from older thrustlut versions have them), "
+                "and read the file first in a child process with a 60 s limit, so that a crash or hang inside "
+                "HDF5 becomes a refusal");
 }
 
 LoadOptions TableLoadOptions(const TableLoadFlags& flags) {
   LoadOptions options;
   if (!flags.max_table_bytes.empty()) options.max_bytes = ParseByteSize(flags.max_table_bytes, "--max-table-bytes");
   options.untrusted = flags.untrusted;
+  options.isolate = flags.untrusted;
   return options;
 }
 

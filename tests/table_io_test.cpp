@@ -637,6 +637,36 @@ std::vector<Breakage> Breakages() {
                },
                {"/grid/X", "declares [137438953472] elements of 8 bytes", "more than the loader's limit of 4294967296",
                 "--max-table-bytes"}});
+  // The storage checks made before HDF5 reads a dataset (HDF5 1.10 sizes its chunk buffers from
+  // what the file claims): a filter the writer never uses, and a chunk shorter than its shape.
+  v.push_back({"DeflateFilter",
+               [](const std::string& p) {
+                 H5File f(p);
+                 const std::vector<double> m = f.Read<double>("/allocation/P", H5T_NATIVE_DOUBLE);
+                 f.Delete("/allocation/P");
+                 const hsize_t dims[2] = {8, 3};
+                 const hid_t space = H5Screate_simple(2, dims, nullptr);
+                 const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+                 H5Pset_chunk(dcpl, 2, dims);
+                 H5Pset_deflate(dcpl, 6);
+                 const hid_t ds = H5Dcreate2(f.id(), "/allocation/P", H5T_IEEE_F64LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+                 ASSERT_GE(H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, m.data()), 0);
+                 H5Dclose(ds);
+                 H5Pclose(dcpl);
+                 H5Sclose(space);
+               },
+               {"/allocation/P", "a filter other than one Fletcher-32 checksum"}});
+  v.push_back({"ChunkShorterThanItsShape",
+               [](const std::string& p) {
+                 H5File f(p);
+                 // The raw chunk of /allocation/P (8 x 3 doubles + checksum), written 8 bytes short.
+                 const std::vector<char> raw(8 * 3 * 8 + 4 - 8, 0);
+                 const hid_t ds = H5Dopen2(f.id(), "/allocation/P", H5P_DEFAULT);
+                 const hsize_t origin[2] = {0, 0};
+                 ASSERT_GE(H5Dwrite_chunk(ds, H5P_DEFAULT, 0, origin, raw.size(), raw.data()), 0);
+                 H5Dclose(ds);
+               },
+               {"/allocation/P", "chunk 0 stores 188 bytes, its shape [8][3] needs 196", "corrupted chunk index"}});
   return v;
 }
 
@@ -718,6 +748,142 @@ TEST(GenTableIo, CheckAndAllocateTakeMaxTableBytes) {
   const test::CommandResult bad = test::Run(Q(test::Exe()) + " check " + Q(QUAD_H5) + " --max-table-bytes lots");
   EXPECT_EQ(bad.exit_code, 2) << bad.out << bad.err;
   EXPECT_NE(bad.err.find("--max-table-bytes = 'lots'"), std::string::npos) << bad.err;
+}
+
+// Fixed-length strings in every file written; variable-length ones (older files, other writers)
+// still load by default and are refused, before HDF5 reads them, with LoadOptions::untrusted.
+TEST(GenTableIo, UntrustedRefusesVariableLengthStringsBeforeReadingThem) {
+  LoadOptions untrusted;
+  untrusted.untrusted = true;
+  EXPECT_EQ(LoadTable(QUAD_H5, untrusted).nodes(), LoadTable(QUAD_H5).nodes()) << "a table written now loads";
+  TempDir dir;
+  const std::string path = dir / "vlen.h5";
+  CopyFile(QUAD_H5, path);
+  H5File(path).SetStringAttribute("generator", "thrustlut 0.1.0");  // variable-length, as older writers
+  EXPECT_EQ(LoadTable(path).generator, "thrustlut 0.1.0") << "the default loader reads variable-length strings";
+  try {
+    LoadTable(path, untrusted);
+    ADD_FAILURE() << "a variable-length string was read with untrusted";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    for (const std::string& want : {path + ": attribute 'generator': is a variable-length string", std::string("--untrusted")}) {
+      EXPECT_NE(what.find(want), std::string::npos) << "want '" << want << "' in: " << what;
+    }
+  }
+  const std::string v1 = std::string(THRUSTLUT_SOURCE_DIR) + "/tests/data/v1/quad-azimuth-7.h5";
+  EXPECT_GT(LoadTable(v1).nodes(), 0);
+  const test::CommandResult c = test::Run(Q(test::Exe()) + " check " + Q(v1) + " --untrusted");
+  EXPECT_EQ(c.exit_code, 2) << c.out << c.err;
+  EXPECT_NE(c.err.find("attribute 'format': is a variable-length string"), std::string::npos) << c.err;
+}
+
+TEST(GenTableIo, WriterUsesSmallChunkIndexNodesAndFixedStrings) {
+  const hid_t f = H5Fopen(QUAD_H5, H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hid_t fcpl = H5Fget_create_plist(f);
+  unsigned k = 0;
+  ASSERT_GE(H5Pget_istore_k(fcpl, &k), 0);
+  EXPECT_EQ(k, 2u) << "chunk-index B-tree nodes hold 2k entries, written at full size";
+  H5Pclose(fcpl);
+  const hid_t ds = H5Dopen2(f, "/layout/names", H5P_DEFAULT);
+  const hid_t type = H5Dget_type(ds);
+  EXPECT_EQ(H5Tis_variable_str(type), 0) << "/layout/names must be fixed-length strings";
+  H5Tclose(type);
+  H5Dclose(ds);
+  H5Fclose(f);
+}
+
+// Inputs the table_loader fuzzer found (tests/fuzz/corpus/table_loader/regression-*): each is refused
+// with its reason, before HDF5 reads past a buffer (chunk) or the view would refuse it (axis).
+TEST(GenTableIo, FuzzerFindingsAreRefused) {
+  const std::string corpus = std::string(THRUSTLUT_SOURCE_DIR) + "/tests/fuzz/corpus/table_loader/";
+  const std::pair<const char*, const char*> cases[] = {
+      {"regression-chunk-larger-than-dataset", "/table/T: chunk shape [1][3][32771][8] must lie within the shape [3][3][3][8]"},
+      {"regression-axis-span-overflow", "span max - min must be finite"}};
+  for (const auto& [file, want] : cases) {
+    LoadOptions untrusted;
+    untrusted.untrusted = true;
+    for (const LoadOptions& o : {LoadOptions(), untrusted}) {
+      try {
+        LoadTable(corpus + file, o);
+        ADD_FAILURE() << file << " loaded";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << file << ": " << e.what();
+      }
+    }
+  }
+}
+
+TEST(GenTableIo, ContiguousDatasetsOfTheRightSizeLoad) {
+  // Another writer (h5py, MATLAB) may store datasets contiguous and without checksums.
+  TempDir dir;
+  const std::string path = dir / "contiguous.h5";
+  CopyFile(QUAD_H5, path);
+  {
+    H5File f(path);
+    const std::vector<double> p = f.Read<double>("/allocation/P", H5T_NATIVE_DOUBLE);
+    f.Replace("/allocation/P", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {8, 3}, p.data());
+  }
+  EXPECT_EQ(LoadError(path), "");
+}
+
+// The isolated reader (LoadOptions::isolate, part of --untrusted): a child process loads first.
+LoadOptions Isolated(double seconds = 60.0) {
+  LoadOptions o;
+  o.isolate = true;
+  o.isolate_seconds = seconds;
+  return o;
+}
+
+std::string LoadError(const std::string& path, const LoadOptions& options) {
+  try {
+    LoadTable(path, options);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(GenTableIo, IsolatedReaderLoadsTheSameTable) {
+  const Table direct = LoadTable(QUAD_H5);
+  const Table isolated = LoadTable(QUAD_H5, Isolated());
+  EXPECT_EQ(isolated.nodes(), direct.nodes());
+  EXPECT_EQ(isolated.T, direct.T);
+  EXPECT_EQ(isolated.layout_sha256, direct.layout_sha256);
+  LoadOptions bad = Isolated(0.0);
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("isolate_seconds = 0"), std::string::npos) << why;
+}
+
+// Every broken file of the refusal list gets the same message from both readers.
+TEST(GenTableIo, IsolatedReaderRefusesWithTheDirectReadersMessages) {
+  TempDir dir;
+  for (const Breakage& b : Breakages()) {
+    const std::string path = dir / "broken.h5";
+    CopyFile(QUAD_H5, path);
+    b.apply(path);
+    EXPECT_EQ(LoadError(path, Isolated()), LoadError(path)) << b.name;
+  }
+  EXPECT_EQ(LoadError("/nonexistent/t.h5", Isolated()), LoadError("/nonexistent/t.h5"));
+}
+
+// Two files that HDF5 1.10.8 itself cannot read (tests/fuzz/hdf5-findings/): one crashes it
+// (SIGSEGV in a release build; under ASan the child reports and aborts), one makes it loop for
+// ever. Loaded in this process they would end the test; isolated, each is an InputError.
+TEST(GenTableIo, IsolatedReaderTurnsHdf5CrashesAndHangsIntoRefusals) {
+  const std::string findings = std::string(THRUSTLUT_SOURCE_DIR) + "/tests/fuzz/hdf5-findings/";
+  const std::string crash = LoadError(findings + "h5hg-read-vlen-attribute", Isolated());
+  EXPECT_NE(crash.find("crashed the isolated reader"), std::string::npos) << crash;
+  EXPECT_EQ(crash.rfind(findings, 0), 0u) << "the message starts with the file: " << crash;
+  const std::string hang = LoadError(findings + "h5hg-protect-hang-vlen-attribute", Isolated(2.0));
+  EXPECT_NE(hang.find("did not finish reading the file within 2 s"), std::string::npos) << hang;
+  // --untrusted refuses both before HDF5 reads their variable-length strings.
+  for (const char* f : {"h5hg-read-vlen-attribute", "h5hg-protect-hang-vlen-attribute"}) {
+    const test::CommandResult c = test::Run(Q(test::Exe()) + " check " + Q(findings + f) + " --untrusted");
+    EXPECT_EQ(c.exit_code, 2) << f << c.out << c.err;
+    EXPECT_NE(c.err.find("variable-length string"), std::string::npos) << f << c.err;
+  }
 }
 
 TEST(GenTableIo, MissingFileIsRefusedWithItsName) {

@@ -2,8 +2,20 @@
 
 #include <hdf5.h>
 
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -189,14 +201,36 @@ class Writer {
 
 class Reader {
  public:
-  Reader(const std::string& path, const LoadOptions& options)
+  // Reads the file `path`, or (image not null) the file's bytes already in memory, named `path`.
+  Reader(const std::string& path, const LoadOptions& options, const std::string* image = nullptr)
       : path_(path), max_bytes_(options.max_bytes), untrusted_(options.untrusted), file_(-1, H5Fclose) {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-    if (H5Fis_hdf5(path.c_str()) <= 0) {
-      Fail("", "not an HDF5 file (missing, unreadable, truncated or corrupted)");
+    if (image == nullptr) {
+      if (H5Fis_hdf5(path.c_str()) <= 0) Fail("", kNotHdf5);
+      file_.reset(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
+    } else {
+      if (!HasHdf5Signature(*image)) Fail("", kNotHdf5);
+      // The core driver on a copy of the image: HDF5 reads memory, never the file again.
+      Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+      if (H5Pset_fapl_core(fapl.get(), size_t{1} << 20, 0) < 0 ||
+          H5Pset_file_image(fapl.get(), const_cast<char*>(image->data()), image->size()) < 0) {
+        Fail("", "cannot hand the file's bytes to HDF5");
+      }
+      // HDF5's core driver refuses an image whose name exists on disk: a path below /dev/null cannot.
+      file_.reset(H5Fopen("/dev/null/thrustlut-table-image", H5F_ACC_RDONLY, fapl.get()));
     }
-    file_.reset(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
     if (!file_.ok()) Fail("", "cannot open as HDF5 (truncated or corrupted file?)");
+  }
+
+  static constexpr const char* kNotHdf5 = "not an HDF5 file (missing, unreadable, truncated or corrupted)";
+
+  // HDF5's signature at offset 0, 512, 1024, 2048, ... (after a user block), as H5Fis_hdf5 looks.
+  static bool HasHdf5Signature(const std::string& bytes) {
+    static const char kSignature[8] = {'\211', 'H', 'D', 'F', '\r', '\n', '\032', '\n'};
+    for (size_t at = 0; at + 8 <= bytes.size(); at = at == 0 ? 512 : 2 * at) {
+      if (std::memcmp(bytes.data() + at, kSignature, 8) == 0) return true;
+    }
+    return false;
   }
 
   [[noreturn]] void Fail(const std::string& object, const std::string& what) const {
@@ -667,13 +701,143 @@ bool LoadOptions::IsValid(std::string* why) const {
     if (why != nullptr) *why = "max_bytes = 0 must be > 0";
     return false;
   }
+  if (!(isolate_seconds > 0.0) || !(isolate_seconds <= 86400.0)) {
+    if (why != nullptr) *why = "isolate_seconds = " + std::to_string(isolate_seconds) + " must be in (0, 86400]";
+    return false;
+  }
   return true;
 }
+
+namespace {
+
+// The whole file in memory, for the isolated reader (both processes read these bytes, never the
+// file again). Refused beyond the loader's limit: a table file is about the size of its arrays.
+std::string ReadWholeFile(const std::string& path, std::uint64_t limit) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) throw InputError(path + ": " + Reader::kNotHdf5);
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw InputError(path + ": cannot read the file");
+  if (static_cast<std::uint64_t>(size) > limit) {
+    throw InputError(path + ": the file has " + std::to_string(size) + " bytes, more than the loader's limit of " +
+                     std::to_string(limit) + " bytes: raise it with --max-table-bytes (LoadOptions::max_bytes) if the file is trusted");
+  }
+  std::string bytes(static_cast<size_t>(size), '\0');
+  in.seekg(0);
+  if (size > 0 && !in.read(bytes.data(), size)) throw InputError(path + ": cannot read the file");
+  return bytes;
+}
+
+// Writes all of `text` to fd, ignoring failures (the reader then sees a shorter message).
+void WriteAll(int fd, const std::string& text) {
+  size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n <= 0 && errno != EINTR) return;
+    if (n > 0) done += static_cast<size_t>(n);
+  }
+}
+
+Table LoadTableFrom(const std::string& path, const LoadOptions& options, const std::string* image);
+
+// The isolated reader (LoadOptions::isolate): a child process (fork) loads the image first, under
+// a time limit, and reports through a pipe. A crash or an endless loop inside HDF5 then ends only
+// the child, and becomes a refusal. Only when the child loaded the table does this process load
+// the same bytes the same way (HDF5 is deterministic: the same calls on the same bytes).
+// The child's exit statuses besides 0 (loaded): refused (the InputError's text follows on the pipe),
+// failed otherwise (another exception's text). Anything else is a crash.
+constexpr int kChildRefused = 97;
+constexpr int kChildFailed = 98;
+
+void ProbeInChild(const std::string& path, const LoadOptions& options, const std::string& image) {
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(path + ": cannot create a pipe for the isolated reader");
+  std::fflush(nullptr);  // nothing buffered twice
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    throw std::runtime_error(path + ": cannot fork the isolated reader (" + std::strerror(errno) + ")");
+  }
+  if (pid == 0) {  // the child: load, report, _exit (no atexit handlers, no flushing of the parent's streams)
+    ::close(fds[0]);
+    const struct rlimit no_core = {0, 0};
+    ::setrlimit(RLIMIT_CORE, &no_core);
+    int code = 0;
+    try {
+      LoadTableFrom(path, options, &image);
+    } catch (const InputError& e) {
+      WriteAll(fds[1], e.what());
+      code = kChildRefused;
+    } catch (const std::exception& e) {
+      WriteAll(fds[1], e.what());
+      code = kChildFailed;
+    } catch (...) {
+      code = kChildFailed;
+    }
+    ::_exit(code);
+  }
+  ::close(fds[1]);
+  std::string message;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(options.isolate_seconds);
+  bool timed_out = false;
+  while (true) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) {
+      timed_out = true;
+      break;
+    }
+    struct pollfd p = {fds[0], POLLIN, 0};
+    const int ready = ::poll(&p, 1, static_cast<int>(std::min<long long>(left.count(), 1000)));
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready <= 0) continue;
+    char buf[4096];
+    const ssize_t n = ::read(fds[0], buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;  // EOF: the child has exited (or closed the pipe)
+    if (message.size() < 65536) message.append(buf, static_cast<size_t>(n));
+  }
+  ::close(fds[0]);
+  if (timed_out) {
+    // SIGABRT first, so that a sanitizer in the child prints where it was; then SIGKILL.
+    ::kill(pid, SIGABRT);
+    for (int i = 0; i < 50 && ::waitpid(pid, nullptr, WNOHANG) == 0; ++i) ::usleep(100000);
+    ::kill(pid, SIGKILL);
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (timed_out) {
+    std::ostringstream s;
+    s << path << ": HDF5 did not finish reading the file within " << options.isolate_seconds
+      << " s in the isolated reader (--untrusted): the file is corrupted or crafted; refused";
+    throw InputError(s.str());
+  }
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (code == 0) return;
+  if (code == kChildRefused) throw InputError(message);
+  if (code == kChildFailed) throw std::runtime_error(message.empty() ? path + ": the isolated reader failed" : message);
+  // A signal, or another exit status (a sanitizer's, in an instrumented build).
+  const std::string how = WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) + ", " + ::strsignal(WTERMSIG(status))
+                                              : "exit status " + std::to_string(code);
+  throw InputError(path + ": reading the file crashed the isolated reader (--untrusted; " + how +
+                   "), inside HDF5: the file is corrupted or crafted; refused");
+}
+
+}  // namespace
 
 Table LoadTable(const std::string& path, const LoadOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("LoadOptions: " + why);
-  Reader r(path, options);
+  if (!options.isolate) return LoadTableFrom(path, options, nullptr);
+  const std::string image = ReadWholeFile(path, options.max_bytes);
+  ProbeInChild(path, options, image);
+  return LoadTableFrom(path, options, &image);
+}
+
+namespace {
+
+Table LoadTableFrom(const std::string& path, const LoadOptions& options, const std::string* image) {
+  Reader r(path, options, image);
   const std::string format = r.StringAttribute("format");
   if (format != kTableFormatName) {
     r.Fail("attribute 'format'", "is '" + format + "', must be '" + kTableFormatName + "' (not a thrustlut table)");
@@ -937,5 +1101,7 @@ Table LoadTable(const std::string& path, const LoadOptions& options) {
   t.SyncCoefficients();
   return t;
 }
+
+}  // namespace
 
 }  // namespace thrustlut

@@ -15,13 +15,20 @@ set(_fuzz_env
 # thrustlut_add_fuzzer(TARGET LIBS ... [DICT file] [ASAN extra-options]): fuzz_<TARGET> and its
 # ctest fuzz_smoke.<TARGET>.
 function(thrustlut_add_fuzzer TARGET)
-  cmake_parse_arguments(PARSE_ARGV 1 ARG "" "DICT;ASAN;RUNS" "LIBS")
+  cmake_parse_arguments(PARSE_ARGV 1 ARG "" "DICT;ASAN;RUNS;SOURCE;CORPUS" "LIBS;DEFINES;FLAGS")
   if(NOT ARG_RUNS)
     set(ARG_RUNS ${THRUSTLUT_FUZZ_RUNS})
   endif()
   set(exe fuzz_${TARGET})
-  add_executable(${exe} ${exe}.cpp)
+  if(NOT ARG_CORPUS)
+    set(ARG_CORPUS ${TARGET})
+  endif()
+  if(NOT ARG_SOURCE)
+    set(ARG_SOURCE ${exe}.cpp)
+  endif()
+  add_executable(${exe} ${ARG_SOURCE})
   target_link_libraries(${exe} PRIVATE ${ARG_LIBS} thrustlut_warnings)
+  target_compile_definitions(${exe} PRIVATE ${ARG_DEFINES})
   target_link_options(${exe} PRIVATE -fsanitize=fuzzer)
   set(scratch ${CMAKE_CURRENT_BINARY_DIR}/smoke/${TARGET})
   set(dict "")
@@ -32,8 +39,8 @@ function(thrustlut_add_fuzzer TARGET)
   add_test(NAME fuzz_smoke.${TARGET}
            COMMAND sh -c "rm -rf '${scratch}' && mkdir -p '${scratch}' && exec \"$0\" \"$@\""
                    $<TARGET_FILE:${exe}> -seed=1 -runs=${ARG_RUNS} -max_total_time=120 -timeout=20
-                   -print_final_stats=1 ${dict} -artifact_prefix=${scratch}/
-                   ${scratch} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${TARGET})
+                   -print_final_stats=1 ${dict} ${ARG_FLAGS} -artifact_prefix=${scratch}/
+                   ${scratch} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${ARG_CORPUS})
   set(env ${_fuzz_env})
   if(ARG_ASAN)
     list(TRANSFORM env REPLACE "^ASAN_OPTIONS=(.*)" "ASAN_OPTIONS=\\1:${ARG_ASAN}")
@@ -44,8 +51,17 @@ endfunction()
 thrustlut_add_fuzzer(layout LIBS thrustlut_model DICT layout.dict)
 # The HDF5 library has no frame pointers: the slow unwinder gives the full stack of an allocation
 # inside it, which the leak suppressions (tests/sanitizers/lsan.supp) match by function.
-thrustlut_add_fuzzer(table_loader LIBS thrustlut_table_io thrustlut_runtime hdf5::hdf5 ASAN fast_unwind_on_malloc=0
+# HDF5 mallocs sizes read from the file and handles NULL as a read error (as with glibc):
+# allocator_may_return_null, and libFuzzer's malloc limit raised to ASan's largest allocation, let
+# it (scripts/fuzz explains). The isolated target's child is sent SIGABRT on a time-out:
+# handle_abort makes ASan print where it was.
+thrustlut_add_fuzzer(table_loader LIBS thrustlut_table_io thrustlut_runtime hdf5::hdf5
+                     ASAN fast_unwind_on_malloc=0:allocator_may_return_null=1 FLAGS -malloc_limit_mb=1048576
                      RUNS ${THRUSTLUT_FUZZ_LOADER_RUNS})
+thrustlut_add_fuzzer(table_loader_isolated SOURCE fuzz_table_loader.cpp CORPUS table_loader
+                     DEFINES THRUSTLUT_FUZZ_ISOLATED LIBS thrustlut_table_io thrustlut_runtime hdf5::hdf5
+                     ASAN fast_unwind_on_malloc=0:allocator_may_return_null=1:handle_abort=1
+                     FLAGS -malloc_limit_mb=1048576 RUNS ${THRUSTLUT_FUZZ_LOADER_RUNS})
 thrustlut_add_fuzzer(csv LIBS thrustlut_cli_csv DICT csv.dict)
 thrustlut_add_fuzzer(table_view LIBS thrustlut_runtime)
 

@@ -1,4 +1,14 @@
-// Fuzz target: bytes -> a temporary file -> the HDF5 table loader (thrustlut::LoadTable).
+// Fuzz targets: bytes -> a temporary file -> the HDF5 table loader (thrustlut::LoadTable).
+//
+// fuzz_table_loader loads in this process (LoadOptions::untrusted, not isolated): the fastest way to
+// exercise the loader's own code, where a crash inside HDF5 stops the run (scripts/fuzz-campaign
+// triages those and goes on). fuzz_table_loader_isolated (THRUSTLUT_FUZZ_ISOLATED) fuzzes what
+// `--untrusted` runs: LoadOptions::isolate, where HDF5 reads the file first in a child process. Its
+// contract is stronger: nothing may crash or hang this process, whatever HDF5 does. A sanitizer
+// report in the child is kept apart: the child writes it (ASan's report callback) to a file that
+// this process reads after the load; a report whose innermost frame outside the sanitizer runtime
+// and libc is in libhdf5 is HDF5's (counted, and the load was refused); any other is this
+// project's, and aborts the run as a finding.
 // A damaged file must be refused with an InputError naming the file and what is wrong; nothing else
 // may escape, crash, leak or trip a sanitizer. A file the loader accepts must give a TableView that
 // validates and allocates finite commands (the loader's checks imply the view's). Whether it
@@ -8,6 +18,7 @@
 // The HDF5 library reads the file; it is not instrumented, so the sanitizers check this project's
 // code and what HDF5 hands back to it. Seed corpus: tests/fuzz/corpus/table_loader/ (small real
 // tables of every fixture kind and format version, see tests/fuzz/make_seed_tables.sh).
+#include <pthread.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -24,15 +35,56 @@
 
 namespace {
 
-std::string TempPath() {
+std::string TempPath(const char* suffix) {
   const char* dir = std::getenv("TMPDIR");
-  return std::string(dir != nullptr && *dir != '\0' ? dir : "/tmp") + "/thrustlut-fuzz-" + std::to_string(getpid()) + ".h5";
+  return std::string(dir != nullptr && *dir != '\0' ? dir : "/tmp") + "/thrustlut-fuzz-" + std::to_string(getpid()) + suffix;
 }
+
+#ifdef THRUSTLUT_FUZZ_ISOLATED
+// Where a child's sanitizer report goes: set once, before any fork, so the child writes where the
+// parent reads.
+std::string& ReportPath() {
+  static std::string path = TempPath(".report");
+  return path;
+}
+
+extern "C" void __asan_set_error_report_callback(void (*callback)(const char*));
+extern "C" void __sanitizer_set_death_callback(void (*callback)(void));
+
+// In the child, libFuzzer's death callback would treat the child's crash as the fuzzer's own (write
+// a crash artifact, print final statistics): the child drops it and dies with its report only.
+void DropFuzzerDeathCallbackInChild() { __sanitizer_set_death_callback(nullptr); }
+
+void SaveReport(const char* report) {
+  if (std::FILE* f = std::fopen(ReportPath().c_str(), "w")) {
+    std::fputs(report, f);
+    std::fclose(f);
+  }
+}
+
+// The innermost stack frame of a sanitizer report that is not the sanitizer runtime, libFuzzer or
+// libc: whether it lies in libhdf5.
+bool InnermostFrameIsHdf5(const std::string& report) {
+  static const char* const kSkip[] = {"__interceptor_", "__asan", "__sanitizer", "__lsan", "__ubsan", "fuzzer::",
+                                      "libc.so", "sysdeps", "nptl", " in malloc ", " in calloc ", " in realloc ",
+                                      " in free ", " in memcpy ", " in memmove ", " in memset ", " in raise ", " in abort "};
+  size_t at = 0;
+  while ((at = report.find("    #", at)) != std::string::npos) {
+    const size_t end = report.find('\n', at);
+    const std::string line = report.substr(at, end == std::string::npos ? std::string::npos : end - at);
+    at = end == std::string::npos ? report.size() : end;
+    bool skip = false;
+    for (const char* k : kSkip) skip = skip || line.find(k) != std::string::npos;
+    if (!skip) return line.find("libhdf5") != std::string::npos;
+  }
+  return false;
+}
+#endif
 
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const std::string path = TempPath();
+  static const std::string path = TempPath(".h5");
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (f == nullptr) std::abort();
   if (size > 0 && std::fwrite(data, 1, size, f) != size) std::abort();
@@ -44,6 +96,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   thrustlut::LoadOptions options;
   options.untrusted = true;
   options.max_bytes = std::uint64_t{64} << 20;
+#ifdef THRUSTLUT_FUZZ_ISOLATED
+  static const bool installed = (__asan_set_error_report_callback(SaveReport), std::remove(ReportPath().c_str()),
+                                 pthread_atfork(nullptr, nullptr, DropFuzzerDeathCallbackInChild), true);
+  (void)installed;
+  options.isolate = true;
+  options.isolate_seconds = 10.0;  // under libFuzzer's -timeout=20
+#endif
   thrustlut::Table table;
   bool refused = false;
   try {
@@ -52,6 +111,24 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     refused = true;  // with a message
   }
   std::remove(path.c_str());
+#ifdef THRUSTLUT_FUZZ_ISOLATED
+  if (std::FILE* r = std::fopen(ReportPath().c_str(), "r")) {  // the child died with a sanitizer report
+    std::string report;
+    char buf[4096];
+    size_t n = 0;
+    while ((n = std::fread(buf, 1, sizeof buf, r)) > 0) report.append(buf, n);
+    std::fclose(r);
+    std::remove(ReportPath().c_str());
+    if (!InnermostFrameIsHdf5(report)) {
+      std::fprintf(stderr, "the isolated reader's child has a sanitizer report outside HDF5:\n%s\n", report.c_str());
+      std::abort();
+    }
+    if (!refused) {
+      std::fprintf(stderr, "the child crashed inside HDF5 but the load was not refused\n");
+      std::abort();
+    }
+  }
+#endif
   const ssize_t open = H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL);
   if (open != 0) {
     std::fprintf(stderr, "the loader left %ld HDF5 identifiers open\n", static_cast<long>(open));

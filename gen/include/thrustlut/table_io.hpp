@@ -26,6 +26,16 @@ struct LoadOptions {
   /// written by this version use fixed-length strings and load either way; older files (whose
   /// strings are variable-length) load only without it. The CLI sets it with --untrusted.
   bool untrusted = false;
+  /// Read the file first in a child process (fork), under a time limit of isolate_seconds: a crash
+  /// or an endless loop inside HDF5 on a crafted file then ends the child only and is refused with
+  /// an InputError ("crashed the isolated reader", "did not finish ... within"). When the child has
+  /// loaded the table, this process loads the same bytes (read into memory once, so the file
+  /// cannot change in between). Costs a fork and a second load. Forking is safe in a
+  /// single-threaded process (the CLI); a multi-threaded caller should load in a helper process.
+  /// The CLI's --untrusted sets both untrusted and isolate.
+  bool isolate = false;
+  /// Time limit of the isolated reader's child (seconds, in (0, 86400]).
+  double isolate_seconds = 60.0;
   /// Names the violated rule in *why (if not null) and returns false when an option is invalid.
   bool IsValid(std::string* why) const;
 };
