@@ -63,11 +63,13 @@ void SaveReport(const char* report) {
 }
 
 // The innermost stack frame of a sanitizer report that is not the sanitizer runtime, libFuzzer or
-// libc: whether it lies in libhdf5.
+// libc: whether it lies in libhdf5. The runtime, its interceptors (strdup, memcpy, ...) and
+// libFuzzer are linked into this executable without source lines ("(.../fuzz_table_loader_isolated+0x");
+// project code has its source line.
 bool InnermostFrameIsHdf5(const std::string& report) {
-  static const char* const kSkip[] = {"__interceptor_", "__asan", "__sanitizer", "__lsan", "__ubsan", "fuzzer::",
-                                      "libc.so", "sysdeps", "nptl", " in malloc ", " in calloc ", " in realloc ",
-                                      " in free ", " in memcpy ", " in memmove ", " in memset ", " in raise ", " in abort "};
+  static const char* const kSkip[] = {"/fuzz_table_loader_isolated+0x", "__interceptor_", "__asan", "__sanitizer",
+                                      "__lsan", "__ubsan", "fuzzer::", "libc.so", "sysdeps", "nptl", " in raise ",
+                                      " in abort "};
   size_t at = 0;
   while ((at = report.find("    #", at)) != std::string::npos) {
     const size_t end = report.find('\n', at);
