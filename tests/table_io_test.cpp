@@ -886,6 +886,26 @@ TEST(GenTableIo, IsolatedReaderTurnsHdf5CrashesAndHangsIntoRefusals) {
   }
 }
 
+// Every input known to crash or hang HDF5 1.10.8 itself (tests/fuzz/hdf5-findings/, the fuzzers'
+// findings inside the library) is refused by `check --untrusted`: exit 2 with the file's name,
+// never a signal or a hang; the two that crash it outright in every build are refused as crashes.
+TEST(GenTableIo, UntrustedRefusesEveryKnownHdf5Crasher) {
+  const std::string dir = std::string(THRUSTLUT_SOURCE_DIR) + "/tests/fuzz/hdf5-findings";
+  int files = 0;
+  for (const std::string& name : ListDir(dir)) {
+    if (name == "README.md") continue;
+    ++files;
+    const std::string path = dir + "/" + name;
+    const test::CommandResult c = test::Run("timeout 120 " + Q(test::Exe()) + " check " + Q(path) + " --untrusted");
+    EXPECT_EQ(c.exit_code, 2) << name << ": " << c.out << c.err;
+    EXPECT_EQ(c.err.rfind("thrustlut: error: " + path + ": ", 0), 0u) << name << ": " << c.err;
+    if (name.rfind("sigfpe-", 0) == 0 || name.rfind("sigsegv-", 0) == 0) {
+      EXPECT_NE(c.err.find("crashed the isolated reader"), std::string::npos) << name << ": " << c.err;
+    }
+  }
+  EXPECT_GE(files, 8);
+}
+
 TEST(GenTableIo, MissingFileIsRefusedWithItsName) {
   const std::string what = LoadError("/nonexistent/t.h5");
   EXPECT_NE(what.find("/nonexistent/t.h5"), std::string::npos) << what;
