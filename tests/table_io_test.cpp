@@ -898,7 +898,8 @@ TEST(GenTableIo, UntrustedRefusesEveryKnownHdf5Crasher) {
     const std::string path = dir + "/" + name;
     const test::CommandResult c = test::Run("timeout 120 " + Q(test::Exe()) + " check " + Q(path) + " --untrusted");
     EXPECT_EQ(c.exit_code, 2) << name << ": " << c.out << c.err;
-    EXPECT_EQ(c.err.rfind("thrustlut: error: " + path + ": ", 0), 0u) << name << ": " << c.err;
+    // (In a sanitized build the child's sanitizer report comes first on stderr.)
+    EXPECT_NE(c.err.find("thrustlut: error: " + path + ": "), std::string::npos) << name << ": " << c.err;
     if (name.rfind("sigfpe-", 0) == 0 || name.rfind("sigsegv-", 0) == 0) {
       EXPECT_NE(c.err.find("crashed the isolated reader"), std::string::npos) << name << ": " << c.err;
     }
