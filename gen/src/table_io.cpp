@@ -797,14 +797,19 @@ void ProbeInChild(const std::string& path, const LoadOptions& options, const std
     if (message.size() < 65536) message.append(buf, static_cast<size_t>(n));
   }
   ::close(fds[0]);
-  if (timed_out) {
-    // SIGABRT first, so that a sanitizer in the child prints where it was; then SIGKILL.
-    ::kill(pid, SIGABRT);
-    for (int i = 0; i < 50 && ::waitpid(pid, nullptr, WNOHANG) == 0; ++i) ::usleep(100000);
-    ::kill(pid, SIGKILL);
-  }
   int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  bool reaped = false;
+  if (timed_out) {
+    // SIGABRT first, so that a sanitizer in the child prints where it was; SIGKILL only if the child
+    // is still there after 5 s (never to a pid already reaped, which may be another process's now).
+    ::kill(pid, SIGABRT);
+    for (int i = 0; i < 50 && !reaped; ++i) {
+      reaped = ::waitpid(pid, &status, WNOHANG) == pid;
+      if (!reaped) ::usleep(100000);
+    }
+    if (!reaped) ::kill(pid, SIGKILL);
+  }
+  while (!reaped && ::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
   if (timed_out) {
     std::ostringstream s;
