@@ -86,6 +86,10 @@ add_library(thrustlut_warnings INTERFACE)
 target_compile_options(thrustlut_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        $<$<BOOL:${THRUSTLUT_WERROR}>:-Werror>)
 
+# The architecture test (tests/architecture/) reads the targets, their sources and dependencies from
+# CMake's file API; the query is read at the generate step, after this configure step writes it.
+file(WRITE ${PROJECT_BINARY_DIR}/.cmake/api/v1/query/codemodel-v2 "")
+
 configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/thrustlut/version.hpp @ONLY)
 
 add_subdirectory(runtime)
@@ -123,8 +127,8 @@ install(TARGETS thrustlut_model thrustlut_table_io
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY runtime/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(FILES gen/include/thrustlut/layout.hpp gen/include/thrustlut/allocation_model.hpp
-              gen/include/thrustlut/table.hpp gen/include/thrustlut/table_io.hpp
+install(FILES gen/model/include/thrustlut/layout.hpp gen/model/include/thrustlut/allocation_model.hpp
+              gen/model/include/thrustlut/table.hpp gen/table_io/include/thrustlut/table_io.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/thrustlut)
 install(EXPORT thrustlutTargets NAMESPACE thrustlut:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/thrustlut)
 install(EXPORT thrustlutTableIoTargets NAMESPACE thrustlut:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/thrustlut)

@@ -1,8 +1,8 @@
 # Command line. Each component's subcommand is one file; main.cpp wires them.
 add_library(thrustlut_cli_common STATIC run.cpp generate_command.cpp)
 target_link_libraries(thrustlut_cli_common
-  PUBLIC CLI11::CLI11 thrustlut_model
-  PRIVATE thrustlut_solve thrustlut_table_io thrustlut_codegen thrustlut_warnings)
+  PUBLIC CLI11::CLI11 thrustlut_table_io thrustlut_model
+  PRIVATE thrustlut_verify thrustlut_solve thrustlut_codegen thrustlut_warnings)
 
 # The CSV row parser of `allocate`, apart so that tests and the fuzz target link it alone.
 add_library(thrustlut_cli_csv STATIC csv_row.cpp)
@@ -15,5 +15,5 @@ target_link_libraries(thrustlut-generate PRIVATE thrustlut_cli_common thrustlut_
 
 add_executable(thrustlut main.cpp check_command.cpp allocate_command.cpp attainable_command.cpp simulate_command.cpp
                simulate_dp_command.cpp simulate_autopilot_command.cpp)
-target_link_libraries(thrustlut PRIVATE thrustlut_cli_common thrustlut_cli_csv thrustlut_solve thrustlut_table_io thrustlut_sim
-                      thrustlut_sim_autopilot nlohmann_json::nlohmann_json thrustlut_warnings)
+target_link_libraries(thrustlut PRIVATE thrustlut_cli_common thrustlut_cli_csv thrustlut_verify thrustlut_solve thrustlut_table_io
+                      thrustlut_sim nlohmann_json::nlohmann_json thrustlut_warnings)

@@ -1,5 +1,8 @@
 # thrustlut::runtime: header-only, C++17, standard library only (what a controller embeds).
-add_library(thrustlut_runtime INTERFACE)
+# The headers are listed as the target's sources (CMake >= 3.19) so that tools, and the
+# architecture test, see which files belong to it; an INTERFACE library compiles none of them.
+add_library(thrustlut_runtime INTERFACE include/thrustlut/allocator.hpp include/thrustlut/relay_tuner.hpp
+            include/thrustlut/runtime.h include/thrustlut/table_view.hpp)
 add_library(thrustlut::runtime ALIAS thrustlut_runtime)
 set_target_properties(thrustlut_runtime PROPERTIES EXPORT_NAME runtime)
 target_include_directories(thrustlut_runtime INTERFACE

@@ -306,7 +306,7 @@ TEST(LimitsVersion1, FilesMadeByVersion01LoadAndGiveTheSameCommands) {
   // tests/data/v1: tables written by thrustlut 0.1 (format 1) and its `allocate` output for the
   // same tau rows. Today's loader converts c to T~; the commands must agree to round-off.
   constexpr double kV1Agreement = 1e-12;  // relative to max(1, |value|): P tau + V2 c vs stored T~
-  const std::string dir = std::string(THRUSTLUT_SOURCE_DIR) + "/tests/data/v1/";
+  const std::string dir = std::string(THRUSTLUT_SOURCE_DIR) + "/tests/gen/data/v1/";
   for (const char* name : {"kajiwara2009-9", "quad-azimuth-7"}) {
     const Table t = LoadTable(dir + name + ".h5");
     EXPECT_EQ(t.loaded_version, 1);

@@ -770,7 +770,7 @@ TEST(GenTableIo, UntrustedRefusesVariableLengthStringsBeforeReadingThem) {
       EXPECT_NE(what.find(want), std::string::npos) << "want '" << want << "' in: " << what;
     }
   }
-  const std::string v1 = std::string(THRUSTLUT_SOURCE_DIR) + "/tests/data/v1/quad-azimuth-7.h5";
+  const std::string v1 = std::string(THRUSTLUT_SOURCE_DIR) + "/tests/gen/data/v1/quad-azimuth-7.h5";
   EXPECT_GT(LoadTable(v1).nodes(), 0);
   const test::CommandResult c = test::Run(Q(test::Exe()) + " check " + Q(v1) + " --untrusted");
   EXPECT_EQ(c.exit_code, 2) << c.out << c.err;

@@ -1,0 +1,11 @@
+# thrustlut::table_io — HDF5 table files (docs/formats.md): writer, reader, storage checks,
+# v1 conversion, the isolated reader.
+add_library(thrustlut_table_io STATIC src/table_io.cpp)
+add_library(thrustlut::table_io ALIAS thrustlut_table_io)
+set_target_properties(thrustlut_table_io PROPERTIES EXPORT_NAME table_io OUTPUT_NAME thrustlut_table_io)
+target_include_directories(thrustlut_table_io PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(thrustlut_table_io
+  PUBLIC thrustlut_model
+  PRIVATE hdf5::hdf5 $<BUILD_INTERFACE:thrustlut_warnings>)

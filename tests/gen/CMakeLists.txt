@@ -1,0 +1,46 @@
+# Generator layer (gen/): allocation model, layout files, node solve, table files and generated
+# headers, objectives, thrust limits, shell tables, crash safety of `generate`.
+# Suite names start with "Gen" where they test one gen library, so `ctest -R '^Gen'` runs those.
+thrustlut_add_gtest(gen_model_test SOURCES model_test.cpp layout_test.cpp LIBS thrustlut_model)
+thrustlut_add_gtest(gen_solve_test SOURCES solve_test.cpp LIBS thrustlut_solve thrustlut_model)
+thrustlut_add_gtest(gen_table_io_test SOURCES table_io_test.cpp
+                    LIBS thrustlut_table_io thrustlut_solve thrustlut_codegen thrustlut_model hdf5::hdf5
+                         kajiwara2009 quad_azimuth)
+
+# Objectives beyond the paper's (issue 12): layout keys, the bias allocation, power.
+thrustlut_add_gtest(gen_objective_test SOURCES objective_test.cpp
+                    LIBS thrustlut_verify thrustlut_solve thrustlut_model thrustlut_table_io)
+thrustlut_add_gtest(gen_power_test SOURCES power_test.cpp LIBS thrustlut_verify thrustlut_solve thrustlut_model)
+
+# Thrust limits and saturation (issue 9).
+thrustlut_add_gtest(limits_test SOURCES limits_test.cpp
+                    LIBS thrustlut_runtime thrustlut_table_io thrustlut_verify thrustlut_solve kajiwara2009_limited
+                         quad_azimuth_limited hexa_drillship_limited)
+target_compile_definitions(limits_test PRIVATE
+  KAJIWARA_LIMITED_H5="$<TARGET_PROPERTY:kajiwara2009_limited,THRUSTLUT_TABLE_H5>"
+  QUAD_LIMITED_H5="$<TARGET_PROPERTY:quad_azimuth_limited,THRUSTLUT_TABLE_H5>"
+  HEXA_LIMITED_H5="$<TARGET_PROPERTY:hexa_drillship_limited,THRUSTLUT_TABLE_H5>")
+
+# Shell tables (issue 10).
+thrustlut_add_gtest(shells_test SOURCES shells_test.cpp
+                    LIBS thrustlut_runtime thrustlut_table_io thrustlut_verify thrustlut_solve hdf5::hdf5
+                         kajiwara2009_shells quad_azimuth_shells quad_azimuth_limited_shells)
+target_compile_definitions(shells_test PRIVATE
+  KAJIWARA_SHELLS_H5="$<TARGET_PROPERTY:kajiwara2009_shells,THRUSTLUT_TABLE_H5>"
+  QUAD_SHELLS_H5="$<TARGET_PROPERTY:quad_azimuth_shells,THRUSTLUT_TABLE_H5>"
+  QUAD_LIMITED_SHELLS_H5="$<TARGET_PROPERTY:quad_azimuth_limited_shells,THRUSTLUT_TABLE_H5>")
+
+# Biased objective (issue 12), with its generated headers and the C API.
+thrustlut_add_gtest(biased_test SOURCES biased_test.cpp
+                    LIBS thrustlut_runtime thrustlut_runtime_c thrustlut_table_io thrustlut_solve
+                         kajiwara2009_biased kajiwara2009_limited_biased)
+target_compile_definitions(biased_test PRIVATE
+  KAJIWARA_BIASED_H5="$<TARGET_PROPERTY:kajiwara2009_biased,THRUSTLUT_TABLE_H5>"
+  KAJIWARA_LIMITED_BIASED_H5="$<TARGET_PROPERTY:kajiwara2009_limited_biased,THRUSTLUT_TABLE_H5>")
+
+# Crash safety of `generate` (issue 11 §4): SIGKILL and SIGINT at the test points of
+# THRUSTLUT_TEST_STOP_AT, concurrent runs, stale temporaries, a file size limit (RLIMIT_FSIZE).
+add_test(NAME GenCrashSafety
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/crash_safety_test.py $<TARGET_FILE:thrustlut>
+                 ${PROJECT_SOURCE_DIR}/tables/layouts/kajiwara2009.yaml)
+set_tests_properties(GenCrashSafety PROPERTIES TIMEOUT 900)
