@@ -9,7 +9,8 @@ folder. Fails (exit 1, one line per violation) when
     in a folder the table does not name);
   - a file includes a project header owned by a folder its row does not allow;
   - a runtime file includes anything but the C / C++ standard libraries and the runtime's own headers;
-  - a source file of one folder is compiled into a target of another.
+  - a source file of one folder is compiled into a target of another;
+  - a product source file (in a layer's folder) is longer than 800 lines.
 Tests (tests/) and benchmarks (bench/) sit above every layer: their targets may use everything,
 but a layer's source file may not be compiled into them either.
 
@@ -30,6 +31,8 @@ EXEMPT_FOLDERS = ("tests", "bench", "examples")
 # Build-settings-only interface targets defined at the top level (warnings), usable by all.
 SETTINGS_TARGETS = {"thrustlut_warnings"}
 SOURCE_EXTENSIONS = (".cpp", ".hpp", ".h", ".c", ".cc", ".hh")
+# A library small enough to read: no product source file (in a layer's folder) over this many lines.
+MAX_FILE_LINES = 800
 
 # The C++17 standard library headers and the C standard headers (C99/C11 names and <cname> forms).
 STD_HEADERS = set("""
@@ -213,6 +216,7 @@ def header_owners(source_dir, rows):
 
 def scan_files(source_dir, rows):
     files = {}
+    lines = {}
     for folder in rows:
         base = os.path.join(source_dir, folder)
         for root, dirs, names in os.walk(base):
@@ -225,7 +229,8 @@ def scan_files(source_dir, rows):
                         continue  # belongs to a nested folder of the table
                     text = open(p, encoding="utf-8", errors="replace").read()
                     files[rel] = [(m.group(1), m.group(2)) for m in INCLUDE_RE.finditer(text)]
-    return files
+                    lines[rel] = text.count("\n")
+    return files, lines
 
 
 def check_includes(files, rows, owners, source_dir, table_headers):
@@ -271,13 +276,19 @@ def generated_table_headers(source_dir):
     return names
 
 
-def run_checks(targets, files, rows, owners, source_dir, table_headers):
+def check_lengths(lines):
+    return [f"{rel}: {n} lines; a product source file has at most {MAX_FILE_LINES}: split it by job"
+            for rel, n in sorted(lines.items()) if n > MAX_FILE_LINES]
+
+
+def run_checks(targets, files, rows, owners, source_dir, table_headers, lines=None):
     targets = copy.deepcopy(targets)
-    return check_targets(targets, rows) + check_includes(files, rows, owners, source_dir, table_headers)
+    return (check_targets(targets, rows) + check_includes(files, rows, owners, source_dir, table_headers)
+            + check_lengths(lines or {}))
 
 
-def self_test(targets, files, rows, owners, source_dir, table_headers):
-    base = run_checks(targets, files, rows, owners, source_dir, table_headers)
+def self_test(targets, files, rows, owners, source_dir, table_headers, lines):
+    base = run_checks(targets, files, rows, owners, source_dir, table_headers, lines)
     if base:
         print("self-test: the unmodified tree already fails:", *base, sep="\n  ")
         return 1
@@ -309,13 +320,16 @@ def self_test(targets, files, rows, owners, source_dir, table_headers):
     injections.append(("a gen/solve file built into the model",
                        source("thrustlut_model", "gen/solve/src/qp.cpp")))
     injections.append(("a sim file built into gen/verify", source("thrustlut_verify", "sim/src/dp.cpp")))
+    long_file = dict(lines)
+    long_file["gen/model/src/layout.cpp"] = MAX_FILE_LINES + 1
     failed = 0
-    for label, (t, f) in injections:
-        found = run_checks(t, f, rows, owners, source_dir, table_headers)
+    for label, (t, f), n in [(label, tf, lines) for label, tf in injections] + [
+            (f"a {MAX_FILE_LINES + 1}-line product file", (targets, files), long_file)]:
+        found = run_checks(t, f, rows, owners, source_dir, table_headers, n)
         status = "caught" if found else "MISSED"
         print(f"self-test: {label}: {status}" + (f" ({found[0]})" if found else ""))
         failed += not found
-    print(f"self-test: {len(injections) - failed} of {len(injections)} injected violations caught")
+    print(f"self-test: {len(injections) + 1 - failed} of {len(injections) + 1} injected violations caught")
     return 1 if failed else 0
 
 
@@ -329,11 +343,11 @@ def main():
     rows = parse_table(os.path.join(source_dir, "docs", "contributing.md"))
     targets = load_codemodel(os.path.abspath(args.build), source_dir)
     owners = header_owners(source_dir, rows)
-    files = scan_files(source_dir, rows)
+    files, lines = scan_files(source_dir, rows)
     table_headers = generated_table_headers(source_dir)
     if args.self_test:
-        return self_test(targets, files, rows, owners, source_dir, table_headers)
-    errors = run_checks(targets, files, rows, owners, source_dir, table_headers)
+        return self_test(targets, files, rows, owners, source_dir, table_headers, lines)
+    errors = run_checks(targets, files, rows, owners, source_dir, table_headers, lines)
     for e in errors:
         print("architecture:", e)
     n_targets = sum(1 for t in targets.values() if t["type"] != "UTILITY")
