@@ -209,7 +209,8 @@ def main():
     r.w("## DP closed loop: the paper's cases 1-4")
     r.w()
     r.w("Kajiwara et al. §3 (paper 001); model, parameters and decisions in [docs/dp.md](../docs/dp.md) "
-        "and the main README (omega = 10 rad/s; the literal 0.1 rad/s diverges).")
+        "and [docs/user-guide.md](../docs/user-guide.md#decisions-where-the-papers-are-silent) "
+        "(omega = 10 rad/s; the literal 0.1 rad/s diverges).")
     r.w()
     rows = []
     for m in dp:
@@ -338,7 +339,7 @@ def main():
     r.w("Issue 12's goal (travel <= %s x case 3, every RMS <= %s x case 2, shaft-speed integral <= %s x "
         "case 2): %s." % (goal["travel_vs_case3_max"], goal["rms_vs_case2_max"], goal["shaft_vs_case2_max"],
                           ("met by " + "; ".join(sw["goal_met_by"])) if sw["goal_met_by"] else
-                          "**missed** by every configuration above (README, Objectives)"))
+                          "**missed** by every configuration above (docs/results.md#swing-study)"))
     r.w()
 
     r.w("## Relay-tuned autopilot (Nakatani et al., paper 000), training ship Wakashio-maru")

@@ -14,10 +14,11 @@ endif()
 # The CSV row parser of `thrustlut allocate` (issue 11: factored out to be fuzzed).
 thrustlut_add_gtest(gen_csv_row_test SOURCES csv_row_test.cpp LIBS thrustlut_cli_csv)
 
-# The bad-input matrix of the user guide is what the executable does now (issue 11 §5).
+# The bad-input matrix of the user guide (docs/user-guide.md#bad-input) is what the executable does
+# now (issue 11 §5).
 add_test(NAME bad_input_matrix
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/bad-input-matrix --exe $<TARGET_FILE:thrustlut>
-                 --readme ${PROJECT_SOURCE_DIR}/README.md --check)
+                 --doc ${PROJECT_SOURCE_DIR}/docs/user-guide.md --check)
 set_tests_properties(bad_input_matrix PROPERTIES TIMEOUT 120)
 
 # The main job's pipeline (scripts/demo without build and timing) and its report (issue 6).

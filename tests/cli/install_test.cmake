@@ -20,7 +20,7 @@ endfunction()
 
 # The consumer uses the compilers of the build under test and, for a sanitized build, its
 # sanitizer flags (C_COMPILER, CXX_COMPILER, CONSUMER_FLAGS; all optional): appended to every
-# configure of a consumer project below, the README's included.
+# configure of a consumer project below, the user guide's included.
 set(consumer_args)
 if(C_COMPILER)
   list(APPEND consumer_args "-DCMAKE_C_COMPILER=${C_COMPILER}")
@@ -37,13 +37,14 @@ foreach(a IN LISTS consumer_args)
   string(APPEND consumer_shell_args " '${a}'")
 endforeach()
 
-# The README's own commands (between the install-commands markers), in their order, with the
-# README's folders replaced by this test's: build -> BUILD_DIR, /opt/thrustlut -> the staging
-# prefix, build-embed -> WORK_DIR/build. So the README cannot drift from what is tested.
-file(READ "${SOURCE_DIR}/README.md" readme)
-string(REGEX MATCH "<!-- install-commands -->\n```sh\n([^`]*)```\n<!-- /install-commands -->" block "${readme}")
+# The user guide's own commands (docs/user-guide.md#embedding-the-runtime, between the
+# install-commands markers), in their order, with the guide's folders replaced by this test's:
+# build -> BUILD_DIR, /opt/thrustlut -> the staging prefix, build-embed -> WORK_DIR/build. So the
+# guide cannot drift from what is tested.
+file(READ "${SOURCE_DIR}/docs/user-guide.md" guide)
+string(REGEX MATCH "<!-- install-commands -->\n```sh\n([^`]*)```\n<!-- /install-commands -->" block "${guide}")
 if(NOT block)
-  message(FATAL_ERROR "README.md: no ```sh block between <!-- install-commands --> and <!-- /install-commands -->")
+  message(FATAL_ERROR "docs/user-guide.md: no ```sh block between <!-- install-commands --> and <!-- /install-commands -->")
 endif()
 string(REPLACE "\n" ";" lines "${CMAKE_MATCH_1}")
 set(commands 0)
@@ -60,12 +61,12 @@ foreach(line IN LISTS lines)
   if(line MATCHES "cmake -S .*examples/embed")
     string(APPEND line "${consumer_shell_args}")
   endif()
-  message(STATUS "README: ${line}")
+  message(STATUS "docs/user-guide.md: ${line}")
   run(sh -c "${line}")
   math(EXPR commands "${commands} + 1")
 endforeach()
 if(commands LESS 4)
-  message(FATAL_ERROR "README.md install-commands: ${commands} commands, expected install, configure, build, run")
+  message(FATAL_ERROR "docs/user-guide.md install-commands: ${commands} commands, expected install, configure, build, run")
 endif()
 foreach(f include/thrustlut/allocator.hpp include/thrustlut/runtime.h include/thrustlut/table_io.hpp bin/thrustlut
           lib/cmake/thrustlut/thrustlutConfig.cmake lib/cmake/thrustlut/ThrustlutTables.cmake)
