@@ -3,7 +3,7 @@
 # 90 deg sector, pushes forward with thrust 1; the aft units 30 deg off their mounts with 1/sqrt(3))
 # and a swing weight of 4 on every unit, so that the demand's small changes are met by changing thrust
 # along each unit's mount rather than by turning it (docs/allocation.md#swing-weight). Its default
-# run-time level is 0.045, the one at which it meets issue 12's goal (README, "Objectives").
+# run-time level is 0.045, the one at which it meets issue 12's goal (docs/results.md#swing-study).
 name: kajiwara2009-biased-swing
 description: >-
   Kajiwara, Ueda, Nakamura, Kimura: three azimuth thrusters, two aft at +-120 deg swinging 60 deg,

@@ -494,7 +494,8 @@ TEST(GenCliCheck, AccuracyGates) {
 // the amplification; the paper layout does not warn, and check prints the figure.
 TEST(GenCliGenerate, AmplificationWarning) {
   TempDir dir;
-  // README's example layout with the aft sectors typed in radians (45 deg as 0.785).
+  // The user guide's example layout (docs/user-guide.md#your-layout) with the aft sectors typed in
+  // radians (45 deg as 0.785).
   const char* radians = R"(name: myship
 thrusters:
   - {name: aft-port,      x: -30.0, y: -6.0, mount_angle_deg: 180, max_swing_deg: 0.785, thrust_coefficient: 0.9}

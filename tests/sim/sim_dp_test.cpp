@@ -229,7 +229,8 @@ TEST(DpCli, BadInputIsAClearErrorWithExitCode2) {
 
 // Commanded thrust within max_thrust to round-off (issue 9 §4: 1e-12 relative).
 constexpr double kThrustExcessRelative = 1e-12;
-// Case 5 must actually saturate: the table and the QP at least this long (measured ~6.5-7.3 s, README).
+// Case 5 must actually saturate: the table and the QP at least this long (measured ~6.5-7.3 s,
+// docs/results.md#dp-closed-loop-kajiwara-et-al).
 // pinv, ignoring the sectors, has more capacity and clips for less (measured 0.66 s): only > 0.
 constexpr double kMinSaturatedTime = 2.0;  // s
 // yaw-first keeps heading: its RMS heading error while saturated at most this fraction of

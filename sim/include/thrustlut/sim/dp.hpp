@@ -64,7 +64,8 @@ struct DpOptions {
 };
 
 /// Case 5 (issue 9 §6): the paper's references scaled by this factor, every thruster limited to
-/// kCase5MaxThrust, no sensor signal. README "DP closed loop" gives the measurement behind the factor.
+/// kCase5MaxThrust, no sensor signal. docs/results.md#dp-closed-loop-kajiwara-et-al gives the
+/// measurement behind the factor.
 inline constexpr double kCase5ReferenceScale = 4.0;
 inline constexpr double kCase5MaxThrust = 0.5;  ///< force units, per thruster
 /// Grid points per axis of the table generated in memory for a limited layout (automatic box).
