@@ -1,0 +1,349 @@
+// The table file writer (docs/formats.md): the header groups at once, the per-node datasets slice
+// by slice, so that generation never holds the whole table.
+#include <hdf5.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "hdf5_handle.hpp"
+#include "thrustlut/atomic_file.hpp"
+#include "thrustlut/table_io.hpp"
+
+namespace thrustlut {
+namespace {
+
+using table_io_internal::Dims;
+using table_io_internal::Handle;
+
+// Half the entries of a chunk-index B-tree node (HDF5's "istore_k"; its default is 32).
+constexpr unsigned kChunkIndexK = 2;
+
+// The system error behind the current HDF5 error stack, if any ("errno = 27, error message = 'File
+// too large'" from the file driver), else the innermost HDF5 message; empty without an error.
+std::string Hdf5Reason() {
+  std::string reason;
+  auto walk = [](unsigned, const H5E_error2_t* e, void* data) -> herr_t {
+    auto* out = static_cast<std::string*>(data);
+    std::string desc = e->desc != nullptr ? e->desc : "";
+    // The file driver's text: "... errno = 27, error message = 'File too large', buf = ...".
+    const size_t errno_at = desc.find("errno = ");
+    const size_t text_at = desc.find("error message = '");
+    if (errno_at != std::string::npos && text_at != std::string::npos) {
+      const size_t end = desc.find('\'', text_at + 17);
+      desc = "errno " + desc.substr(errno_at + 8, desc.find(',', errno_at) - errno_at - 8) + ": " +
+             desc.substr(text_at + 17, end == std::string::npos ? std::string::npos : end - text_at - 17);
+    }
+    if (out->empty() || (desc.find("errno") != std::string::npos && out->find("errno") == std::string::npos)) {
+      *out = desc;
+    }
+    return 0;
+  };
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, walk, &reason);
+  return reason;
+}
+
+class Writer {
+ public:
+  Writer(const std::string& temp, const std::string& target) : target_(target), file_(-1, H5Fclose) {
+    // After a failed write (a full disk, EFBIG) HDF5 1.10.8 cannot close the file and crashes when
+    // its atexit handler closes it again (H5F__close_cb): skip that handler. Every file we open is
+    // closed by us; this only has effect before HDF5's first call in the process (the generator).
+    H5dont_atexit();
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
+    // No modification times anywhere: the same table gives the same bytes.
+    Check(H5Pset_obj_track_times(fcpl.get(), 0), "file properties");
+    // Chunk-index B-tree nodes of 2 * kChunkIndexK entries instead of HDF5's 64: a node is written at
+    // full size however few chunks it holds, and at 64 entries the index was three quarters of a
+    // small table's bytes. Readable by every HDF5 since 1.6 (superblock version 1).
+    Check(H5Pset_istore_k(fcpl.get(), kChunkIndexK), "file properties");
+    file_.reset(H5Fcreate(temp.c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT));
+    if (!file_.ok()) throw std::runtime_error(target_ + ": cannot create HDF5 file " + temp + " (" + Hdf5Reason() + ")");
+  }
+
+  hid_t file() const { return file_.get(); }
+
+  void Check(herr_t status, const std::string& what) const {
+    if (status < 0) {
+      const std::string reason = Hdf5Reason();
+      throw std::runtime_error(target_ + ": HDF5 write failed at " + what + (reason.empty() ? "" : " (" + reason + ")"));
+    }
+  }
+
+  void Group(const char* name) {
+    Handle gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
+    Check(H5Pset_obj_track_times(gcpl.get(), 0), name);
+    Handle g(H5Gcreate2(file(), name, H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), H5Gclose);
+    if (!g.ok()) throw std::runtime_error(target_ + ": cannot create group " + name);
+  }
+
+  // Strings are fixed-length (NUL-terminated UTF-8, the longest value's length + 1): a
+  // variable-length string lives in HDF5's global heap, whose reader in HDF5 1.10 a crafted file can
+  // make read out of bounds (docs/formats.md#strings). Every reader of this format reads both kinds.
+  Handle FixedStringType(size_t longest, const char* name) const {
+    Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+    Check(H5Tset_size(type.get(), longest + 1), name);
+    Check(H5Tset_strpad(type.get(), H5T_STR_NULLTERM), name);
+    Check(H5Tset_cset(type.get(), H5T_CSET_UTF8), name);
+    return type;
+  }
+
+  void StringAttribute(hid_t obj, const char* name, const std::string& value) {
+    Handle type = FixedStringType(value.size(), name);
+    Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+    Handle attr(H5Acreate2(obj, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+    Check(attr.ok() ? H5Awrite(attr.get(), type.get(), value.c_str()) : -1, name);
+  }
+
+  void IntAttribute(hid_t obj, const char* name, int value) {
+    Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+    Handle attr(H5Acreate2(obj, name, H5T_STD_I32LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+    Check(attr.ok() ? H5Awrite(attr.get(), H5T_NATIVE_INT, &value) : -1, name);
+  }
+
+  // A chunked dataset with a Fletcher-32 checksum, so corruption is detected on reading.
+  void Dataset(const char* name, hid_t file_type, hid_t mem_type, const Dims& dims, const void* data,
+               const char* units) {
+    Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
+    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    Check(H5Pset_obj_track_times(dcpl.get(), 0), name);
+    Check(H5Pset_chunk(dcpl.get(), static_cast<int>(dims.size()), dims.data()), name);
+    Check(H5Pset_fletcher32(dcpl.get()), name);
+    Handle ds(H5Dcreate2(file(), name, file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
+    Check(ds.ok() ? H5Dwrite(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) : -1, name);
+    if (units != nullptr) StringAttribute(ds.get(), "units", units);
+  }
+
+  void Doubles(const char* name, const Dims& dims, const double* data, const char* units) {
+    Dataset(name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, dims, data, units);
+  }
+
+  void Strings(const char* name, const std::vector<std::string>& values) {
+    size_t longest = 0;
+    for (const auto& v : values) longest = std::max(longest, v.size());
+    Handle type = FixedStringType(longest, name);
+    const size_t width = longest + 1;
+    std::vector<char> packed(values.size() * width, '\0');
+    for (size_t k = 0; k < values.size(); ++k) std::copy(values[k].begin(), values[k].end(), packed.begin() + k * width);
+    const Dims dims = {values.size()};
+    Handle space(H5Screate_simple(1, dims.data(), nullptr), H5Sclose);
+    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    Check(H5Pset_obj_track_times(dcpl.get(), 0), name);
+    Handle ds(H5Dcreate2(file(), name, type.get(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
+    Check(ds.ok() ? H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, packed.data()) : -1, name);
+  }
+
+  void Close() {
+    const hid_t id = file_.get();
+    file_.release();
+    Check(H5Fclose(id), "close");
+  }
+
+ private:
+  std::string target_;
+  Handle file_;
+};
+
+}  // namespace
+
+// One per-node dataset being written slice by slice.
+struct SliceDataset {
+  Handle ds{-1, H5Dclose};
+  hid_t mem_type = -1;
+  Dims dims;      // whole dataset
+  hsize_t width;  // values per node (T: 2n, target: 3, others 1)
+};
+
+struct TableFileWriter::Impl {
+  Impl(const std::string& file, const std::string& target_path) : w(file, target_path) {}
+  Writer w;
+  long slices = 0;
+  long next = 0;
+  hsize_t slice_nodes = 0;
+  int thrusters = 0;
+  SliceDataset T, status, scale, target, path, iterations, objective, max_violation, kkt_residual;
+
+  // A per-node dataset of shape nodes (+ width), one chunk per slice, with a Fletcher-32 checksum.
+  void Create(SliceDataset* d, const char* name, hid_t file_type, hid_t mem, const Dims& nodes, hsize_t width,
+              const char* units) {
+    d->dims = nodes;
+    if (width > 1) d->dims.push_back(width);
+    d->mem_type = mem;
+    d->width = width;
+    Dims chunk = d->dims;
+    chunk[0] = 1;
+    Handle space(H5Screate_simple(static_cast<int>(d->dims.size()), d->dims.data(), nullptr), H5Sclose);
+    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    w.Check(H5Pset_obj_track_times(dcpl.get(), 0), name);
+    w.Check(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()), name);
+    w.Check(H5Pset_fletcher32(dcpl.get()), name);
+    d->ds.reset(H5Dcreate2(w.file(), name, file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT));
+    if (!d->ds.ok()) w.Check(-1, name);
+    if (units != nullptr) w.StringAttribute(d->ds.get(), "units", units);
+  }
+
+  void Write(SliceDataset* d, const char* name, long s, const void* data, size_t size) {
+    if (size != slice_nodes * d->width) w.Check(-1, std::string(name) + " (slice of the wrong size)");
+    Handle file_space(H5Dget_space(d->ds.get()), H5Sclose);
+    Dims start(d->dims.size(), 0);
+    Dims count = d->dims;
+    start[0] = static_cast<hsize_t>(s);
+    count[0] = 1;
+    w.Check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr), name);
+    Handle mem_space(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), H5Sclose);
+    w.Check(H5Dwrite(d->ds.get(), d->mem_type, mem_space.get(), file_space.get(), H5P_DEFAULT, data), name);
+  }
+};
+
+TableFileWriter::TableFileWriter(const Table& t, const std::string& file, const std::string& target)
+    : impl_(std::make_unique<Impl>(file, target)) {
+  Writer& w = impl_->w;
+  const hid_t root = w.file();
+  w.StringAttribute(root, "format", kTableFormatName);
+  w.IntAttribute(root, "format_version", kTableFormatVersion);
+  w.StringAttribute(root, "layout_name", t.layout.name);
+  w.StringAttribute(root, "layout_description", t.layout.description);
+  w.StringAttribute(root, "layout_sha256", LayoutSha256(t.layout));
+  w.StringAttribute(root, "generator", t.generator);
+  w.StringAttribute(root, "solver", t.solver);
+  w.StringAttribute(root, "objective", ToString(t.layout.objective.kind));
+  w.StringAttribute(root, "saturation_policy", ToString(t.layout.saturation));
+  w.IntAttribute(root, "polygon_chords", t.layout.polygon_chords);
+
+  const hsize_t n = static_cast<hsize_t>(t.thrusters());
+  const hsize_t m = static_cast<hsize_t>(t.null_dim());
+  w.Group("/layout");
+  std::vector<std::string> names;
+  std::vector<double> x, y;
+  for (const Thruster& th : t.layout.thrusters) {
+    names.push_back(th.name);
+    x.push_back(th.x);
+    y.push_back(th.y);
+  }
+  std::vector<double> mount, swing, k, tmax, idle;
+  for (const Thruster& th : t.layout.thrusters) {
+    mount.push_back(th.mount_angle);
+    swing.push_back(th.max_swing);
+    k.push_back(th.thrust_coefficient);
+    tmax.push_back(th.max_thrust);
+    idle.push_back(th.idle_thrust);
+  }
+  std::vector<std::int32_t> chords(t.chords.begin(), t.chords.end());
+  w.Strings("/layout/names", names);
+  w.Doubles("/layout/x", {n}, x.data(), "m");
+  w.Doubles("/layout/y", {n}, y.data(), "m");
+  w.Doubles("/layout/mount_angle", {n}, mount.data(), "rad");
+  w.Doubles("/layout/max_swing", {n}, swing.data(), "rad");
+  w.Doubles("/layout/thrust_coefficient", {n}, k.data(), "N/(rev/s)^2");
+  w.Doubles("/layout/max_thrust", {n}, tmax.data(), "N");
+  w.Doubles("/layout/idle_thrust", {n}, idle.data(), "N");
+  w.Dataset("/layout/chords", H5T_STD_I32LE, H5T_NATIVE_INT32, {n}, chords.data(), nullptr);
+  // Objectives (docs/allocation.md#objectives): written only when used, so that a quadratic,
+  // unweighted table has the bytes it always had.
+  if (t.layout.weighted()) w.Doubles("/layout/weight", {n}, t.weight.data(), nullptr);
+  if (t.layout.swing_weighted()) w.Doubles("/layout/swing_weight", {n}, t.swing_weight.data(), nullptr);
+  if (t.layout.objective.kind == ObjectiveKind::kBiased) {
+    w.Group("/objective");
+    const double bias = t.layout.objective.bias;
+    w.Doubles("/objective/bias", {1}, &bias, "N");
+    w.Doubles("/objective/bias_pattern", {n, 2}, t.bias_pattern.data(), nullptr);
+    if (!t.layout.objective.pattern.empty()) {
+      w.Doubles("/objective/layout_pattern", {n, 2}, t.layout.objective.pattern.data(), nullptr);
+    }
+    if (t.is_bias_shells()) w.Doubles("/objective/bias_reference", {1}, &t.bias_reference, "N");
+  }
+
+  const hsize_t rows = static_cast<hsize_t>(t.G.rows());
+  w.Group("/allocation");
+  w.Doubles("/allocation/A", {3, 2 * n}, t.A.data(), nullptr);
+  w.Doubles("/allocation/P", {2 * n, 3}, t.P.data(), nullptr);
+  w.Doubles("/allocation/V2", {2 * n, m}, t.V2.data(), nullptr);
+  w.Doubles("/allocation/G", {rows, 2 * n}, t.G.data(), nullptr);
+  w.Doubles("/allocation/h", {rows}, t.h.data(), "N");
+
+  w.Group("/grid");
+  {
+    Handle g(H5Gopen2(root, "/grid", H5P_DEFAULT), H5Gclose);
+    w.StringAttribute(g.get(), "kind", ToString(t.layout.grid.kind));
+    if (t.is_shells()) w.StringAttribute(g.get(), "face_spacing", t.layout.grid.equiangular ? "equiangular" : "uniform");
+    if (t.is_bias_shells()) w.StringAttribute(g.get(), "radial", "bias-ratio");
+  }
+  // Box: the node values; shells: the layout's {min, max} per axis (the scale is max(|min|, max)).
+  w.Doubles("/grid/X", {t.axis_x.size()}, t.axis_x.data(), "N");
+  w.Doubles("/grid/Y", {t.axis_y.size()}, t.axis_y.data(), "N");
+  w.Doubles("/grid/N", {t.axis_n.size()}, t.axis_n.data(), "N m");
+  Dims nodes = {t.axis_x.size(), t.axis_y.size(), t.axis_n.size()};
+  if (t.is_shells()) {
+    w.Doubles("/grid/face", {t.face_axis.size()}, t.face_axis.data(), nullptr);
+    w.Doubles("/grid/shells", {t.shells.size()}, t.shells.data(), nullptr);
+    w.Doubles("/grid/scale", {3}, t.scale_axes, "N, N, N m");
+    nodes = {6, t.face_axis.size(), t.face_axis.size(), t.shells.size()};
+  }
+
+  // The per-node datasets, one chunk per slice (the first dimension is the slice).
+  impl_->slices = t.slices();
+  impl_->slice_nodes = static_cast<hsize_t>(t.slice_nodes());
+  impl_->thrusters = t.thrusters();
+  w.Group("/table");
+  Impl& d = *impl_;
+  d.Create(&d.T, "/table/T", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, nodes, 2 * n, "N");
+  d.Create(&d.status, "/table/status", H5T_STD_I8LE, H5T_NATIVE_INT8, nodes, 1, nullptr);
+  d.Create(&d.scale, "/table/scale", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, nodes, 1, nullptr);
+  d.Create(&d.target, "/table/target", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, nodes, 3, "N, N, N m");
+  d.Create(&d.path, "/table/path", H5T_STD_I8LE, H5T_NATIVE_INT8, nodes, 1, nullptr);
+  d.Create(&d.iterations, "/table/iterations", H5T_STD_I32LE, H5T_NATIVE_INT32, nodes, 1, nullptr);
+  d.Create(&d.objective, "/table/objective", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, nodes, 1, "N^2");
+  d.Create(&d.max_violation, "/table/max_violation", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, nodes, 1, "N");
+  d.Create(&d.kkt_residual, "/table/kkt_residual", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, nodes, 1, "N");
+}
+
+TableFileWriter::~TableFileWriter() = default;
+
+void TableFileWriter::WriteSlice(long s, const TableSlice& x) {
+  Impl& d = *impl_;
+  if (s != d.next || s >= d.slices) d.w.Check(-1, "slice " + std::to_string(s) + " (out of order)");
+  d.Write(&d.T, "/table/T", s, x.T.data(), x.T.size());
+  d.Write(&d.status, "/table/status", s, x.status.data(), x.status.size());
+  d.Write(&d.scale, "/table/scale", s, x.scale.data(), x.scale.size());
+  d.Write(&d.target, "/table/target", s, x.target.data(), x.target.size());
+  d.Write(&d.path, "/table/path", s, x.path.data(), x.path.size());
+  d.Write(&d.iterations, "/table/iterations", s, x.iterations.data(), x.iterations.size());
+  d.Write(&d.objective, "/table/objective", s, x.objective.data(), x.objective.size());
+  d.Write(&d.max_violation, "/table/max_violation", s, x.max_violation.data(), x.max_violation.size());
+  d.Write(&d.kkt_residual, "/table/kkt_residual", s, x.kkt_residual.data(), x.kkt_residual.size());
+  // The first slice goes to the file at once, whoever writes (a flush changes where HDF5 places
+  // later blocks, so it is part of every writer's sequence and the bytes stay the same).
+  if (s == 0) d.w.Check(H5Fflush(d.w.file(), H5F_SCOPE_GLOBAL), "flush");
+  ++d.next;
+}
+
+void TableFileWriter::Close() {
+  Impl& d = *impl_;
+  if (d.next != d.slices) d.w.Check(-1, "close (" + std::to_string(d.slices - d.next) + " slices not written)");
+  for (SliceDataset* x : {&d.T, &d.status, &d.scale, &d.target, &d.path, &d.iterations, &d.objective,
+                          &d.max_violation, &d.kkt_residual}) {
+    const hid_t id = x->ds.get();
+    x->ds.release();
+    d.w.Check(H5Dclose(id), "close");
+  }
+  d.w.Close();
+}
+
+void WriteTable(const Table& t, const std::string& path) {
+  AtomicOutput out(path);
+  {
+    TableFileWriter w(t, out.temp_path(), path);
+    TableSlice slice;
+    for (long s = 0; s < t.slices(); ++s) {
+      t.CopySlice(s, &slice);
+      w.WriteSlice(s, slice);
+    }
+    w.Close();
+  }
+  out.Commit();
+}
+
+}  // namespace thrustlut
