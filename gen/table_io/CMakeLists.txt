@@ -1,11 +1,12 @@
 # thrustlut::table_io — HDF5 table files (docs/formats.md), one source per job: the writer, the
-# checked reader of attributes and datasets, its storage checks, the loader, the isolated
-# (child-process) reader. src/*.hpp are internal to the library.
+# checked reader of attributes and datasets, its storage checks, the loader, the version-1
+# conversion, the isolated (child-process) reader. src/*.hpp are internal to the library.
 add_library(thrustlut_table_io STATIC
   src/table_writer.cpp
   src/file_reader.cpp
   src/storage_checks.cpp
   src/table_loader.cpp
+  src/v1_conversion.cpp
   src/isolated_reader.cpp)
 add_library(thrustlut::table_io ALIAS thrustlut_table_io)
 set_target_properties(thrustlut_table_io PROPERTIES EXPORT_NAME table_io OUTPUT_NAME thrustlut_table_io)

@@ -38,6 +38,90 @@ void WriteAll(int fd, const std::string& text) {
   }
 }
 
+// The child: load, report on `fd`, _exit (no atexit handlers, no flushing of the parent's streams).
+[[noreturn]] void RunChild(int fd, const std::string& path, const LoadOptions& options, const std::string& image) {
+  const struct rlimit no_core = {0, 0};
+  ::setrlimit(RLIMIT_CORE, &no_core);
+  int code = 0;
+  try {
+    LoadTableFrom(path, options, &image);
+  } catch (const InputError& e) {
+    WriteAll(fd, e.what());
+    code = kChildRefused;
+  } catch (const std::exception& e) {
+    WriteAll(fd, e.what());
+    code = kChildFailed;
+  } catch (...) {
+    code = kChildFailed;
+  }
+  ::_exit(code);
+}
+
+// The child's report: what it wrote on `fd` until it closed the pipe, or (*timed_out) until the
+// time limit.
+std::string ReadReport(int fd, double seconds, bool* timed_out) {
+  std::string message;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  *timed_out = false;
+  while (true) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) {
+      *timed_out = true;
+      break;
+    }
+    struct pollfd p = {fd, POLLIN, 0};
+    const int ready = ::poll(&p, 1, static_cast<int>(std::min<long long>(left.count(), 1000)));
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready <= 0) continue;
+    char buf[4096];
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;  // EOF: the child has exited (or closed the pipe)
+    if (message.size() < 65536) message.append(buf, static_cast<size_t>(n));
+  }
+  return message;
+}
+
+// Waits for the child and returns its wait status; a child that ran out of time is stopped first.
+int ReapChild(pid_t pid, bool timed_out) {
+  int status = 0;
+  bool reaped = false;
+  if (timed_out) {
+    // SIGABRT first, so that a sanitizer in the child prints where it was; SIGKILL only if the child
+    // is still there after 5 s (never to a pid already reaped, which may be another process's now).
+    ::kill(pid, SIGABRT);
+    for (int i = 0; i < 50 && !reaped; ++i) {
+      reaped = ::waitpid(pid, &status, WNOHANG) == pid;
+      if (!reaped) ::usleep(100000);
+    }
+    if (!reaped) ::kill(pid, SIGKILL);
+  }
+  while (!reaped && ::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return status;
+}
+
+// Returns when the child loaded the table; otherwise throws what it found, or the refusal its end
+// (a time-out, a signal, a foreign exit status) means.
+void JudgeChild(const std::string& path, const LoadOptions& options, int status, const std::string& message,
+                bool timed_out) {
+  if (timed_out) {
+    std::ostringstream s;
+    s << path << ": HDF5 did not finish reading the file within " << options.isolate_seconds
+      << " s in the isolated reader (--untrusted): the file is corrupted or crafted; refused";
+    throw InputError(s.str());
+  }
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (code == 0) return;
+  if (code == kChildRefused) throw InputError(message);
+  if (code == kChildFailed) throw std::runtime_error(message.empty() ? path + ": the isolated reader failed" : message);
+  // A signal, or another exit status (a sanitizer's, in an instrumented build).
+  const std::string how = WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) + ", " + ::strsignal(WTERMSIG(status))
+                                              : "exit status " + std::to_string(code);
+  throw InputError(path + ": reading the file crashed the isolated reader (--untrusted; " + how +
+                   "), inside HDF5: the file is corrupted or crafted; refused");
+}
+
 }  // namespace
 
 // Both processes read these bytes, never the file again. A table file is about the size of its
@@ -67,75 +151,16 @@ void ProbeInChild(const std::string& path, const LoadOptions& options, const std
     ::close(fds[1]);
     throw std::runtime_error(path + ": cannot fork the isolated reader (" + std::strerror(errno) + ")");
   }
-  if (pid == 0) {  // the child: load, report, _exit (no atexit handlers, no flushing of the parent's streams)
+  if (pid == 0) {
     ::close(fds[0]);
-    const struct rlimit no_core = {0, 0};
-    ::setrlimit(RLIMIT_CORE, &no_core);
-    int code = 0;
-    try {
-      LoadTableFrom(path, options, &image);
-    } catch (const InputError& e) {
-      WriteAll(fds[1], e.what());
-      code = kChildRefused;
-    } catch (const std::exception& e) {
-      WriteAll(fds[1], e.what());
-      code = kChildFailed;
-    } catch (...) {
-      code = kChildFailed;
-    }
-    ::_exit(code);
+    RunChild(fds[1], path, options, image);
   }
   ::close(fds[1]);
-  std::string message;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(options.isolate_seconds);
   bool timed_out = false;
-  while (true) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-    if (left.count() <= 0) {
-      timed_out = true;
-      break;
-    }
-    struct pollfd p = {fds[0], POLLIN, 0};
-    const int ready = ::poll(&p, 1, static_cast<int>(std::min<long long>(left.count(), 1000)));
-    if (ready < 0 && errno == EINTR) continue;
-    if (ready <= 0) continue;
-    char buf[4096];
-    const ssize_t n = ::read(fds[0], buf, sizeof buf);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;  // EOF: the child has exited (or closed the pipe)
-    if (message.size() < 65536) message.append(buf, static_cast<size_t>(n));
-  }
+  const std::string message = ReadReport(fds[0], options.isolate_seconds, &timed_out);
   ::close(fds[0]);
-  int status = 0;
-  bool reaped = false;
-  if (timed_out) {
-    // SIGABRT first, so that a sanitizer in the child prints where it was; SIGKILL only if the child
-    // is still there after 5 s (never to a pid already reaped, which may be another process's now).
-    ::kill(pid, SIGABRT);
-    for (int i = 0; i < 50 && !reaped; ++i) {
-      reaped = ::waitpid(pid, &status, WNOHANG) == pid;
-      if (!reaped) ::usleep(100000);
-    }
-    if (!reaped) ::kill(pid, SIGKILL);
-  }
-  while (!reaped && ::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  if (timed_out) {
-    std::ostringstream s;
-    s << path << ": HDF5 did not finish reading the file within " << options.isolate_seconds
-      << " s in the isolated reader (--untrusted): the file is corrupted or crafted; refused";
-    throw InputError(s.str());
-  }
-  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  if (code == 0) return;
-  if (code == kChildRefused) throw InputError(message);
-  if (code == kChildFailed) throw std::runtime_error(message.empty() ? path + ": the isolated reader failed" : message);
-  // A signal, or another exit status (a sanitizer's, in an instrumented build).
-  const std::string how = WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) + ", " + ::strsignal(WTERMSIG(status))
-                                              : "exit status " + std::to_string(code);
-  throw InputError(path + ": reading the file crashed the isolated reader (--untrusted; " + how +
-                   "), inside HDF5: the file is corrupted or crafted; refused");
+  const int status = ReapChild(pid, timed_out);
+  JudgeChild(path, options, status, message, timed_out);
 }
-
 
 }  // namespace thrustlut::table_io_internal

@@ -1,4 +1,7 @@
-// LoadTable: a table file read and checked into a Table; a version-1 file is converted.
+// LoadTable: a table file read and checked into a Table, step by step in the order of the file's
+// sections (format, layout, allocation, grid, per-node arrays, hash). Each step fails with the
+// first thing wrong in its section, so the order of the steps decides which error a file with
+// several faults reports: keep it. A new section (another table in the file) joins as a step.
 #include <hdf5.h>
 
 #include <cmath>
@@ -29,10 +32,11 @@ GridAxis AxisOf(const std::vector<double>& v) {
   return a;
 }
 
-}  // namespace
+std::string PerThruster(hsize_t n) { return std::to_string(n) + " thrusters, from /layout/x"; }
 
-Table LoadTableFrom(const std::string& path, const LoadOptions& options, const std::string* image) {
-  FileReader r(path, options, image);
+// ---------------------------------------------------------------- format and provenance
+
+long ReadFormatVersion(const FileReader& r) {
   const std::string format = r.StringAttribute("format");
   if (format != kTableFormatName) {
     r.Fail("attribute 'format'", "is '" + format + "', must be '" + kTableFormatName + "' (not a thrustlut table)");
@@ -42,126 +46,177 @@ Table LoadTableFrom(const std::string& path, const LoadOptions& options, const s
     r.Fail("attribute 'format_version'", "is " + std::to_string(version) + ", this thrustlut reads versions 1 and " +
                                              std::to_string(kTableFormatVersion) + " (regenerate the table)");
   }
-  const bool v2 = version == 2;
-  Table t;
-  t.loaded_version = static_cast<int>(version);
-  t.layout.name = r.StringAttribute("layout_name");
-  if (r.HasAttribute("layout_description")) t.layout.description = r.StringAttribute("layout_description");
-  t.layout_sha256 = r.StringAttribute("layout_sha256");
-  t.generator = r.StringAttribute("generator");
-  t.solver = r.StringAttribute("solver");
-  const size_t slash = path.find_last_of('/');
-  t.layout.source = slash == std::string::npos ? path : path.substr(slash + 1);
+  return version;
+}
 
+void ReadProvenance(const FileReader& r, const std::string& path, Table* t) {
+  t->layout.name = r.StringAttribute("layout_name");
+  if (r.HasAttribute("layout_description")) t->layout.description = r.StringAttribute("layout_description");
+  t->layout_sha256 = r.StringAttribute("layout_sha256");
+  t->generator = r.StringAttribute("generator");
+  t->solver = r.StringAttribute("solver");
+  const size_t slash = path.find_last_of('/');
+  t->layout.source = slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+// ---------------------------------------------------------------- layout
+
+// /layout's per-thruster datasets, before they become Thrusters; version 1 stored neither limits
+// nor weights, which keep their defaults.
+struct ThrusterArrays {
+  std::vector<std::string> names;
+  std::vector<double> x, y, mount, swing, k, tmax, idle, weight, swing_weight;
+};
+
+ThrusterArrays ReadGeometry(const FileReader& r) {
+  ThrusterArrays a;
   Dims dx;
-  const std::vector<double> x = r.Doubles("/layout/x", {}, "", &dx);
+  a.x = r.Doubles("/layout/x", {}, "", &dx);
   const hsize_t n = dx[0];
   if (n < static_cast<hsize_t>(kMinLayoutThrusters) || n > static_cast<hsize_t>(kMaxLayoutThrusters)) {
     r.Fail("/layout/x", "has " + std::to_string(n) + " thrusters, must have 2 to 16");
   }
-  const std::string per_thruster = std::to_string(n) + " thrusters, from /layout/x";
-  const std::vector<std::string> names = r.Strings("/layout/names", {n}, per_thruster);
-  const std::vector<double> y = r.Doubles("/layout/y", {n}, per_thruster);
-  const std::vector<double> mount = r.Doubles("/layout/mount_angle", {n}, per_thruster);
-  const std::vector<double> swing = r.Doubles("/layout/max_swing", {n}, per_thruster);
-  const std::vector<double> k = r.Doubles("/layout/thrust_coefficient", {n}, per_thruster);
-  std::vector<double> tmax(n, std::numeric_limits<double>::infinity());
-  std::vector<double> idle(n, 0.0);
-  std::vector<double> weight(n, 1.0);
-  std::vector<double> swing_weight(n, 1.0);
-  if (v2) {
-    const std::string policy = r.StringAttribute("saturation_policy");
-    if (policy == "direction") {
-      t.layout.saturation = SaturationPolicy::kDirection;
-    } else if (policy == "yaw-first") {
-      t.layout.saturation = SaturationPolicy::kYawFirst;
-    } else {
-      r.Fail("attribute 'saturation_policy'", "is '" + policy + "', must be direction or yaw-first");
-    }
-    const std::string objective = r.StringAttribute("objective");
-    if (objective == "quadratic") {
-      t.layout.objective.kind = ObjectiveKind::kQuadratic;
-    } else if (objective == "biased") {
-      t.layout.objective.kind = ObjectiveKind::kBiased;
-    } else if (objective == "power") {
-      t.layout.objective.kind = ObjectiveKind::kPower;
-    } else {
-      r.Fail("attribute 'objective'", "is '" + objective + "', must be quadratic, biased or power");
-    }
-    t.layout.polygon_chords = static_cast<int>(r.IntAttribute("polygon_chords"));
-    tmax = r.Doubles("/layout/max_thrust", {n}, per_thruster, nullptr, /*allow_inf=*/true);
-    idle = r.Doubles("/layout/idle_thrust", {n}, per_thruster);
-    if (r.Exists("/layout/weight")) weight = r.Doubles("/layout/weight", {n}, per_thruster);
-    if (r.Exists("/layout/swing_weight")) swing_weight = r.Doubles("/layout/swing_weight", {n}, per_thruster);
-    if (t.layout.objective.kind == ObjectiveKind::kBiased) {
-      t.layout.objective.bias = r.Doubles("/objective/bias", {1}, "one level")[0];
-      t.bias_pattern = r.Doubles("/objective/bias_pattern", {n, 2}, per_thruster + " and 2 components");
-      if (r.Exists("/objective/layout_pattern")) {
-        t.layout.objective.pattern = r.Doubles("/objective/layout_pattern", {n, 2}, per_thruster + " and 2 components");
-      }
-    }
-    for (hsize_t i = 0; i < n; ++i) {
-      if (!(tmax[i] > 0.0)) r.Fail("/layout/max_thrust", "element " + std::to_string(i) + " must be > 0 (inf = unlimited)");
-    }
+  const std::string per_thruster = PerThruster(n);
+  a.names = r.Strings("/layout/names", {n}, per_thruster);
+  a.y = r.Doubles("/layout/y", {n}, per_thruster);
+  a.mount = r.Doubles("/layout/mount_angle", {n}, per_thruster);
+  a.swing = r.Doubles("/layout/max_swing", {n}, per_thruster);
+  a.k = r.Doubles("/layout/thrust_coefficient", {n}, per_thruster);
+  a.tmax.assign(n, std::numeric_limits<double>::infinity());
+  a.idle.assign(n, 0.0);
+  a.weight.assign(n, 1.0);
+  a.swing_weight.assign(n, 1.0);
+  return a;
+}
+
+// Version 2: the saturation policy, the objective kind and the polygon's chords per turn.
+void ReadPolicies(const FileReader& r, Layout* layout) {
+  const std::string policy = r.StringAttribute("saturation_policy");
+  if (policy == "direction") {
+    layout->saturation = SaturationPolicy::kDirection;
+  } else if (policy == "yaw-first") {
+    layout->saturation = SaturationPolicy::kYawFirst;
+  } else {
+    r.Fail("attribute 'saturation_policy'", "is '" + policy + "', must be direction or yaw-first");
   }
-  for (hsize_t i = 0; i < n; ++i) {
+  const std::string objective = r.StringAttribute("objective");
+  if (objective == "quadratic") {
+    layout->objective.kind = ObjectiveKind::kQuadratic;
+  } else if (objective == "biased") {
+    layout->objective.kind = ObjectiveKind::kBiased;
+  } else if (objective == "power") {
+    layout->objective.kind = ObjectiveKind::kPower;
+  } else {
+    r.Fail("attribute 'objective'", "is '" + objective + "', must be quadratic, biased or power");
+  }
+  layout->polygon_chords = static_cast<int>(r.IntAttribute("polygon_chords"));
+}
+
+// Version 2: thrust limits and the objective's weights (written only when used).
+void ReadLimitsAndWeights(const FileReader& r, ThrusterArrays* a) {
+  const hsize_t n = a->x.size();
+  const std::string per_thruster = PerThruster(n);
+  a->tmax = r.Doubles("/layout/max_thrust", {n}, per_thruster, nullptr, /*allow_inf=*/true);
+  a->idle = r.Doubles("/layout/idle_thrust", {n}, per_thruster);
+  if (r.Exists("/layout/weight")) a->weight = r.Doubles("/layout/weight", {n}, per_thruster);
+  if (r.Exists("/layout/swing_weight")) a->swing_weight = r.Doubles("/layout/swing_weight", {n}, per_thruster);
+}
+
+// Version 2, objective biased: the level and the bias pattern B (docs/allocation.md#biased-tables).
+void ReadBiasedObjective(const FileReader& r, hsize_t n, Table* t) {
+  if (t->layout.objective.kind != ObjectiveKind::kBiased) return;
+  const std::string per_thruster = PerThruster(n);
+  t->layout.objective.bias = r.Doubles("/objective/bias", {1}, "one level")[0];
+  t->bias_pattern = r.Doubles("/objective/bias_pattern", {n, 2}, per_thruster + " and 2 components");
+  if (r.Exists("/objective/layout_pattern")) {
+    t->layout.objective.pattern = r.Doubles("/objective/layout_pattern", {n, 2}, per_thruster + " and 2 components");
+  }
+}
+
+void AddThrusters(const ThrusterArrays& a, Layout* layout) {
+  for (size_t i = 0; i < a.x.size(); ++i) {
     Thruster th;
-    th.name = names[i];
-    th.x = x[i];
-    th.y = y[i];
-    th.mount_angle = mount[i];
-    th.max_swing = swing[i];
-    th.thrust_coefficient = k[i];
-    th.max_thrust = tmax[i];
-    th.idle_thrust = idle[i];
-    th.weight = weight[i];
-    th.swing_weight = swing_weight[i];
-    t.layout.thrusters.push_back(th);
+    th.name = a.names[i];
+    th.x = a.x[i];
+    th.y = a.y[i];
+    th.mount_angle = a.mount[i];
+    th.max_swing = a.swing[i];
+    th.thrust_coefficient = a.k[i];
+    th.max_thrust = a.tmax[i];
+    th.idle_thrust = a.idle[i];
+    th.weight = a.weight[i];
+    th.swing_weight = a.swing_weight[i];
+    layout->thrusters.push_back(th);
   }
+}
+
+// The stored layout, checked by the rules a layout file obeys; returns the number of thrusters.
+hsize_t ReadLayout(const FileReader& r, bool v2, Table* t) {
+  ThrusterArrays a = ReadGeometry(r);
+  const hsize_t n = a.x.size();
+  if (v2) {
+    ReadPolicies(r, &t->layout);
+    ReadLimitsAndWeights(r, &a);
+    ReadBiasedObjective(r, n, t);
+    for (hsize_t i = 0; i < n; ++i) {
+      if (!(a.tmax[i] > 0.0)) r.Fail("/layout/max_thrust", "element " + std::to_string(i) + " must be > 0 (inf = unlimited)");
+    }
+  }
+  AddThrusters(a, &t->layout);
   // The grid kind takes part in the layout's rules (a biased table without limits is a shell table).
   const std::string kind = v2 ? r.StringAttribute("kind", "/grid") : "box";
   if (kind == "shells") {
-    t.layout.grid.kind = GridKind::kShells;
+    t->layout.grid.kind = GridKind::kShells;
   } else if (kind != "box") {
     r.Fail("/grid attribute 'kind'", "is '" + kind + "', must be box or shells");
   }
   try {
-    ValidateLayout(t.layout);
+    ValidateLayout(t->layout);
   } catch (const InputError& e) {
     r.Fail("/layout", e.what());
   }
-  // The polygon rows follow from the layout; the stored G and h must have as many.
-  const AllocationModel shape(t.layout, RowMatrix::Zero(2 * static_cast<Eigen::Index>(n), 3),
+  return n;
+}
+
+// ---------------------------------------------------------------- allocation
+
+// A~, P, V2, G and h; the polygon rows follow from the layout, and the stored G and h must have as
+// many (version 1 had no limits: h = 0).
+void ReadAllocation(const FileReader& r, bool v2, hsize_t n, Table* t) {
+  const AllocationModel shape(t->layout, RowMatrix::Zero(2 * static_cast<Eigen::Index>(n), 3),
                               RowMatrix::Zero(2 * static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(2 * n - 3)));
-  for (hsize_t i = 0; i < n; ++i) t.chords.push_back(shape.chords(static_cast<int>(i)));
+  for (hsize_t i = 0; i < n; ++i) t->chords.push_back(shape.chords(static_cast<int>(i)));
   const hsize_t m = 2 * n - 3;
   const std::string two_n = "2n = " + std::to_string(2 * n) + ", 2n-3 = " + std::to_string(m);
-  t.A = ToMatrix(r.Doubles("/allocation/A", {3, 2 * n}, two_n), 3, 2 * n);
-  t.P = ToMatrix(r.Doubles("/allocation/P", {2 * n, 3}, two_n), 2 * n, 3);
-  t.V2 = ToMatrix(r.Doubles("/allocation/V2", {2 * n, m}, two_n), 2 * n, m);
+  t->A = ToMatrix(r.Doubles("/allocation/A", {3, 2 * n}, two_n), 3, 2 * n);
+  t->P = ToMatrix(r.Doubles("/allocation/P", {2 * n, 3}, two_n), 2 * n, 3);
+  t->V2 = ToMatrix(r.Doubles("/allocation/V2", {2 * n, m}, two_n), 2 * n, m);
   const hsize_t rows = static_cast<hsize_t>(shape.G().rows());
   const std::string rows_why = two_n + ", " + std::to_string(rows) + " rows: 2n sector rows and the chords of /layout";
-  t.G = ToMatrix(r.Doubles("/allocation/G", {rows, 2 * n}, v2 ? rows_why : two_n), rows, 2 * n);
-  t.h = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(rows));
-  if (v2) {
-    const std::vector<double> h = r.Doubles("/allocation/h", {rows}, rows_why);
-    t.h = Eigen::VectorXd::Map(h.data(), static_cast<Eigen::Index>(rows));
-  }
-  if (v2) {
-    const std::vector<std::int32_t> chords = r.Integers<std::int32_t>("/layout/chords", {n}, per_thruster, H5T_NATIVE_INT32);
-    for (hsize_t i = 0; i < n; ++i) {
-      if (chords[i] != t.chords[i]) {
-        r.Fail("/layout/chords", "element " + std::to_string(i) + " is " + std::to_string(chords[i]) + ", the layout gives " +
-                                     std::to_string(t.chords[i]));
-      }
+  t->G = ToMatrix(r.Doubles("/allocation/G", {rows, 2 * n}, v2 ? rows_why : two_n), rows, 2 * n);
+  t->h = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(rows));
+  if (!v2) return;
+  const std::vector<double> h = r.Doubles("/allocation/h", {rows}, rows_why);
+  t->h = Eigen::VectorXd::Map(h.data(), static_cast<Eigen::Index>(rows));
+  const std::vector<std::int32_t> chords =
+      r.Integers<std::int32_t>("/layout/chords", {n}, PerThruster(n), H5T_NATIVE_INT32);
+  for (hsize_t i = 0; i < n; ++i) {
+    if (chords[i] != t->chords[i]) {
+      r.Fail("/layout/chords", "element " + std::to_string(i) + " is " + std::to_string(chords[i]) +
+                                   ", the layout gives " + std::to_string(t->chords[i]));
     }
   }
+}
 
-  t.axis_x = r.Doubles("/grid/X", {}, "");
-  t.axis_y = r.Doubles("/grid/Y", {}, "");
-  t.axis_n = r.Doubles("/grid/N", {}, "");
+// ---------------------------------------------------------------- grid
+
+// /grid/X, Y, N: the node values of a box table, {min, max} of a shell table's box.
+void ReadAxes(const FileReader& r, Table* t) {
+  t->axis_x = r.Doubles("/grid/X", {}, "");
+  t->axis_y = r.Doubles("/grid/Y", {}, "");
+  t->axis_n = r.Doubles("/grid/N", {}, "");
   const std::pair<const char*, const std::vector<double>*> axes[3] = {
-      {"/grid/X", &t.axis_x}, {"/grid/Y", &t.axis_y}, {"/grid/N", &t.axis_n}};
+      {"/grid/X", &t->axis_x}, {"/grid/Y", &t->axis_y}, {"/grid/N", &t->axis_n}};
   for (const auto& [name, v] : axes) {
     if (v->size() < 2) r.Fail(name, "must have at least 2 points");
     for (size_t i = 1; i < v->size(); ++i) {
@@ -171,106 +226,128 @@ Table LoadTableFrom(const std::string& path, const LoadOptions& options, const s
     // As the runtime view requires: every difference of axis values (cell widths) stays finite.
     if (!std::isfinite(v->back() - v->front())) r.Fail(name, "span max - min must be finite");
   }
-  t.layout.grid.X = AxisOf(t.axis_x);
-  t.layout.grid.Y = AxisOf(t.axis_y);
-  t.layout.grid.N = AxisOf(t.axis_n);
-  if (t.is_shells()) {
-    for (const auto& [name, v] : axes) {
-      if (v->size() != 2) r.Fail(name, "has " + std::to_string(v->size()) + " values; a shell table stores {min, max}");
-    }
-    t.face_axis = r.Doubles("/grid/face", {}, "");
-    if (t.face_axis.size() < 2) r.Fail("/grid/face", "has " + std::to_string(t.face_axis.size()) + " points: M must be >= 2");
-    if (t.face_axis.front() != -1.0 || t.face_axis.back() != 1.0) {
-      r.Fail("/grid/face", "must run from exactly -1 to exactly 1 (the faces' edges are shared)");
-    }
-    for (size_t i = 1; i < t.face_axis.size(); ++i) {
-      if (!(t.face_axis[i] > t.face_axis[i - 1])) {
-        r.Fail("/grid/face", "must be strictly increasing (element " + std::to_string(i) + ")");
-      }
-    }
-    t.shells = r.Doubles("/grid/shells", {}, "");
-    if (t.shells.empty()) r.Fail("/grid/shells", "must hold at least one shell level");
-    if (t.is_bias_shells()) {
-      // Levels kappa of the (|tau| : b) ratio: exactly 0, ..., exactly 1, ..., exactly 2.
-      bool one = false;
-      for (size_t q = 0; q < t.shells.size(); ++q) {
-        one = one || t.shells[q] == 1.0;
-        if (q > 0 && !(t.shells[q] > t.shells[q - 1])) {
-          r.Fail("/grid/shells", "levels must be strictly increasing (element " + std::to_string(q) + ")");
-        }
-      }
-      if (t.shells.front() != 0.0 || t.shells.back() != 2.0 || !one) {
-        r.Fail("/grid/shells", "bias-ratio levels must run from exactly 0 through exactly 1 to exactly 2");
-      }
-      t.bias_reference = r.Doubles("/objective/bias_reference", {1}, "one level")[0];
-      if (!(t.bias_reference > 0.0) || !std::isfinite(t.bias_reference)) {
-        r.Fail("/objective/bias_reference", "must be finite and > 0");
-      }
-    } else {
-      for (size_t q = 0; q < t.shells.size(); ++q) {
-        if (!(t.shells[q] > (q == 0 ? 0.0 : t.shells[q - 1]))) {
-          r.Fail("/grid/shells", "levels must be > 0 and strictly increasing (element " + std::to_string(q) + ")");
-        }
-      }
-    }
-    const std::vector<double> scale = r.Doubles("/grid/scale", {3}, "S_X, S_Y, S_N");
-    for (int a = 0; a < 3; ++a) {
-      t.scale_axes[a] = scale[static_cast<size_t>(a)];
-      if (!(t.scale_axes[a] > 0.0)) r.Fail("/grid/scale", "element " + std::to_string(a) + " must be > 0");
-      if (t.scale_axes[a] != t.layout.grid.Scale(a)) {
-        r.Fail("/grid/scale", "element " + std::to_string(a) + " is not max(|min|, max) of its /grid axis");
-      }
-    }
-    t.layout.grid.face_points = static_cast<int>(t.face_axis.size());
-    t.layout.grid.shells = static_cast<int>(t.shells.size());
-    t.layout.grid.equiangular = r.StringAttribute("face_spacing", "/grid") == "equiangular";
+  t->layout.grid.X = AxisOf(t->axis_x);
+  t->layout.grid.Y = AxisOf(t->axis_y);
+  t->layout.grid.N = AxisOf(t->axis_n);
+  if (!t->is_shells()) return;
+  for (const auto& [name, v] : axes) {
+    if (v->size() != 2) r.Fail(name, "has " + std::to_string(v->size()) + " values; a shell table stores {min, max}");
   }
+}
 
-  const Dims nodes = t.is_shells() ? Dims{6, t.face_axis.size(), t.face_axis.size(), t.shells.size()}
-                                    : Dims{t.axis_x.size(), t.axis_y.size(), t.axis_n.size()};
-  const std::string grid_why = t.is_shells() ? "6 faces, M x M face points from /grid/face, K shells from /grid/shells"
-                                             : "the grid sizes from /grid/X, /grid/Y, /grid/N";
-  // Everything the per-node arrays of the loaded Table take (T, c, target, scale, the records;
-  // format v1 also reads c), from the declared grid, before any of them is read.
-  {
-    std::uint64_t declared = 1;
-    for (hsize_t d : nodes) declared = SaturatingMultiply(declared, d);
-    const std::uint64_t per_node = 8 * (2 * n + m + 3 + 1 + 3) + 1 + 1 + 4 + (v2 ? 0 : 8 * m);
-    r.RequireWithinLimit("/table", "the grid " + DimsText(nodes) + " of " + std::to_string(n) + " thrusters needs " +
-                                     std::to_string(declared) + " nodes x " + std::to_string(per_node) + " bytes",
-                       SaturatingMultiply(declared, per_node));
+void ReadFaceAxis(const FileReader& r, Table* t) {
+  t->face_axis = r.Doubles("/grid/face", {}, "");
+  if (t->face_axis.size() < 2) r.Fail("/grid/face", "has " + std::to_string(t->face_axis.size()) + " points: M must be >= 2");
+  if (t->face_axis.front() != -1.0 || t->face_axis.back() != 1.0) {
+    r.Fail("/grid/face", "must run from exactly -1 to exactly 1 (the faces' edges are shared)");
   }
-  const size_t count = static_cast<size_t>(t.nodes());
+  for (size_t i = 1; i < t->face_axis.size(); ++i) {
+    if (!(t->face_axis[i] > t->face_axis[i - 1])) {
+      r.Fail("/grid/face", "must be strictly increasing (element " + std::to_string(i) + ")");
+    }
+  }
+}
+
+// Levels kappa of the (|tau| : b) ratio of a bias-shell table: exactly 0, ..., exactly 1, ...,
+// exactly 2, and the reference bias level they are relative to.
+void ReadBiasRatioShells(const FileReader& r, Table* t) {
+  bool one = false;
+  for (size_t q = 0; q < t->shells.size(); ++q) {
+    one = one || t->shells[q] == 1.0;
+    if (q > 0 && !(t->shells[q] > t->shells[q - 1])) {
+      r.Fail("/grid/shells", "levels must be strictly increasing (element " + std::to_string(q) + ")");
+    }
+  }
+  if (t->shells.front() != 0.0 || t->shells.back() != 2.0 || !one) {
+    r.Fail("/grid/shells", "bias-ratio levels must run from exactly 0 through exactly 1 to exactly 2");
+  }
+  t->bias_reference = r.Doubles("/objective/bias_reference", {1}, "one level")[0];
+  if (!(t->bias_reference > 0.0) || !std::isfinite(t->bias_reference)) {
+    r.Fail("/objective/bias_reference", "must be finite and > 0");
+  }
+}
+
+void ReadShellLevels(const FileReader& r, Table* t) {
+  t->shells = r.Doubles("/grid/shells", {}, "");
+  if (t->shells.empty()) r.Fail("/grid/shells", "must hold at least one shell level");
+  if (t->is_bias_shells()) {
+    ReadBiasRatioShells(r, t);
+    return;
+  }
+  for (size_t q = 0; q < t->shells.size(); ++q) {
+    if (!(t->shells[q] > (q == 0 ? 0.0 : t->shells[q - 1]))) {
+      r.Fail("/grid/shells", "levels must be > 0 and strictly increasing (element " + std::to_string(q) + ")");
+    }
+  }
+}
+
+// Shell tables: face points, shell levels, the scale S per axis and the face spacing.
+void ReadShellGrid(const FileReader& r, Table* t) {
+  ReadFaceAxis(r, t);
+  ReadShellLevels(r, t);
+  const std::vector<double> scale = r.Doubles("/grid/scale", {3}, "S_X, S_Y, S_N");
+  for (int a = 0; a < 3; ++a) {
+    t->scale_axes[a] = scale[static_cast<size_t>(a)];
+    if (!(t->scale_axes[a] > 0.0)) r.Fail("/grid/scale", "element " + std::to_string(a) + " must be > 0");
+    if (t->scale_axes[a] != t->layout.grid.Scale(a)) {
+      r.Fail("/grid/scale", "element " + std::to_string(a) + " is not max(|min|, max) of its /grid axis");
+    }
+  }
+  t->layout.grid.face_points = static_cast<int>(t->face_axis.size());
+  t->layout.grid.shells = static_cast<int>(t->shells.size());
+  t->layout.grid.equiangular = r.StringAttribute("face_spacing", "/grid") == "equiangular";
+}
+
+// ---------------------------------------------------------------- per-node arrays
+
+// The shape every per-node dataset starts with, and the reason messages give for it.
+struct NodeShape {
+  Dims nodes;
+  std::string why;
+};
+
+NodeShape NodeShapeOf(const Table& t) {
+  if (t.is_shells()) {
+    return {{6, t.face_axis.size(), t.face_axis.size(), t.shells.size()},
+            "6 faces, M x M face points from /grid/face, K shells from /grid/shells"};
+  }
+  return {{t.axis_x.size(), t.axis_y.size(), t.axis_n.size()}, "the grid sizes from /grid/X, /grid/Y, /grid/N"};
+}
+
+// Everything the per-node arrays of the loaded Table take (T, c, target, scale, the records;
+// format v1 also reads c), from the declared grid, before any of them is read.
+void RequireNodesWithinLimit(const FileReader& r, bool v2, hsize_t n, const Dims& nodes) {
+  const hsize_t m = 2 * n - 3;
+  std::uint64_t declared = 1;
+  for (hsize_t d : nodes) declared = SaturatingMultiply(declared, d);
+  const std::uint64_t per_node = 8 * (2 * n + m + 3 + 1 + 3) + 1 + 1 + 4 + (v2 ? 0 : 8 * m);
+  r.RequireWithinLimit("/table", "the grid " + DimsText(nodes) + " of " + std::to_string(n) + " thrusters needs " +
+                                   std::to_string(declared) + " nodes x " + std::to_string(per_node) + " bytes",
+                       SaturatingMultiply(declared, per_node));
+}
+
+void ReadNodeArrays(const FileReader& r, bool v2, hsize_t n, const NodeShape& shape, Table* t) {
+  const Dims& nodes = shape.nodes;
   if (v2) {
     Dims tdims = nodes;
     tdims.push_back(2 * n);
     Dims targetdims = nodes;
     targetdims.push_back(3);
-    t.T = r.Doubles("/table/T", tdims, grid_why + " and 2n = " + std::to_string(2 * n));
-    t.scale = r.Doubles("/table/scale", nodes, grid_why);
-    t.target = r.Doubles("/table/target", targetdims, grid_why + " and 3 force components");
+    t->T = r.Doubles("/table/T", tdims, shape.why + " and 2n = " + std::to_string(2 * n));
+    t->scale = r.Doubles("/table/scale", nodes, shape.why);
+    t->target = r.Doubles("/table/target", targetdims, shape.why + " and 3 force components");
   } else {
-    Dims cdims = nodes;
-    cdims.push_back(m);
-    const std::vector<double> c = r.Doubles("/table/c", cdims, grid_why + " and 2n-3 = " + std::to_string(m));
-    // Format v1 stored the null-space coefficients: convert to T~ = P tau + V2 c once, here, outside
-    // the runtime's hot path. Every c reproduces its tau (A~ V2 = 0), so the target is tau.
-    t.T.resize(count * 2 * n);
-    t.scale.assign(count, 1.0);
-    t.target.resize(count * 3);
-    for (size_t node = 0; node < count; ++node) {
-      const Eigen::Vector3d tau = t.TauAt(static_cast<long>(node));
-      const Eigen::VectorXd thrust = t.P * tau + t.V2 * Eigen::VectorXd::Map(c.data() + node * m, static_cast<Eigen::Index>(m));
-      for (hsize_t j = 0; j < 2 * n; ++j) t.T[node * 2 * n + j] = thrust(static_cast<Eigen::Index>(j));
-      for (int a = 0; a < 3; ++a) t.target[node * 3 + static_cast<size_t>(a)] = tau(a);
-    }
+    ReadV1NodeArrays(r, nodes, shape.why, t);
   }
-  t.status = r.Integers<std::int8_t>("/table/status", nodes, grid_why, H5T_NATIVE_INT8);
-  t.path = r.Integers<std::int8_t>("/table/path", nodes, grid_why, H5T_NATIVE_INT8);
-  t.iterations = r.Integers<std::int32_t>("/table/iterations", nodes, grid_why, H5T_NATIVE_INT32);
-  t.objective = r.Doubles("/table/objective", nodes, grid_why);
-  t.max_violation = r.Doubles("/table/max_violation", nodes, grid_why);
-  t.kkt_residual = r.Doubles("/table/kkt_residual", nodes, grid_why);
+  t->status = r.Integers<std::int8_t>("/table/status", nodes, shape.why, H5T_NATIVE_INT8);
+  t->path = r.Integers<std::int8_t>("/table/path", nodes, shape.why, H5T_NATIVE_INT8);
+  t->iterations = r.Integers<std::int32_t>("/table/iterations", nodes, shape.why, H5T_NATIVE_INT32);
+  t->objective = r.Doubles("/table/objective", nodes, shape.why);
+  t->max_violation = r.Doubles("/table/max_violation", nodes, shape.why);
+  t->kkt_residual = r.Doubles("/table/kkt_residual", nodes, shape.why);
+}
+
+void CheckStatus(const FileReader& r, bool v2, const Table& t) {
   const int top = v2 && t.layout.limited() ? 2 : 1;
   for (size_t i = 0; i < t.status.size(); ++i) {
     if (t.status[i] < 0 || t.status[i] > top) {
@@ -280,23 +357,39 @@ Table LoadTableFrom(const std::string& path, const LoadOptions& options, const s
                                                   std::string(v2 ? " (2, saturated, needs a thruster with max_thrust)" : "")));
     }
   }
-  if (!v2) {
-    for (size_t node = 0; node < count; ++node) {
-      const Eigen::Map<const Eigen::VectorXd> thrust(t.T.data() + node * 2 * n, static_cast<Eigen::Index>(2 * n));
-      t.objective[node] = thrust.squaredNorm();
-    }
-  }
+}
 
+void CheckLayoutHash(const FileReader& r, bool v2, const Table& t) {
   const std::string hash = v2 ? LayoutSha256(t.layout) : LayoutSha256V1(t.layout);
   if (hash != t.layout_sha256) {
     r.Fail("attribute 'layout_sha256'", "is " + t.layout_sha256 + " but the stored /layout hashes to " + hash +
                                             " (the layout was changed or the table belongs to another layout)");
   }
+}
+
+}  // namespace
+
+Table LoadTableFrom(const std::string& path, const LoadOptions& options, const std::string* image) {
+  FileReader r(path, options, image);
+  const long version = ReadFormatVersion(r);
+  const bool v2 = version == 2;
+  Table t;
+  t.loaded_version = static_cast<int>(version);
+  ReadProvenance(r, path, &t);
+  const hsize_t n = ReadLayout(r, v2, &t);
+  ReadAllocation(r, v2, n, &t);
+  ReadAxes(r, &t);
+  if (t.is_shells()) ReadShellGrid(r, &t);
+  const NodeShape shape = NodeShapeOf(t);
+  RequireNodesWithinLimit(r, v2, n, shape.nodes);
+  ReadNodeArrays(r, v2, n, shape, &t);
+  CheckStatus(r, v2, t);
+  if (!v2) ComputeV1Objective(&t);
+  CheckLayoutHash(r, v2, t);
   t.SyncThrusterArrays();
   t.SyncCoefficients();
   return t;
 }
-
 
 }  // namespace table_io_internal
 

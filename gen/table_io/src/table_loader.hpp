@@ -1,5 +1,5 @@
 // Internal to thrustlut_table_io: the parts of LoadTable that live in different source files (the
-// loader and the isolated reader) and call each other.
+// loader, the isolated reader, the version-1 conversion) and call each other.
 #pragma once
 
 #include <cstdint>
@@ -20,5 +20,11 @@ std::string ReadWholeFile(const std::string& path, std::uint64_t limit);
 // Loads `image` in a child process under options.isolate_seconds; returns when the child loaded
 // it, throws InputError when it refused, crashed or ran out of time.
 void ProbeInChild(const std::string& path, const LoadOptions& options, const std::string& image);
+
+// Format version 1 (v1_conversion.cpp). The per-node arrays of a v1 file, whose /table/c holds the
+// null-space coefficients of `nodes` nodes: T~, scale and target, from t's P, V2 and grid.
+void ReadV1NodeArrays(const FileReader& r, const Dims& nodes, const std::string& grid_why, Table* t);
+// Version 1 stored no objective values: |T~|^2 of every node (the only objective it had).
+void ComputeV1Objective(Table* t);
 
 }  // namespace thrustlut::table_io_internal

@@ -147,6 +147,102 @@ class Writer {
   Handle file_;
 };
 
+// The header groups, in the order they go to the file (the order is part of the bytes). A new
+// section of the format (another table in the file) joins as one more step here.
+
+void WriteRootAttributes(const Table& t, Writer& w) {
+  const hid_t root = w.file();
+  w.StringAttribute(root, "format", kTableFormatName);
+  w.IntAttribute(root, "format_version", kTableFormatVersion);
+  w.StringAttribute(root, "layout_name", t.layout.name);
+  w.StringAttribute(root, "layout_description", t.layout.description);
+  w.StringAttribute(root, "layout_sha256", LayoutSha256(t.layout));
+  w.StringAttribute(root, "generator", t.generator);
+  w.StringAttribute(root, "solver", t.solver);
+  w.StringAttribute(root, "objective", ToString(t.layout.objective.kind));
+  w.StringAttribute(root, "saturation_policy", ToString(t.layout.saturation));
+  w.IntAttribute(root, "polygon_chords", t.layout.polygon_chords);
+}
+
+void WriteLayoutGroup(const Table& t, Writer& w) {
+  const hsize_t n = static_cast<hsize_t>(t.thrusters());
+  w.Group("/layout");
+  std::vector<std::string> names;
+  std::vector<double> x, y;
+  for (const Thruster& th : t.layout.thrusters) {
+    names.push_back(th.name);
+    x.push_back(th.x);
+    y.push_back(th.y);
+  }
+  std::vector<double> mount, swing, k, tmax, idle;
+  for (const Thruster& th : t.layout.thrusters) {
+    mount.push_back(th.mount_angle);
+    swing.push_back(th.max_swing);
+    k.push_back(th.thrust_coefficient);
+    tmax.push_back(th.max_thrust);
+    idle.push_back(th.idle_thrust);
+  }
+  std::vector<std::int32_t> chords(t.chords.begin(), t.chords.end());
+  w.Strings("/layout/names", names);
+  w.Doubles("/layout/x", {n}, x.data(), "m");
+  w.Doubles("/layout/y", {n}, y.data(), "m");
+  w.Doubles("/layout/mount_angle", {n}, mount.data(), "rad");
+  w.Doubles("/layout/max_swing", {n}, swing.data(), "rad");
+  w.Doubles("/layout/thrust_coefficient", {n}, k.data(), "N/(rev/s)^2");
+  w.Doubles("/layout/max_thrust", {n}, tmax.data(), "N");
+  w.Doubles("/layout/idle_thrust", {n}, idle.data(), "N");
+  w.Dataset("/layout/chords", H5T_STD_I32LE, H5T_NATIVE_INT32, {n}, chords.data(), nullptr);
+  // Objectives (docs/allocation.md#objectives): written only when used, so that a quadratic,
+  // unweighted table has the bytes it always had.
+  if (t.layout.weighted()) w.Doubles("/layout/weight", {n}, t.weight.data(), nullptr);
+  if (t.layout.swing_weighted()) w.Doubles("/layout/swing_weight", {n}, t.swing_weight.data(), nullptr);
+}
+
+void WriteObjectiveGroup(const Table& t, Writer& w) {
+  if (t.layout.objective.kind != ObjectiveKind::kBiased) return;
+  const hsize_t n = static_cast<hsize_t>(t.thrusters());
+  w.Group("/objective");
+  const double bias = t.layout.objective.bias;
+  w.Doubles("/objective/bias", {1}, &bias, "N");
+  w.Doubles("/objective/bias_pattern", {n, 2}, t.bias_pattern.data(), nullptr);
+  if (!t.layout.objective.pattern.empty()) {
+    w.Doubles("/objective/layout_pattern", {n, 2}, t.layout.objective.pattern.data(), nullptr);
+  }
+  if (t.is_bias_shells()) w.Doubles("/objective/bias_reference", {1}, &t.bias_reference, "N");
+}
+
+void WriteAllocationGroup(const Table& t, Writer& w) {
+  const hsize_t n = static_cast<hsize_t>(t.thrusters());
+  const hsize_t m = static_cast<hsize_t>(t.null_dim());
+  const hsize_t rows = static_cast<hsize_t>(t.G.rows());
+  w.Group("/allocation");
+  w.Doubles("/allocation/A", {3, 2 * n}, t.A.data(), nullptr);
+  w.Doubles("/allocation/P", {2 * n, 3}, t.P.data(), nullptr);
+  w.Doubles("/allocation/V2", {2 * n, m}, t.V2.data(), nullptr);
+  w.Doubles("/allocation/G", {rows, 2 * n}, t.G.data(), nullptr);
+  w.Doubles("/allocation/h", {rows}, t.h.data(), "N");
+}
+
+// Returns the shape of the per-node datasets: the box grid's (X, Y, N) or the shells' (face, i, j, k).
+Dims WriteGridGroup(const Table& t, Writer& w) {
+  w.Group("/grid");
+  {
+    Handle g(H5Gopen2(w.file(), "/grid", H5P_DEFAULT), H5Gclose);
+    w.StringAttribute(g.get(), "kind", ToString(t.layout.grid.kind));
+    if (t.is_shells()) w.StringAttribute(g.get(), "face_spacing", t.layout.grid.equiangular ? "equiangular" : "uniform");
+    if (t.is_bias_shells()) w.StringAttribute(g.get(), "radial", "bias-ratio");
+  }
+  // Box: the node values; shells: the layout's {min, max} per axis (the scale is max(|min|, max)).
+  w.Doubles("/grid/X", {t.axis_x.size()}, t.axis_x.data(), "N");
+  w.Doubles("/grid/Y", {t.axis_y.size()}, t.axis_y.data(), "N");
+  w.Doubles("/grid/N", {t.axis_n.size()}, t.axis_n.data(), "N m");
+  if (!t.is_shells()) return {t.axis_x.size(), t.axis_y.size(), t.axis_n.size()};
+  w.Doubles("/grid/face", {t.face_axis.size()}, t.face_axis.data(), nullptr);
+  w.Doubles("/grid/shells", {t.shells.size()}, t.shells.data(), nullptr);
+  w.Doubles("/grid/scale", {3}, t.scale_axes, "N, N, N m");
+  return {6, t.face_axis.size(), t.face_axis.size(), t.shells.size()};
+}
+
 }  // namespace
 
 // One per-node dataset being written slice by slice.
@@ -165,6 +261,24 @@ struct TableFileWriter::Impl {
   hsize_t slice_nodes = 0;
   int thrusters = 0;
   SliceDataset T, status, scale, target, path, iterations, objective, max_violation, kkt_residual;
+
+  // The /table group: every per-node dataset, one chunk per slice (the first dimension is the slice).
+  void CreateNodeDatasets(const Table& t, const Dims& nodes) {
+    slices = t.slices();
+    slice_nodes = static_cast<hsize_t>(t.slice_nodes());
+    thrusters = t.thrusters();
+    const hsize_t n = static_cast<hsize_t>(thrusters);
+    w.Group("/table");
+    Create(&T, "/table/T", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, nodes, 2 * n, "N");
+    Create(&status, "/table/status", H5T_STD_I8LE, H5T_NATIVE_INT8, nodes, 1, nullptr);
+    Create(&scale, "/table/scale", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, nodes, 1, nullptr);
+    Create(&target, "/table/target", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, nodes, 3, "N, N, N m");
+    Create(&path, "/table/path", H5T_STD_I8LE, H5T_NATIVE_INT8, nodes, 1, nullptr);
+    Create(&iterations, "/table/iterations", H5T_STD_I32LE, H5T_NATIVE_INT32, nodes, 1, nullptr);
+    Create(&objective, "/table/objective", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, nodes, 1, "N^2");
+    Create(&max_violation, "/table/max_violation", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, nodes, 1, "N");
+    Create(&kkt_residual, "/table/kkt_residual", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, nodes, 1, "N");
+  }
 
   // A per-node dataset of shape nodes (+ width), one chunk per slice, with a Fletcher-32 checksum.
   void Create(SliceDataset* d, const char* name, hid_t file_type, hid_t mem, const Dims& nodes, hsize_t width,
@@ -201,103 +315,12 @@ struct TableFileWriter::Impl {
 TableFileWriter::TableFileWriter(const Table& t, const std::string& file, const std::string& target)
     : impl_(std::make_unique<Impl>(file, target)) {
   Writer& w = impl_->w;
-  const hid_t root = w.file();
-  w.StringAttribute(root, "format", kTableFormatName);
-  w.IntAttribute(root, "format_version", kTableFormatVersion);
-  w.StringAttribute(root, "layout_name", t.layout.name);
-  w.StringAttribute(root, "layout_description", t.layout.description);
-  w.StringAttribute(root, "layout_sha256", LayoutSha256(t.layout));
-  w.StringAttribute(root, "generator", t.generator);
-  w.StringAttribute(root, "solver", t.solver);
-  w.StringAttribute(root, "objective", ToString(t.layout.objective.kind));
-  w.StringAttribute(root, "saturation_policy", ToString(t.layout.saturation));
-  w.IntAttribute(root, "polygon_chords", t.layout.polygon_chords);
-
-  const hsize_t n = static_cast<hsize_t>(t.thrusters());
-  const hsize_t m = static_cast<hsize_t>(t.null_dim());
-  w.Group("/layout");
-  std::vector<std::string> names;
-  std::vector<double> x, y;
-  for (const Thruster& th : t.layout.thrusters) {
-    names.push_back(th.name);
-    x.push_back(th.x);
-    y.push_back(th.y);
-  }
-  std::vector<double> mount, swing, k, tmax, idle;
-  for (const Thruster& th : t.layout.thrusters) {
-    mount.push_back(th.mount_angle);
-    swing.push_back(th.max_swing);
-    k.push_back(th.thrust_coefficient);
-    tmax.push_back(th.max_thrust);
-    idle.push_back(th.idle_thrust);
-  }
-  std::vector<std::int32_t> chords(t.chords.begin(), t.chords.end());
-  w.Strings("/layout/names", names);
-  w.Doubles("/layout/x", {n}, x.data(), "m");
-  w.Doubles("/layout/y", {n}, y.data(), "m");
-  w.Doubles("/layout/mount_angle", {n}, mount.data(), "rad");
-  w.Doubles("/layout/max_swing", {n}, swing.data(), "rad");
-  w.Doubles("/layout/thrust_coefficient", {n}, k.data(), "N/(rev/s)^2");
-  w.Doubles("/layout/max_thrust", {n}, tmax.data(), "N");
-  w.Doubles("/layout/idle_thrust", {n}, idle.data(), "N");
-  w.Dataset("/layout/chords", H5T_STD_I32LE, H5T_NATIVE_INT32, {n}, chords.data(), nullptr);
-  // Objectives (docs/allocation.md#objectives): written only when used, so that a quadratic,
-  // unweighted table has the bytes it always had.
-  if (t.layout.weighted()) w.Doubles("/layout/weight", {n}, t.weight.data(), nullptr);
-  if (t.layout.swing_weighted()) w.Doubles("/layout/swing_weight", {n}, t.swing_weight.data(), nullptr);
-  if (t.layout.objective.kind == ObjectiveKind::kBiased) {
-    w.Group("/objective");
-    const double bias = t.layout.objective.bias;
-    w.Doubles("/objective/bias", {1}, &bias, "N");
-    w.Doubles("/objective/bias_pattern", {n, 2}, t.bias_pattern.data(), nullptr);
-    if (!t.layout.objective.pattern.empty()) {
-      w.Doubles("/objective/layout_pattern", {n, 2}, t.layout.objective.pattern.data(), nullptr);
-    }
-    if (t.is_bias_shells()) w.Doubles("/objective/bias_reference", {1}, &t.bias_reference, "N");
-  }
-
-  const hsize_t rows = static_cast<hsize_t>(t.G.rows());
-  w.Group("/allocation");
-  w.Doubles("/allocation/A", {3, 2 * n}, t.A.data(), nullptr);
-  w.Doubles("/allocation/P", {2 * n, 3}, t.P.data(), nullptr);
-  w.Doubles("/allocation/V2", {2 * n, m}, t.V2.data(), nullptr);
-  w.Doubles("/allocation/G", {rows, 2 * n}, t.G.data(), nullptr);
-  w.Doubles("/allocation/h", {rows}, t.h.data(), "N");
-
-  w.Group("/grid");
-  {
-    Handle g(H5Gopen2(root, "/grid", H5P_DEFAULT), H5Gclose);
-    w.StringAttribute(g.get(), "kind", ToString(t.layout.grid.kind));
-    if (t.is_shells()) w.StringAttribute(g.get(), "face_spacing", t.layout.grid.equiangular ? "equiangular" : "uniform");
-    if (t.is_bias_shells()) w.StringAttribute(g.get(), "radial", "bias-ratio");
-  }
-  // Box: the node values; shells: the layout's {min, max} per axis (the scale is max(|min|, max)).
-  w.Doubles("/grid/X", {t.axis_x.size()}, t.axis_x.data(), "N");
-  w.Doubles("/grid/Y", {t.axis_y.size()}, t.axis_y.data(), "N");
-  w.Doubles("/grid/N", {t.axis_n.size()}, t.axis_n.data(), "N m");
-  Dims nodes = {t.axis_x.size(), t.axis_y.size(), t.axis_n.size()};
-  if (t.is_shells()) {
-    w.Doubles("/grid/face", {t.face_axis.size()}, t.face_axis.data(), nullptr);
-    w.Doubles("/grid/shells", {t.shells.size()}, t.shells.data(), nullptr);
-    w.Doubles("/grid/scale", {3}, t.scale_axes, "N, N, N m");
-    nodes = {6, t.face_axis.size(), t.face_axis.size(), t.shells.size()};
-  }
-
-  // The per-node datasets, one chunk per slice (the first dimension is the slice).
-  impl_->slices = t.slices();
-  impl_->slice_nodes = static_cast<hsize_t>(t.slice_nodes());
-  impl_->thrusters = t.thrusters();
-  w.Group("/table");
-  Impl& d = *impl_;
-  d.Create(&d.T, "/table/T", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, nodes, 2 * n, "N");
-  d.Create(&d.status, "/table/status", H5T_STD_I8LE, H5T_NATIVE_INT8, nodes, 1, nullptr);
-  d.Create(&d.scale, "/table/scale", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, nodes, 1, nullptr);
-  d.Create(&d.target, "/table/target", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, nodes, 3, "N, N, N m");
-  d.Create(&d.path, "/table/path", H5T_STD_I8LE, H5T_NATIVE_INT8, nodes, 1, nullptr);
-  d.Create(&d.iterations, "/table/iterations", H5T_STD_I32LE, H5T_NATIVE_INT32, nodes, 1, nullptr);
-  d.Create(&d.objective, "/table/objective", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, nodes, 1, "N^2");
-  d.Create(&d.max_violation, "/table/max_violation", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, nodes, 1, "N");
-  d.Create(&d.kkt_residual, "/table/kkt_residual", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, nodes, 1, "N");
+  WriteRootAttributes(t, w);
+  WriteLayoutGroup(t, w);
+  WriteObjectiveGroup(t, w);
+  WriteAllocationGroup(t, w);
+  const Dims nodes = WriteGridGroup(t, w);
+  impl_->CreateNodeDatasets(t, nodes);
 }
 
 TableFileWriter::~TableFileWriter() = default;
