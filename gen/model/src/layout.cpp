@@ -143,13 +143,21 @@ void Require(bool ok, int line, const std::string& source, const std::string& pa
   throw InputError(s.str());
 }
 
-void ValidateWithLines(const Layout& layout, const Lines& lines, const std::string& source) {
-  auto line_of = [&](size_t i, int field) {
-    return i < lines.thruster.size() ? lines.thruster[i][field] : 0;
-  };
-  auto shown = [&](size_t i, int field, double value) {
-    return i < lines.thruster_text.size() ? lines.thruster_text[i][field] : FormatValue(value);
-  };
+// Thruster i's field `field` (in the order of Lines::thruster): its line, and its number as the
+// file wrote it (a layout built in code has neither: no line, the value rendered).
+int ThrusterLine(const Lines& lines, size_t i, int field) {
+  return i < lines.thruster.size() ? lines.thruster[i][field] : 0;
+}
+std::string ThrusterText(const Lines& lines, size_t i, int field, double value) {
+  return i < lines.thruster_text.size() ? lines.thruster_text[i][field] : FormatValue(value);
+}
+
+// "thrusters[i] ("NAME")", as messages name a thruster.
+std::string ThrusterPath(const Layout& layout, int i) {
+  return "thrusters[" + std::to_string(i) + "] (\"" + layout.thrusters[i].name + "\")";
+}
+
+void ValidateName(const Layout& layout, const Lines& lines, const std::string& source) {
   const std::string& name = layout.name;
   bool name_ok = !name.empty() && name[0] >= 'a' && name[0] <= 'z';
   for (char ch : name) {
@@ -159,78 +167,89 @@ void ValidateWithLines(const Layout& layout, const Lines& lines, const std::stri
           "must match [a-z][a-z0-9_-]* (it becomes a file stem and a C++ namespace)");
   Require(kCppKeywords.count(CppIdentifier(name)) == 0, lines.name, source, "name", "'" + name + "'",
           "must not be a C++ keyword (it becomes a C++ namespace)");
-  const int n = static_cast<int>(layout.thrusters.size());
-  Require(n >= kMinLayoutThrusters && n <= kMaxLayoutThrusters, lines.thrusters, source, "thrusters",
-          std::to_string(n) + " thrusters", "must have 2 to 16 azimuth thrusters");
-  std::set<std::string> seen;
-  for (int i = 0; i < n; ++i) {
-    const Thruster& t = layout.thrusters[i];
-    const std::string p = "thrusters[" + std::to_string(i) + "] (\"" + t.name + "\")";
-    Require(!t.name.empty(), line_of(i, 0), source, p + ".name", "''", "must not be empty");
-    Require(seen.insert(t.name).second, line_of(i, 0), source, p + ".name", "'" + t.name + "'",
-            "duplicate thruster name");
-    Require(std::isfinite(t.x), line_of(i, 1), source, p + ".x", shown(i, 1, t.x), "must be finite");
-    Require(std::isfinite(t.y), line_of(i, 2), source, p + ".y", shown(i, 2, t.y), "must be finite");
-    const double mount_deg = RadToDeg(t.mount_angle);
-    Require(std::isfinite(t.mount_angle) && t.mount_angle > -kPi && t.mount_angle <= kPi, line_of(i, 3), source,
-            p + ".mount_angle_deg", shown(i, 3, mount_deg), "must be in (-180, 180]");
-    const double swing_deg = RadToDeg(t.max_swing);
-    Require(std::isfinite(t.max_swing) && t.max_swing > 0.0 && t.max_swing <= kPi / 2, line_of(i, 4), source,
-            p + ".max_swing_deg", shown(i, 4, swing_deg), "must be in (0, 90]");
-    // Just short of 90 deg the sector's two edges are nearly the same half-plane: a point on the
-    // wrong side of one of them violates it by ~cos^2, below what double precision certifies, while
-    // the optimum moves by ~cos. Such a sector is 90 deg for every practical purpose.
-    Require(!(t.max_swing > DegToRad(kMaxSwingGapDeg) && t.max_swing < kPi / 2), line_of(i, 4), source,
-            p + ".max_swing_deg", shown(i, 4, swing_deg),
-            "must be 90 or at most 89.99: closer to 90 the two edges of the sector cannot be told apart in "
-            "double precision (use 90)");
-    Require(std::isfinite(t.thrust_coefficient) && t.thrust_coefficient > 0.0, line_of(i, 5), source,
-            p + ".thrust_coefficient", shown(i, 5, t.thrust_coefficient), "must be > 0");
-    // max_thrust: absent (infinity) or finite and > 0; NaN fails both comparisons.
-    Require(t.max_thrust > 0.0 && !std::isnan(t.max_thrust), line_of(i, 6), source, p + ".max_thrust",
-            shown(i, 6, t.max_thrust), "must be > 0 (force units; leave the key out for an unlimited thruster)");
-    Require(std::isfinite(t.idle_thrust) && t.idle_thrust >= 0.0, line_of(i, 7), source, p + ".idle_thrust",
-            shown(i, 7, t.idle_thrust), "must be finite and >= 0 (force units)");
-    Require(!(t.limited() && t.idle_thrust >= t.max_thrust), line_of(i, 7), source, p + ".idle_thrust",
-            shown(i, 7, t.idle_thrust), "must be below max_thrust");
-    Require(std::isfinite(t.weight) && t.weight > 0.0, line_of(i, 8), source, p + ".weight",
-            shown(i, 8, t.weight), "must be finite and > 0 (1 = the paper's objective)");
-    Require(t.weight == 1.0 || layout.objective.kind != ObjectiveKind::kPower, line_of(i, 8), source,
-            p + ".weight", shown(i, 8, t.weight),
-            "applies to objective quadratic and biased only (the power objective weighs each unit by its "
-            "thrust coefficient)");
-    Require(std::isfinite(t.swing_weight) && t.swing_weight > 0.0, line_of(i, 9), source, p + ".swing_weight",
-            shown(i, 9, t.swing_weight), "must be finite and > 0 (1 = the paper's objective)");
-    Require(t.swing_weight == 1.0 || layout.objective.kind != ObjectiveKind::kPower, line_of(i, 9), source,
-            p + ".swing_weight", shown(i, 9, t.swing_weight), "applies to objective quadratic and biased only");
-  }
+}
+
+// Thruster i's position, angles, thrust coefficient and limits; `seen` collects the names.
+void ValidateThruster(const Layout& layout, int i, const Lines& lines, const std::string& source,
+                      std::set<std::string>* seen) {
+  const Thruster& t = layout.thrusters[i];
+  const std::string p = ThrusterPath(layout, i);
+  auto line_of = [&](int field) { return ThrusterLine(lines, i, field); };
+  auto shown = [&](int field, double value) { return ThrusterText(lines, i, field, value); };
+  Require(!t.name.empty(), line_of(0), source, p + ".name", "''", "must not be empty");
+  Require(seen->insert(t.name).second, line_of(0), source, p + ".name", "'" + t.name + "'", "duplicate thruster name");
+  Require(std::isfinite(t.x), line_of(1), source, p + ".x", shown(1, t.x), "must be finite");
+  Require(std::isfinite(t.y), line_of(2), source, p + ".y", shown(2, t.y), "must be finite");
+  const double mount_deg = RadToDeg(t.mount_angle);
+  Require(std::isfinite(t.mount_angle) && t.mount_angle > -kPi && t.mount_angle <= kPi, line_of(3), source,
+          p + ".mount_angle_deg", shown(3, mount_deg), "must be in (-180, 180]");
+  const double swing_deg = RadToDeg(t.max_swing);
+  Require(std::isfinite(t.max_swing) && t.max_swing > 0.0 && t.max_swing <= kPi / 2, line_of(4), source,
+          p + ".max_swing_deg", shown(4, swing_deg), "must be in (0, 90]");
+  // Just short of 90 deg the sector's two edges are nearly the same half-plane: a point on the
+  // wrong side of one of them violates it by ~cos^2, below what double precision certifies, while
+  // the optimum moves by ~cos. Such a sector is 90 deg for every practical purpose.
+  Require(!(t.max_swing > DegToRad(kMaxSwingGapDeg) && t.max_swing < kPi / 2), line_of(4), source,
+          p + ".max_swing_deg", shown(4, swing_deg),
+          "must be 90 or at most 89.99: closer to 90 the two edges of the sector cannot be told apart in "
+          "double precision (use 90)");
+  Require(std::isfinite(t.thrust_coefficient) && t.thrust_coefficient > 0.0, line_of(5), source,
+          p + ".thrust_coefficient", shown(5, t.thrust_coefficient), "must be > 0");
+  // max_thrust: absent (infinity) or finite and > 0; NaN fails both comparisons.
+  Require(t.max_thrust > 0.0 && !std::isnan(t.max_thrust), line_of(6), source, p + ".max_thrust",
+          shown(6, t.max_thrust), "must be > 0 (force units; leave the key out for an unlimited thruster)");
+  Require(std::isfinite(t.idle_thrust) && t.idle_thrust >= 0.0, line_of(7), source, p + ".idle_thrust",
+          shown(7, t.idle_thrust), "must be finite and >= 0 (force units)");
+  Require(!(t.limited() && t.idle_thrust >= t.max_thrust), line_of(7), source, p + ".idle_thrust",
+          shown(7, t.idle_thrust), "must be below max_thrust");
+}
+
+// Thruster i's weights in the objective (1 = the paper's).
+void ValidateThrusterWeights(const Layout& layout, int i, const Lines& lines, const std::string& source) {
+  const Thruster& t = layout.thrusters[i];
+  const std::string p = ThrusterPath(layout, i);
+  auto line_of = [&](int field) { return ThrusterLine(lines, i, field); };
+  auto shown = [&](int field, double value) { return ThrusterText(lines, i, field, value); };
+  const bool power = layout.objective.kind == ObjectiveKind::kPower;
+  Require(std::isfinite(t.weight) && t.weight > 0.0, line_of(8), source, p + ".weight", shown(8, t.weight),
+          "must be finite and > 0 (1 = the paper's objective)");
+  Require(t.weight == 1.0 || !power, line_of(8), source, p + ".weight", shown(8, t.weight),
+          "applies to objective quadratic and biased only (the power objective weighs each unit by its "
+          "thrust coefficient)");
+  Require(std::isfinite(t.swing_weight) && t.swing_weight > 0.0, line_of(9), source, p + ".swing_weight",
+          shown(9, t.swing_weight), "must be finite and > 0 (1 = the paper's objective)");
+  Require(t.swing_weight == 1.0 || !power, line_of(9), source, p + ".swing_weight", shown(9, t.swing_weight),
+          "applies to objective quadratic and biased only");
+}
+
+// Objective biased: the level, the pattern, and the grid kind it needs.
+void ValidateBiasedObjective(const Layout& layout, const Lines& lines, const std::string& source) {
   const Objective& objective = layout.objective;
-  if (objective.kind == ObjectiveKind::kBiased) {
-    const std::string bias_text =
-        lines.objective_bias_text.empty() ? FormatValue(objective.bias) : lines.objective_bias_text;
-    Require(std::isfinite(objective.bias) && objective.bias >= 0.0, lines.objective_bias, source, "objective.bias",
-            bias_text, "must be finite and >= 0 (force units: the largest thrust of b B)");
-    Require(objective.pattern.empty() || objective.pattern.size() == 2 * static_cast<size_t>(n), lines.objective,
-            source, "objective.pattern", std::to_string(objective.pattern.size()) + " numbers",
-            "must have 2 numbers (T~x, T~y in the mounting frame) per thruster: " + std::to_string(2 * n));
-    for (double v : objective.pattern) {
-      Require(std::isfinite(v), lines.objective, source, "objective.pattern", FormatValue(v), "must be finite");
-    }
-    // Without thrust limits the allocation is homogeneous in (tau, b) jointly, and one shell table
-    // over directions x (|tau| : b) serves every demand and every run-time level; with limits it is
-    // not, and a box table holds the layout's level (docs/allocation.md#biased-tables).
-    Require(layout.limited() || layout.grid.kind == GridKind::kShells, lines.grid_kind, source, "grid.kind",
-            ToString(layout.grid.kind),
-            "must be shells for objective biased without thrust limits (the bias-shell table serves every demand "
-            "and every run-time bias level: grid: {kind: shells, face_points: M, shells: K})");
-    Require(!layout.limited() || layout.grid.kind == GridKind::kBox, lines.grid_kind, source, "grid.kind",
-            ToString(layout.grid.kind),
-            "must be box for objective biased with thrust limits (the table holds the layout's bias level)");
+  if (objective.kind != ObjectiveKind::kBiased) return;
+  const int n = static_cast<int>(layout.thrusters.size());
+  const std::string bias_text =
+      lines.objective_bias_text.empty() ? FormatValue(objective.bias) : lines.objective_bias_text;
+  Require(std::isfinite(objective.bias) && objective.bias >= 0.0, lines.objective_bias, source, "objective.bias",
+          bias_text, "must be finite and >= 0 (force units: the largest thrust of b B)");
+  Require(objective.pattern.empty() || objective.pattern.size() == 2 * static_cast<size_t>(n), lines.objective,
+          source, "objective.pattern", std::to_string(objective.pattern.size()) + " numbers",
+          "must have 2 numbers (T~x, T~y in the mounting frame) per thruster: " + std::to_string(2 * n));
+  for (double v : objective.pattern) {
+    Require(std::isfinite(v), lines.objective, source, "objective.pattern", FormatValue(v), "must be finite");
   }
-  Require(layout.polygon_chords >= kMinPolygonChords && layout.polygon_chords <= kMaxPolygonChords,
-          lines.polygon_chords, source, "polygon_chords", std::to_string(layout.polygon_chords),
-          "must be in [" + std::to_string(kMinPolygonChords) + ", " + std::to_string(kMaxPolygonChords) +
-              "] (chords of the inscribed thrust polygon per full turn)");
+  // Without thrust limits the allocation is homogeneous in (tau, b) jointly, and one shell table
+  // over directions x (|tau| : b) serves every demand and every run-time level; with limits it is
+  // not, and a box table holds the layout's level (docs/allocation.md#biased-tables).
+  Require(layout.limited() || layout.grid.kind == GridKind::kShells, lines.grid_kind, source, "grid.kind",
+          ToString(layout.grid.kind),
+          "must be shells for objective biased without thrust limits (the bias-shell table serves every demand "
+          "and every run-time bias level: grid: {kind: shells, face_points: M, shells: K})");
+  Require(!layout.limited() || layout.grid.kind == GridKind::kBox, lines.grid_kind, source, "grid.kind",
+          ToString(layout.grid.kind),
+          "must be box for objective biased with thrust limits (the table holds the layout's bias level)");
+}
+
+void ValidateGridAxes(const Layout& layout, const Lines& lines, const std::string& source) {
   const GridAxis* axes[3] = {&layout.grid.X, &layout.grid.Y, &layout.grid.N};
   const char* names[3] = {"X", "Y", "N"};
   for (int a = 0; a < 3; ++a) {
@@ -255,6 +274,26 @@ void ValidateWithLines(const Layout& layout, const Lines& lines, const std::stri
     Require(std::isfinite(ax.max) && ax.max > 0.0, lines.grid[a][1], source, p + ".max", max_text,
             "must be finite and > 0 (the grid box must contain tau = 0 inside)");
   }
+}
+
+// Every rule of a layout, in the order of the file's keys; `lines` points messages at the file's
+// lines (empty for a layout built in code).
+void ValidateWithLines(const Layout& layout, const Lines& lines, const std::string& source) {
+  ValidateName(layout, lines, source);
+  const int n = static_cast<int>(layout.thrusters.size());
+  Require(n >= kMinLayoutThrusters && n <= kMaxLayoutThrusters, lines.thrusters, source, "thrusters",
+          std::to_string(n) + " thrusters", "must have 2 to 16 azimuth thrusters");
+  std::set<std::string> seen;
+  for (int i = 0; i < n; ++i) {
+    ValidateThruster(layout, i, lines, source, &seen);
+    ValidateThrusterWeights(layout, i, lines, source);
+  }
+  ValidateBiasedObjective(layout, lines, source);
+  Require(layout.polygon_chords >= kMinPolygonChords && layout.polygon_chords <= kMaxPolygonChords,
+          lines.polygon_chords, source, "polygon_chords", std::to_string(layout.polygon_chords),
+          "must be in [" + std::to_string(kMinPolygonChords) + ", " + std::to_string(kMaxPolygonChords) +
+              "] (chords of the inscribed thrust polygon per full turn)");
+  ValidateGridAxes(layout, lines, source);
 }
 
 }  // namespace
@@ -335,8 +374,11 @@ std::vector<double> GridAxis::Values() const {
 
 void ValidateLayout(const Layout& layout) { ValidateWithLines(layout, Lines{}, layout.source); }
 
-Layout ParseLayout(const std::string& yaml_text, const std::string& source) {
-  Reader r(source);
+namespace {
+
+// ---------------------------------------------------------------- parsing, key by key
+
+YAML::Node ParseDocument(const std::string& yaml_text, const std::string& source) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -347,9 +389,214 @@ Layout ParseLayout(const std::string& yaml_text, const std::string& source) {
     throw InputError(s.str());
   }
   if (!root.IsDefined() || root.IsNull()) throw InputError(source + ": empty layout file");
+  return root;
+}
+
+void ParseThruster(const Reader& r, const YAML::Node& item, int index, Layout* layout, Lines* lines) {
+  const std::string p = "thrusters[" + std::to_string(index) + "]";
+  const std::set<std::string> keys = {"name", "x", "y", "mount_angle_deg", "max_swing_deg", "thrust_coefficient"};
+  std::set<std::string> allowed = keys;
+  allowed.insert({"max_thrust", "idle_thrust", "weight", "swing_weight"});
+  r.CheckKeys(item, p, allowed, keys);
+  Thruster t;
+  t.name = r.String(item["name"], p + ".name");
+  const std::string q = p + " (\"" + t.name + "\")";
+  t.x = r.Number(item["x"], q + ".x");
+  t.y = r.Number(item["y"], q + ".y");
+  const double mount_deg = r.Number(item["mount_angle_deg"], q + ".mount_angle_deg");
+  // -180 and 180 are the same direction; the stored angle is in (-pi, pi].
+  t.mount_angle = DegToRad(mount_deg == -180.0 ? 180.0 : mount_deg);
+  t.max_swing = DegToRad(r.Number(item["max_swing_deg"], q + ".max_swing_deg"));
+  t.thrust_coefficient = r.Number(item["thrust_coefficient"], q + ".thrust_coefficient");
+  if (item["max_thrust"]) t.max_thrust = r.Number(item["max_thrust"], q + ".max_thrust");
+  if (item["idle_thrust"]) t.idle_thrust = r.Number(item["idle_thrust"], q + ".idle_thrust");
+  if (item["weight"]) t.weight = r.Number(item["weight"], q + ".weight");
+  if (item["swing_weight"]) t.swing_weight = r.Number(item["swing_weight"], q + ".swing_weight");
+  layout->thrusters.push_back(t);
+  lines->thruster.push_back({LineOf(item["name"]), LineOf(item["x"]), LineOf(item["y"]),
+                             LineOf(item["mount_angle_deg"]), LineOf(item["max_swing_deg"]),
+                             LineOf(item["thrust_coefficient"]), LineOf(item["max_thrust"]),
+                             LineOf(item["idle_thrust"]), LineOf(item["weight"]), LineOf(item["swing_weight"])});
+  lines->thruster_text.push_back({item["name"].Scalar(), item["x"].Scalar(), item["y"].Scalar(),
+                                  item["mount_angle_deg"].Scalar(), item["max_swing_deg"].Scalar(),
+                                  item["thrust_coefficient"].Scalar(),
+                                  item["max_thrust"] ? item["max_thrust"].Scalar() : "",
+                                  item["idle_thrust"] ? item["idle_thrust"].Scalar() : "",
+                                  item["weight"] ? item["weight"].Scalar() : "",
+                                  item["swing_weight"] ? item["swing_weight"].Scalar() : ""});
+}
+
+void ParseThrusters(const Reader& r, const YAML::Node& root, Layout* layout, Lines* lines) {
+  const YAML::Node list = root["thrusters"];
+  if (!list.IsSequence()) r.Fail(list, "thrusters", "must be a list of thrusters");
+  lines->thrusters = LineOf(list);
+  int index = 0;
+  for (const YAML::Node& item : list) ParseThruster(r, item, index++, layout, lines);
+}
+
+void ParseSaturation(const Reader& r, const YAML::Node& root, Layout* layout) {
+  if (!root["saturation"]) return;
+  const YAML::Node sat = root["saturation"];
+  r.CheckKeys(sat, "saturation", {"policy"}, {"policy"});
+  const std::string policy = r.String(sat["policy"], "saturation.policy");
+  if (policy == "direction") {
+    layout->saturation = SaturationPolicy::kDirection;
+  } else if (policy == "yaw-first") {
+    layout->saturation = SaturationPolicy::kYawFirst;
+  } else {
+    r.Fail(sat["policy"], "saturation.policy = '" + policy + "'", "must be one of direction, yaw-first");
+  }
+}
+
+// `objective: KIND` or `objective: {kind: KIND, ...}`; biased needs a bias.
+void ParseObjectiveKind(const Reader& r, const YAML::Node& obj, Layout* layout) {
+  std::string kind;
+  if (obj.IsScalar()) {
+    kind = obj.Scalar();
+  } else {
+    r.CheckKeys(obj, "objective", {"kind", "bias", "pattern"}, {"kind"});
+    kind = r.String(obj["kind"], "objective.kind");
+  }
+  if (kind == "quadratic") {
+    layout->objective.kind = ObjectiveKind::kQuadratic;
+  } else if (kind == "power") {
+    layout->objective.kind = ObjectiveKind::kPower;
+  } else if (kind == "biased") {
+    layout->objective.kind = ObjectiveKind::kBiased;
+    if (!obj.IsMap() || !obj["bias"]) {
+      r.Fail(obj, "objective.bias", "missing required key (objective: {kind: biased, bias: <level in force units>})");
+    }
+  } else {
+    r.Fail(obj, std::string(obj.IsScalar() ? "objective" : "objective.kind") + " = '" + kind + "'",
+           "must be one of quadratic, biased, power");
+  }
+}
+
+void ParseObjective(const Reader& r, const YAML::Node& root, Layout* layout, Lines* lines) {
+  if (!root["objective"]) return;
+  const YAML::Node obj = root["objective"];
+  lines->objective = LineOf(obj);
+  ParseObjectiveKind(r, obj, layout);
+  if (!obj.IsMap()) return;
+  for (const char* key : {"bias", "pattern"}) {
+    if (obj[key] && layout->objective.kind != ObjectiveKind::kBiased) {
+      r.Fail(obj[key], std::string("objective.") + key, "applies to objective kind biased only");
+    }
+  }
+  if (obj["bias"]) {
+    layout->objective.bias = r.Number(obj["bias"], "objective.bias");
+    lines->objective_bias = LineOf(obj["bias"]);
+    lines->objective_bias_text = obj["bias"].Scalar();
+  }
+  if (obj["pattern"]) {
+    const YAML::Node pattern = obj["pattern"];
+    if (!pattern.IsSequence()) r.Fail(pattern, "objective.pattern", "must be a list of numbers");
+    int k = 0;
+    for (const YAML::Node& v : pattern) {
+      layout->objective.pattern.push_back(r.Number(v, "objective.pattern[" + std::to_string(k++) + "]"));
+    }
+  }
+}
+
+void ParsePolygonChords(const Reader& r, const YAML::Node& root, Layout* layout, Lines* lines) {
+  if (!root["polygon_chords"]) return;
+  layout->polygon_chords = r.Integer(root["polygon_chords"], "polygon_chords");
+  lines->polygon_chords = LineOf(root["polygon_chords"]);
+}
+
+void ParseGridKind(const Reader& r, const YAML::Node& grid, Layout* layout, Lines* lines) {
+  if (!grid["kind"]) return;
+  lines->grid_kind = LineOf(grid["kind"]);
+  const std::string kind = r.String(grid["kind"], "grid.kind");
+  if (kind == "box") {
+    layout->grid.kind = GridKind::kBox;
+  } else if (kind == "shells") {
+    layout->grid.kind = GridKind::kShells;
+  } else {
+    r.Fail(grid["kind"], "grid.kind = '" + kind + "'", "must be one of box, shells");
+  }
+}
+
+// grid.face_points, grid.shells, grid.face_spacing: shell grids only.
+void ParseShellKeys(const Reader& r, const YAML::Node& grid, Layout* layout) {
+  for (const char* key : {"face_points", "shells", "face_spacing"}) {
+    if (grid[key] && layout->grid.kind != GridKind::kShells) {
+      r.Fail(grid[key], std::string("grid.") + key, "applies to grid.kind shells only");
+    }
+  }
+  if (grid["face_points"]) {
+    layout->grid.face_points = r.Integer(grid["face_points"], "grid.face_points");
+    if (layout->grid.face_points < 2 || layout->grid.face_points > 257) {
+      r.Fail(grid["face_points"], "grid.face_points = " + grid["face_points"].Scalar(), "must be in [2, 257]");
+    }
+  }
+  if (grid["shells"]) {
+    layout->grid.shells = r.Integer(grid["shells"], "grid.shells");
+    if (layout->grid.shells < 1 || layout->grid.shells > 257) {
+      r.Fail(grid["shells"], "grid.shells = " + grid["shells"].Scalar(), "must be in [1, 257]");
+    }
+  }
+  if (grid["face_spacing"]) {
+    const std::string spacing = r.String(grid["face_spacing"], "grid.face_spacing");
+    if (spacing != "equiangular" && spacing != "uniform") {
+      r.Fail(grid["face_spacing"], "grid.face_spacing = '" + spacing + "'", "must be one of equiangular, uniform");
+    }
+    layout->grid.equiangular = spacing == "equiangular";
+  }
+}
+
+// grid.X, grid.Y or grid.N (a = 0, 1, 2): min and max (both or neither), points for box grids.
+void ParseGridAxis(const Reader& r, const YAML::Node& grid, int a, Layout* layout, Lines* lines) {
+  const char* names[3] = {"X", "Y", "N"};
+  GridAxis* axes[3] = {&layout->grid.X, &layout->grid.Y, &layout->grid.N};
+  const YAML::Node ax = grid[names[a]];
+  if (!ax) return;
+  const bool shells = layout->grid.kind == GridKind::kShells;
+  const std::string p = std::string("grid.") + names[a];
+  if (shells && ax.IsMap() && ax["points"]) {
+    r.Fail(ax["points"], p + ".points", "does not apply to grid.kind shells (use grid.face_points, grid.shells)");
+  }
+  r.CheckKeys(ax, p, {"min", "max", "points"}, shells ? std::set<std::string>{} : std::set<std::string>{"points"});
+  lines->grid_axis[a] = LineOf(ax);
+  if (static_cast<bool>(ax["min"]) != static_cast<bool>(ax["max"])) {
+    r.Fail(ax, p, std::string("give both min and max, or neither (") + (ax["min"] ? "max" : "min") + " missing)");
+  }
+  if (!shells) {
+    axes[a]->points = r.Integer(ax["points"], p + ".points");
+    lines->grid[a][2] = LineOf(ax["points"]);
+  }
+  axes[a]->automatic = !ax["min"];
+  if (axes[a]->automatic) return;
+  axes[a]->min = r.Number(ax["min"], p + ".min");
+  axes[a]->max = r.Number(ax["max"], p + ".max");
+  lines->grid[a][0] = LineOf(ax["min"]);
+  lines->grid[a][1] = LineOf(ax["max"]);
+  lines->grid_text[a][0] = ax["min"].Scalar();
+  lines->grid_text[a][1] = ax["max"].Scalar();
+}
+
+void ParseGrid(const Reader& r, const YAML::Node& root, Layout* layout, Lines* lines) {
+  bool all_limited = !layout->thrusters.empty();
+  for (const Thruster& t : layout->thrusters) all_limited = all_limited && t.limited();
+  // With every thruster limited the box defaults to the attainable set's bounding box.
+  for (GridAxis* ax : {&layout->grid.X, &layout->grid.Y, &layout->grid.N}) ax->automatic = all_limited;
+  if (!root["grid"]) return;
+  const YAML::Node grid = root["grid"];
+  r.CheckKeys(grid, "grid", {"X", "Y", "N", "kind", "face_points", "shells", "face_spacing"}, {});
+  ParseGridKind(r, grid, layout, lines);
+  ParseShellKeys(r, grid, layout);
+  for (int a = 0; a < 3; ++a) ParseGridAxis(r, grid, a, layout, lines);
+}
+
+}  // namespace
+
+// document -> top-level keys -> name -> thrusters -> saturation -> objective -> polygon -> grid
+// -> validate. A new top-level key (a vessel model, failure configurations) joins as a step.
+Layout ParseLayout(const std::string& yaml_text, const std::string& source) {
+  Reader r(source);
+  const YAML::Node root = ParseDocument(yaml_text, source);
   r.CheckKeys(root, "", {"name", "description", "thrusters", "grid", "saturation", "polygon_chords", "objective"},
               {"name", "thrusters"});
-
   Layout layout;
   const size_t slash = source.find_last_of('/');
   layout.source = slash == std::string::npos ? source : source.substr(slash + 1);
@@ -357,175 +604,11 @@ Layout ParseLayout(const std::string& yaml_text, const std::string& source) {
   layout.name = r.String(root["name"], "name");
   lines.name = LineOf(root["name"]);
   if (root["description"]) layout.description = r.String(root["description"], "description");
-
-  const YAML::Node list = root["thrusters"];
-  if (!list.IsSequence()) r.Fail(list, "thrusters", "must be a list of thrusters");
-  lines.thrusters = LineOf(list);
-  int index = 0;
-  for (const YAML::Node& item : list) {
-    const std::string p = "thrusters[" + std::to_string(index) + "]";
-    const std::set<std::string> keys = {"name", "x", "y", "mount_angle_deg", "max_swing_deg", "thrust_coefficient"};
-    std::set<std::string> allowed = keys;
-    allowed.insert({"max_thrust", "idle_thrust", "weight", "swing_weight"});
-    r.CheckKeys(item, p, allowed, keys);
-    Thruster t;
-    t.name = r.String(item["name"], p + ".name");
-    const std::string q = p + " (\"" + t.name + "\")";
-    t.x = r.Number(item["x"], q + ".x");
-    t.y = r.Number(item["y"], q + ".y");
-    const double mount_deg = r.Number(item["mount_angle_deg"], q + ".mount_angle_deg");
-    // -180 and 180 are the same direction; the stored angle is in (-pi, pi].
-    t.mount_angle = DegToRad(mount_deg == -180.0 ? 180.0 : mount_deg);
-    t.max_swing = DegToRad(r.Number(item["max_swing_deg"], q + ".max_swing_deg"));
-    t.thrust_coefficient = r.Number(item["thrust_coefficient"], q + ".thrust_coefficient");
-    if (item["max_thrust"]) t.max_thrust = r.Number(item["max_thrust"], q + ".max_thrust");
-    if (item["idle_thrust"]) t.idle_thrust = r.Number(item["idle_thrust"], q + ".idle_thrust");
-    if (item["weight"]) t.weight = r.Number(item["weight"], q + ".weight");
-    if (item["swing_weight"]) t.swing_weight = r.Number(item["swing_weight"], q + ".swing_weight");
-    layout.thrusters.push_back(t);
-    lines.thruster.push_back({LineOf(item["name"]), LineOf(item["x"]), LineOf(item["y"]),
-                              LineOf(item["mount_angle_deg"]), LineOf(item["max_swing_deg"]),
-                              LineOf(item["thrust_coefficient"]), LineOf(item["max_thrust"]),
-                              LineOf(item["idle_thrust"]), LineOf(item["weight"]), LineOf(item["swing_weight"])});
-    lines.thruster_text.push_back({item["name"].Scalar(), item["x"].Scalar(), item["y"].Scalar(),
-                                   item["mount_angle_deg"].Scalar(), item["max_swing_deg"].Scalar(),
-                                   item["thrust_coefficient"].Scalar(),
-                                   item["max_thrust"] ? item["max_thrust"].Scalar() : "",
-                                   item["idle_thrust"] ? item["idle_thrust"].Scalar() : "",
-                                   item["weight"] ? item["weight"].Scalar() : "",
-                                   item["swing_weight"] ? item["swing_weight"].Scalar() : ""});
-    ++index;
-  }
-
-  if (root["saturation"]) {
-    const YAML::Node sat = root["saturation"];
-    r.CheckKeys(sat, "saturation", {"policy"}, {"policy"});
-    const std::string policy = r.String(sat["policy"], "saturation.policy");
-    if (policy == "direction") {
-      layout.saturation = SaturationPolicy::kDirection;
-    } else if (policy == "yaw-first") {
-      layout.saturation = SaturationPolicy::kYawFirst;
-    } else {
-      r.Fail(sat["policy"], "saturation.policy = '" + policy + "'", "must be one of direction, yaw-first");
-    }
-  }
-  if (root["objective"]) {
-    const YAML::Node obj = root["objective"];
-    lines.objective = LineOf(obj);
-    std::string kind;
-    if (obj.IsScalar()) {
-      kind = obj.Scalar();
-    } else {
-      r.CheckKeys(obj, "objective", {"kind", "bias", "pattern"}, {"kind"});
-      kind = r.String(obj["kind"], "objective.kind");
-    }
-    if (kind == "quadratic") {
-      layout.objective.kind = ObjectiveKind::kQuadratic;
-    } else if (kind == "power") {
-      layout.objective.kind = ObjectiveKind::kPower;
-    } else if (kind == "biased") {
-      layout.objective.kind = ObjectiveKind::kBiased;
-      if (!obj.IsMap() || !obj["bias"]) {
-        r.Fail(obj, "objective.bias", "missing required key (objective: {kind: biased, bias: <level in force units>})");
-      }
-    } else {
-      r.Fail(obj, std::string(obj.IsScalar() ? "objective" : "objective.kind") + " = '" + kind + "'",
-             "must be one of quadratic, biased, power");
-    }
-    if (obj.IsMap()) {
-      for (const char* key : {"bias", "pattern"}) {
-        if (obj[key] && layout.objective.kind != ObjectiveKind::kBiased) {
-          r.Fail(obj[key], std::string("objective.") + key, "applies to objective kind biased only");
-        }
-      }
-      if (obj["bias"]) {
-        layout.objective.bias = r.Number(obj["bias"], "objective.bias");
-        lines.objective_bias = LineOf(obj["bias"]);
-        lines.objective_bias_text = obj["bias"].Scalar();
-      }
-      if (obj["pattern"]) {
-        const YAML::Node pattern = obj["pattern"];
-        if (!pattern.IsSequence()) r.Fail(pattern, "objective.pattern", "must be a list of numbers");
-        int k = 0;
-        for (const YAML::Node& v : pattern) {
-          layout.objective.pattern.push_back(r.Number(v, "objective.pattern[" + std::to_string(k++) + "]"));
-        }
-      }
-    }
-  }
-  if (root["polygon_chords"]) {
-    layout.polygon_chords = r.Integer(root["polygon_chords"], "polygon_chords");
-    lines.polygon_chords = LineOf(root["polygon_chords"]);
-  }
-  bool all_limited = !layout.thrusters.empty();
-  for (const Thruster& t : layout.thrusters) all_limited = all_limited && t.limited();
-  GridAxis* axes[3] = {&layout.grid.X, &layout.grid.Y, &layout.grid.N};
-  // With every thruster limited the box defaults to the attainable set's bounding box.
-  for (GridAxis* ax : axes) ax->automatic = all_limited;
-  if (root["grid"]) {
-    const YAML::Node grid = root["grid"];
-    r.CheckKeys(grid, "grid", {"X", "Y", "N", "kind", "face_points", "shells", "face_spacing"}, {});
-    if (grid["kind"]) {
-      lines.grid_kind = LineOf(grid["kind"]);
-      const std::string kind = r.String(grid["kind"], "grid.kind");
-      if (kind == "box") {
-        layout.grid.kind = GridKind::kBox;
-      } else if (kind == "shells") {
-        layout.grid.kind = GridKind::kShells;
-      } else {
-        r.Fail(grid["kind"], "grid.kind = '" + kind + "'", "must be one of box, shells");
-      }
-    }
-    const bool shells = layout.grid.kind == GridKind::kShells;
-    for (const char* key : {"face_points", "shells", "face_spacing"}) {
-      if (grid[key] && !shells) r.Fail(grid[key], std::string("grid.") + key, "applies to grid.kind shells only");
-    }
-    if (grid["face_points"]) {
-      layout.grid.face_points = r.Integer(grid["face_points"], "grid.face_points");
-      if (layout.grid.face_points < 2 || layout.grid.face_points > 257) {
-        r.Fail(grid["face_points"], "grid.face_points = " + grid["face_points"].Scalar(), "must be in [2, 257]");
-      }
-    }
-    if (grid["shells"]) {
-      layout.grid.shells = r.Integer(grid["shells"], "grid.shells");
-      if (layout.grid.shells < 1 || layout.grid.shells > 257) {
-        r.Fail(grid["shells"], "grid.shells = " + grid["shells"].Scalar(), "must be in [1, 257]");
-      }
-    }
-    if (grid["face_spacing"]) {
-      const std::string spacing = r.String(grid["face_spacing"], "grid.face_spacing");
-      if (spacing != "equiangular" && spacing != "uniform") {
-        r.Fail(grid["face_spacing"], "grid.face_spacing = '" + spacing + "'", "must be one of equiangular, uniform");
-      }
-      layout.grid.equiangular = spacing == "equiangular";
-    }
-    const char* names[3] = {"X", "Y", "N"};
-    for (int a = 0; a < 3; ++a) {
-      const YAML::Node ax = grid[names[a]];
-      if (!ax) continue;
-      const std::string p = std::string("grid.") + names[a];
-      if (shells && ax.IsMap() && ax["points"]) {
-        r.Fail(ax["points"], p + ".points", "does not apply to grid.kind shells (use grid.face_points, grid.shells)");
-      }
-      r.CheckKeys(ax, p, {"min", "max", "points"}, shells ? std::set<std::string>{} : std::set<std::string>{"points"});
-      lines.grid_axis[a] = LineOf(ax);
-      if (static_cast<bool>(ax["min"]) != static_cast<bool>(ax["max"])) {
-        r.Fail(ax, p, std::string("give both min and max, or neither (") + (ax["min"] ? "max" : "min") + " missing)");
-      }
-      if (!shells) {
-        axes[a]->points = r.Integer(ax["points"], p + ".points");
-        lines.grid[a][2] = LineOf(ax["points"]);
-      }
-      axes[a]->automatic = !ax["min"];
-      if (axes[a]->automatic) continue;
-      axes[a]->min = r.Number(ax["min"], p + ".min");
-      axes[a]->max = r.Number(ax["max"], p + ".max");
-      lines.grid[a][0] = LineOf(ax["min"]);
-      lines.grid[a][1] = LineOf(ax["max"]);
-      lines.grid_text[a][0] = ax["min"].Scalar();
-      lines.grid_text[a][1] = ax["max"].Scalar();
-    }
-  }
+  ParseThrusters(r, root, &layout, &lines);
+  ParseSaturation(r, root, &layout);
+  ParseObjective(r, root, &layout, &lines);
+  ParsePolygonChords(r, root, &layout, &lines);
+  ParseGrid(r, root, &layout, &lines);
   ValidateWithLines(layout, lines, source);
   return layout;
 }
