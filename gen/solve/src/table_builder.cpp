@@ -242,7 +242,52 @@ namespace {
 constexpr int kSlotFree = 0;  // the parent has taken the slice (or it was never filled)
 constexpr int kSlotFull = 1;  // a worker has solved the slice into it
 
-// The table without its per-node arrays: layout with the grid resolved, model matrices, axes.
+// Shell tables: directions on the cube's faces; without limits one shell at s = 1 (homogeneity),
+// with limits K shells up to the attainable set's largest cube norm, graded towards it.
+void SetShellGrid(const Layout& layout, const AllocationModel& model, Table* t) {
+  t->face_axis = layout.grid.FaceValues();
+  const GridAxis* axes[3] = {&layout.grid.X, &layout.grid.Y, &layout.grid.N};
+  for (int a = 0; a < 3; ++a) t->scale_axes[a] = layout.grid.Scale(a);
+  t->axis_x = {axes[0]->min, axes[0]->max};
+  t->axis_y = {axes[1]->min, axes[1]->max};
+  t->axis_n = {axes[2]->min, axes[2]->max};
+  if (!layout.limited()) {
+    t->shells = {1.0};
+    return;
+  }
+  double top = 0.0;
+  if (layout.all_limited()) {
+    const Eigen::Vector3d lo = model.AttainableMin(), hi = model.AttainableMax();
+    for (int a = 0; a < 3; ++a) top = std::max(top, std::max(-lo(a), hi(a)) / t->scale_axes[a]);
+  } else {
+    top = 1.0;  // unbounded attainable set: the shells cover the box given in the layout
+  }
+  const int K = layout.grid.shells;
+  for (int k = 1; k <= K; ++k) {
+    const double g = 1.0 - static_cast<double>(K - k) / K;
+    t->shells.push_back(k == K ? top : top * (1.0 - (1.0 - g) * (1.0 - g)));
+  }
+}
+
+// Biased objective (docs/allocation.md#biased-tables): the bias allocation B; a limited table
+// holds the layout's level, a bias-shell table one level per shell.
+void SetBiasedObjective(const Layout& layout, Table* t) {
+  const BiasAllocation bias = ComputeBiasAllocation(layout);
+  t->bias_pattern.assign(bias.B.data(), bias.B.data() + bias.B.size());
+  if (!t->is_bias_shells()) return;
+  double largest_scale = 0.0;
+  for (double sa : t->scale_axes) largest_scale = std::max(largest_scale, sa);
+  t->bias_reference = layout.objective.bias > 0.0 ? layout.objective.bias : kDefaultBiasReference * largest_scale;
+  // Levels kappa: 0 (tau = 0, b = b_ref), K up to 1 (|tau|_c = kappa, b = b_ref), K more up
+  // to 2 (|tau|_c = 1, b = (2 - kappa) b_ref; 2 is the quadratic objective's direction).
+  const int K = layout.grid.shells;
+  t->shells.assign(1, 0.0);
+  for (int k = 1; k <= K; ++k) t->shells.push_back(k == K ? 1.0 : static_cast<double>(k) / K);
+  for (int k = 1; k <= K; ++k) t->shells.push_back(k == K ? 2.0 : 1.0 + static_cast<double>(k) / K);
+}
+
+// The table without its per-node arrays: the layout with the grid resolved -> the model's
+// matrices -> the grid's nodes (box axes or shells) -> the objective's data.
 Table MakeHeader(const Layout& layout_in, const AllocationModel& model, const BuildOptions& options) {
   const Layout layout = ResolveGrid(layout_in, model);
   Table t;
@@ -257,52 +302,13 @@ Table MakeHeader(const Layout& layout_in, const AllocationModel& model, const Bu
   t.h = model.h();
   for (int i = 0; i < model.thrusters(); ++i) t.chords.push_back(model.chords(i));
   if (t.is_shells()) {
-    // Directions on the cube's faces; without limits one shell at s = 1 (homogeneity), with limits
-    // K shells up to the attainable set's largest cube norm, graded towards it.
-    t.face_axis = layout.grid.FaceValues();
-    const GridAxis* axes[3] = {&layout.grid.X, &layout.grid.Y, &layout.grid.N};
-    for (int a = 0; a < 3; ++a) t.scale_axes[a] = layout.grid.Scale(a);
-    t.axis_x = {axes[0]->min, axes[0]->max};
-    t.axis_y = {axes[1]->min, axes[1]->max};
-    t.axis_n = {axes[2]->min, axes[2]->max};
-    if (!layout.limited()) {
-      t.shells = {1.0};
-    } else {
-      double top = 0.0;
-      if (layout.all_limited()) {
-        const Eigen::Vector3d lo = model.AttainableMin(), hi = model.AttainableMax();
-        for (int a = 0; a < 3; ++a) top = std::max(top, std::max(-lo(a), hi(a)) / t.scale_axes[a]);
-      } else {
-        top = 1.0;  // unbounded attainable set: the shells cover the box given in the layout
-      }
-      const int K = layout.grid.shells;
-      for (int k = 1; k <= K; ++k) {
-        const double g = 1.0 - static_cast<double>(K - k) / K;
-        t.shells.push_back(k == K ? top : top * (1.0 - (1.0 - g) * (1.0 - g)));
-      }
-    }
+    SetShellGrid(layout, model, &t);
   } else {
     t.axis_x = layout.grid.X.Values();
     t.axis_y = layout.grid.Y.Values();
     t.axis_n = layout.grid.N.Values();
   }
-  // Biased objective (docs/allocation.md#biased-tables): the bias allocation B; a limited table
-  // holds the layout's level, a bias-shell table one level per shell.
-  if (layout.objective.kind == ObjectiveKind::kBiased) {
-    const BiasAllocation bias = ComputeBiasAllocation(layout);
-    t.bias_pattern.assign(bias.B.data(), bias.B.data() + bias.B.size());
-    if (t.is_bias_shells()) {
-      double largest_scale = 0.0;
-      for (double sa : t.scale_axes) largest_scale = std::max(largest_scale, sa);
-      t.bias_reference = layout.objective.bias > 0.0 ? layout.objective.bias : kDefaultBiasReference * largest_scale;
-      // Levels kappa: 0 (tau = 0, b = b_ref), K up to 1 (|tau|_c = kappa, b = b_ref), K more up
-      // to 2 (|tau|_c = 1, b = (2 - kappa) b_ref; 2 is the quadratic objective's direction).
-      const int K = layout.grid.shells;
-      t.shells.assign(1, 0.0);
-      for (int k = 1; k <= K; ++k) t.shells.push_back(k == K ? 1.0 : static_cast<double>(k) / K);
-      for (int k = 1; k <= K; ++k) t.shells.push_back(k == K ? 2.0 : 1.0 + static_cast<double>(k) / K);
-    }
-  }
+  if (layout.objective.kind == ObjectiveKind::kBiased) SetBiasedObjective(layout, &t);
   t.SyncThrusterArrays();
   return t;
 }
@@ -313,6 +319,290 @@ Table MakeHeader(const Layout& layout_in, const AllocationModel& model, const Bu
 bool Streams(const Table& t) { return !t.is_shells(); }
 long SlotCount(const Table& t, int jobs) { return Streams(t) ? 2L * jobs : t.slices(); }
 long SlotOf(const Table& t, int jobs, long s) { return Streams(t) ? (s % jobs) * 2 + (s / jobs) % 2 : s; }
+
+// The memory a build shares with its workers: progress and the first failure, one state per slot,
+// and the slots' node records (SlotCount slots of one slice each).
+class SharedResults {
+ public:
+  SharedResults(long slots, long slice_nodes)
+      : slice_nodes_(slice_nodes),
+        state_bytes_((sizeof(std::atomic<int>) * static_cast<size_t>(slots) + 63) / 64 * 64),
+        shm_(sizeof(SharedHeader) + state_bytes_ + sizeof(NodeRecord) * static_cast<size_t>(slots * slice_nodes)) {
+    header_ = new (shm_.get()) SharedHeader();
+    state_ = reinterpret_cast<std::atomic<int>*>(static_cast<char*>(shm_.get()) + sizeof(SharedHeader));
+    for (long k = 0; k < slots; ++k) new (&state_[k]) std::atomic<int>(kSlotFree);
+    records_ = reinterpret_cast<NodeRecord*>(static_cast<char*>(shm_.get()) + sizeof(SharedHeader) + state_bytes_);
+  }
+  static_assert(std::atomic<int>::is_always_lock_free, "shared-memory slot states need lock-free atomics");
+
+  SharedHeader& header() const { return *header_; }
+  std::atomic<int>& state(long slot) const { return state_[slot]; }
+  bool full(long slot) const { return state_[slot].load(std::memory_order_acquire) == kSlotFull; }
+  /// Every record; slot k holds records [k * slice_nodes, (k + 1) * slice_nodes).
+  NodeRecord* records() const { return records_; }
+  NodeRecord* slot(long k) const { return records_ + k * slice_nodes_; }
+
+ private:
+  long slice_nodes_;
+  size_t state_bytes_;
+  SharedMemory shm_;
+  SharedHeader* header_ = nullptr;
+  std::atomic<int>* state_ = nullptr;
+  NodeRecord* records_ = nullptr;
+};
+
+// What every worker of a build solves, and where it puts the results.
+struct WorkerTask {
+  const Table& t;
+  const std::vector<AllocationModel>& models;  // one per shell level (BiasLevelModels), or one
+  const BuildOptions& options;
+  const SharedResults& shared;
+  int jobs;
+};
+
+// Worker w's life in its own process: slices w, w + jobs, ... each solved into its slot once the
+// parent has taken what the slot held before. Ends the process.
+[[noreturn]] void RunWorker(const WorkerTask& task, int w, pid_t parent) {
+  const Table& t = task.t;
+  const int jobs = task.jobs;
+  const SharedResults& shared = task.shared;
+  prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (getppid() != parent) _exit(4);
+  // The parent's handler (kill the workers, remove the temporaries) is the parent's alone.
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, SIG_DFL);
+  // MUMPS (inside Ipopt) allocates and frees its workspace at every solve; by default glibc
+  // hands that memory back to the kernel each time and faults it in again, which costs more
+  // than the solve on these virtual machines. Keep freed memory in the worker instead.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  mallopt(M_TOP_PAD, 16 << 20);
+  SharedHeader& header = shared.header();
+  try {
+    for (long ix = w; ix < t.slices(); ix += jobs) {
+      const long slot = SlotOf(t, jobs, ix);
+      // Wait until the parent has taken the slice this slot held before.
+      while (shared.state(slot).load(std::memory_order_acquire) != kSlotFree) {
+        if (getppid() != parent) _exit(5);
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+      if (t.is_shells()) {
+        SolveFace(task.models, t, static_cast<int>(ix), task.options, shared.slot(slot), &header.done_nodes);
+      } else {
+        SolveSlice(task.models.front(), t, static_cast<int>(ix), task.options, shared.slot(slot), &header.done_nodes);
+      }
+      shared.state(slot).store(kSlotFull, std::memory_order_release);
+    }
+  } catch (const std::exception& e) {
+    if (header.failed.exchange(1) == 0) std::snprintf(header.error, sizeof header.error, "%s", e.what());
+    _exit(3);
+  }
+  _exit(0);
+}
+
+// The worker processes of one build, registered to be killed on a signal until they are reaped.
+class Workers {
+ public:
+  /// Forks task.jobs workers. Throws when a fork fails, after stopping those already started.
+  void Start(const WorkerTask& task) {
+    std::fflush(nullptr);  // children must not flush the parent's buffered output again
+    const pid_t parent = getpid();
+    for (int w = 0; w < task.jobs; ++w) {
+      const pid_t pid = fork();
+      if (pid < 0) {
+        Stop();
+        throw std::runtime_error(std::string("fork of a worker failed: ") + std::strerror(errno));
+      }
+      if (pid == 0) RunWorker(task, w, parent);
+      pids_.push_back(pid);
+      KillChildOnSignal(pid);
+    }
+    reaped_.assign(pids_.size(), false);
+    running_ = pids_.size();
+  }
+
+  /// Kills and reaps every worker (the build is abandoned).
+  void Stop() {
+    for (pid_t p : pids_) kill(p, SIGKILL);
+    for (pid_t p : pids_) waitpid(p, nullptr, 0);
+    for (pid_t p : pids_) ForgetChildOnSignal(p);
+  }
+
+  /// Reaps the workers that have exited; each that did not exit with status 0 adds a problem.
+  void ReapExited(std::vector<std::string>* problems) {
+    for (size_t k = 0; k < pids_.size(); ++k) {
+      if (reaped_[k]) continue;
+      int wstatus = 0;
+      const pid_t r = waitpid(pids_[k], &wstatus, WNOHANG);
+      if (r == pids_[k]) {
+        reaped_[k] = true;
+        ForgetChildOnSignal(pids_[k]);
+        --running_;
+        if (!(WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0)) {
+          problems->push_back("worker " + std::to_string(k + 1) + " " + DescribeExit(wstatus));
+        }
+      }
+    }
+  }
+
+  size_t running() const { return running_; }
+
+  /// Waits for every worker after the last slice (each exits once its slices are taken).
+  void WaitAll() {
+    for (size_t k = 0; k < pids_.size(); ++k) {
+      if (!reaped_[k]) waitpid(pids_[k], nullptr, 0);
+      ForgetChildOnSignal(pids_[k]);
+    }
+  }
+
+ private:
+  std::vector<pid_t> pids_;
+  std::vector<bool> reaped_;
+  size_t running_ = 0;
+};
+
+// Shell tables, once every face is solved: every duplicate of a shared edge or corner takes its
+// owner face's record, bit for bit.
+void CopyShellEdges(const Table& t, NodeRecord* records) {
+  const int m = static_cast<int>(t.face_axis.size());
+  const int K = static_cast<int>(t.shells.size());
+  for (int f = 0; f < 6; ++f) {
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j < m; ++j) {
+        for (int k = 0; k < K; ++k) {
+          const long self = t.ShellIndex(f, i, j, k);
+          const long owner = ShellOwner(t, f, i, j, k);
+          if (owner != self) records[self] = records[owner];
+        }
+      }
+    }
+  }
+}
+
+// Takes slices out of their slots, in order, into the stream: statistics first, then the sink.
+class SliceCollector {
+ public:
+  SliceCollector(const Table& t, const TableStream& stream, BuildStats* stats) : t_(t), stream_(stream), st_(*stats) {
+    slice_.Resize(t.slice_nodes(), t.thrusters());
+  }
+
+  void Deliver(long s, const NodeRecord* in) {
+    const long per = t_.slice_nodes();
+    for (long k = 0; k < per; ++k) {
+      const NodeRecord& r = in[k];
+      if (!r.done) throw std::runtime_error("table generation failed: slice " + std::to_string(s) + " is incomplete");
+      CopyRecord(r, static_cast<size_t>(k));
+      CountRecord(r, s * per + k);
+    }
+    if (s == 0) TestStopPoint("solve");
+    if (stream_.slice) stream_.slice(s, slice_);
+  }
+
+  /// The flat index of the first infeasible node delivered, -1 if none.
+  long first_infeasible() const { return first_infeasible_; }
+
+ private:
+  void CopyRecord(const NodeRecord& r, size_t q) {
+    const int w2 = 2 * t_.thrusters();
+    for (int j = 0; j < w2; ++j) slice_.T[q * static_cast<size_t>(w2) + static_cast<size_t>(j)] = r.T[j];
+    for (int a = 0; a < 3; ++a) slice_.target[q * 3 + static_cast<size_t>(a)] = r.target[a];
+    slice_.scale[q] = r.scale;
+    slice_.status[q] = r.status;
+    slice_.path[q] = r.path;
+    slice_.iterations[q] = r.iterations;
+    slice_.objective[q] = r.objective;
+    slice_.max_violation[q] = r.max_violation;
+    slice_.kkt_residual[q] = r.kkt_residual;
+  }
+
+  void CountRecord(const NodeRecord& r, long node) {
+    if (r.status == static_cast<std::int8_t>(NodeStatus::kInfeasible)) {
+      ++st_.infeasible;
+      if (first_infeasible_ < 0) first_infeasible_ = node;
+    } else {
+      if (r.status == static_cast<std::int8_t>(NodeStatus::kSaturated)) ++st_.saturated;
+      st_.worst_violation = std::max(st_.worst_violation, r.max_violation);
+      st_.worst_kkt_residual = std::max(st_.worst_kkt_residual, r.kkt_residual);
+    }
+    switch (static_cast<NodePath>(r.path)) {
+      case NodePath::kContinuation: ++st_.by_continuation; break;
+      case NodePath::kSolver: ++st_.by_solver; break;
+      case NodePath::kExactFallback: ++st_.by_fallback; break;
+      case NodePath::kBoundary: ++st_.by_boundary; break;
+    }
+  }
+
+  const Table& t_;
+  const TableStream& stream_;
+  BuildStats& st_;
+  TableSlice slice_;
+  long first_infeasible_ = -1;
+};
+
+// Whether slice `next` can be delivered. Shell tables wait for every face, then copy the shared
+// edges once (*copied).
+bool SliceReady(const Table& t, int jobs, const SharedResults& shared, long next, bool* copied) {
+  bool ready = shared.full(SlotOf(t, jobs, next));
+  if (Streams(t) || !ready) return ready;
+  for (long s = 0; s < t.slices() && ready; ++s) ready = shared.full(s);
+  if (ready && !*copied) {
+    CopyShellEdges(t, shared.records());
+    *copied = true;
+  }
+  return ready;
+}
+
+// The parent's loop: delivers the slices in order as the workers fill them, and watches the
+// workers. Returns the number of slices delivered: all of them, or fewer when a worker failed
+// (*problems says how, or the shared header's error) or every worker ended without the next slice.
+long CollectSlices(const Table& t, int jobs, const BuildOptions& options, const SharedResults& shared,
+                   Workers* workers, SliceCollector* collector, std::vector<std::string>* problems) {
+  const long slices = t.slices();
+  long next = 0;  // the next slice to deliver, in order
+  bool copied = false;  // shells: shared edges copied
+  while (next < slices) {
+    if (SliceReady(t, jobs, shared, next, &copied)) {
+      collector->Deliver(next, shared.slot(SlotOf(t, jobs, next)));
+      if (Streams(t)) shared.state(SlotOf(t, jobs, next)).store(kSlotFree, std::memory_order_release);
+      ++next;
+      continue;
+    }
+    workers->ReapExited(problems);
+    if (shared.header().failed.load() != 0 || !problems->empty()) break;
+    if (workers->running() == 0) {
+      // Every worker ended but slice `next` never came (a MUMPS abort inside Ipopt ends a worker
+      // with status 0): look once more, the last slice may have landed just before the exit.
+      if (shared.full(SlotOf(t, jobs, next))) continue;
+      break;
+    }
+    if (options.progress) options.progress(shared.header().done_nodes.load(), t.nodes());
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return next;
+}
+
+[[noreturn]] void ThrowUnsolved(const Table& t, const SharedResults& shared, const std::vector<std::string>& problems,
+                                long delivered_slices) {
+  const long nodes = t.nodes();
+  std::ostringstream s;
+  s << "table generation failed";
+  if (shared.header().failed.load() != 0) s << ": " << shared.header().error;
+  for (const auto& p : problems) s << "; " << p;
+  s << "; " << (nodes - delivered_slices * t.slice_nodes()) << " of " << nodes << " nodes were not solved";
+  throw std::runtime_error(s.str());
+}
+
+void RequireFeasible(const Table& t, const BuildStats& st, long first_infeasible, const BuildOptions& options) {
+  if (st.infeasible == 0 || options.allow_infeasible) return;
+  const Eigen::Vector3d bad = t.TauAt(first_infeasible);
+  std::ostringstream s;
+  s.precision(17);
+  s << t.layout.source << ": " << st.infeasible << " of " << t.nodes()
+    << " grid nodes are infeasible (no allocation within the sectors produces them), e.g. (X, Y, N) = ("
+    << bad(0) << ", " << bad(1) << ", " << bad(2)
+    << "); widen max_swing_deg, add or turn thrusters, shrink the grid, or pass --allow-infeasible to store "
+       "them with status infeasible";
+  throw InfeasibleLayoutError(s.str());
+}
 
 }  // namespace
 
@@ -350,213 +640,41 @@ double EstimateBuildSeconds(const Table& header, const BuildOptions& options) {
   return per_node * static_cast<double>(header.nodes()) / std::max(1, ResolveJobs(header, options));
 }
 
+// plan (the header: grid resolved) -> begin -> solve in the workers -> deliver the slices -> check.
 Table StreamTable(const Layout& layout_in, const BuildOptions& options, const TableStream& stream, BuildStats* stats) {
   const auto start = std::chrono::steady_clock::now();
   const AllocationModel model(layout_in);
   const Table t = MakeHeader(layout_in, model, options);
   const std::vector<AllocationModel> level_models = BiasLevelModels(t, model);
-  const long nodes = t.nodes();
-  const int w2 = 2 * t.thrusters();
-  const long slices = t.slices();
-  const long per = t.slice_nodes();
   const int jobs = ResolveJobs(t, options);
   if (stream.begin) stream.begin(t);
 
-  const long slots = SlotCount(t, jobs);
-  const size_t state_bytes = (sizeof(std::atomic<int>) * static_cast<size_t>(slots) + 63) / 64 * 64;
-  const size_t bytes = sizeof(SharedHeader) + state_bytes + sizeof(NodeRecord) * static_cast<size_t>(slots * per);
-  SharedMemory shm(bytes);
-  auto* header = new (shm.get()) SharedHeader();
-  auto* state = reinterpret_cast<std::atomic<int>*>(static_cast<char*>(shm.get()) + sizeof(SharedHeader));
-  for (long k = 0; k < slots; ++k) new (&state[k]) std::atomic<int>(kSlotFree);
-  auto* records =
-      reinterpret_cast<NodeRecord*>(static_cast<char*>(shm.get()) + sizeof(SharedHeader) + state_bytes);
-  static_assert(std::atomic<int>::is_always_lock_free, "shared-memory slot states need lock-free atomics");
-
-  std::fflush(nullptr);  // children must not flush the parent's buffered output again
-  const pid_t parent = getpid();
-  std::vector<pid_t> workers;
-  auto stop_workers = [&workers] {
-    for (pid_t p : workers) kill(p, SIGKILL);
-    for (pid_t p : workers) waitpid(p, nullptr, 0);
-    for (pid_t p : workers) ForgetChildOnSignal(p);
-  };
-  for (int w = 0; w < jobs; ++w) {
-    const pid_t pid = fork();
-    if (pid < 0) {
-      stop_workers();
-      throw std::runtime_error(std::string("fork of a worker failed: ") + std::strerror(errno));
-    }
-    if (pid == 0) {
-      prctl(PR_SET_PDEATHSIG, SIGKILL);
-      if (getppid() != parent) _exit(4);
-      // The parent's handler (kill the workers, remove the temporaries) is the parent's alone.
-      for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, SIG_DFL);
-      // MUMPS (inside Ipopt) allocates and frees its workspace at every solve; by default glibc
-      // hands that memory back to the kernel each time and faults it in again, which costs more
-      // than the solve on these virtual machines. Keep freed memory in the worker instead.
-      mallopt(M_MMAP_THRESHOLD, 64 << 20);
-      mallopt(M_TRIM_THRESHOLD, 256 << 20);
-      mallopt(M_TOP_PAD, 16 << 20);
-      try {
-        for (long ix = w; ix < slices; ix += jobs) {
-          const long slot = SlotOf(t, jobs, ix);
-          // Wait until the parent has taken the slice this slot held before.
-          while (state[slot].load(std::memory_order_acquire) != kSlotFree) {
-            if (getppid() != parent) _exit(5);
-            std::this_thread::sleep_for(std::chrono::milliseconds(2));
-          }
-          NodeRecord* out = records + slot * per;
-          if (t.is_shells()) {
-            SolveFace(level_models, t, static_cast<int>(ix), options, out, &header->done_nodes);
-          } else {
-            SolveSlice(level_models.front(), t, static_cast<int>(ix), options, out, &header->done_nodes);
-          }
-          state[slot].store(kSlotFull, std::memory_order_release);
-        }
-      } catch (const std::exception& e) {
-        if (header->failed.exchange(1) == 0) std::snprintf(header->error, sizeof header->error, "%s", e.what());
-        _exit(3);
-      }
-      _exit(0);
-    }
-    workers.push_back(pid);
-    KillChildOnSignal(pid);
-  }
+  const SharedResults shared(SlotCount(t, jobs), t.slice_nodes());
+  Workers workers;
+  workers.Start(WorkerTask{t, level_models, options, shared, jobs});
 
   BuildStats st;
-  st.nodes = nodes;
+  st.nodes = t.nodes();
   st.jobs = jobs;
-  long first_infeasible = -1;
-  TableSlice slice;
-  slice.Resize(per, t.thrusters());
-  // Takes slice s out of its slot: statistics, then the sink.
-  auto deliver = [&](long s) {
-    const NodeRecord* in = records + SlotOf(t, jobs, s) * per;
-    for (long k = 0; k < per; ++k) {
-      const NodeRecord& r = in[k];
-      if (!r.done) throw std::runtime_error("table generation failed: slice " + std::to_string(s) + " is incomplete");
-      const size_t q = static_cast<size_t>(k);
-      for (int j = 0; j < w2; ++j) slice.T[q * static_cast<size_t>(w2) + static_cast<size_t>(j)] = r.T[j];
-      for (int a = 0; a < 3; ++a) slice.target[q * 3 + static_cast<size_t>(a)] = r.target[a];
-      slice.scale[q] = r.scale;
-      slice.status[q] = r.status;
-      slice.path[q] = r.path;
-      slice.iterations[q] = r.iterations;
-      slice.objective[q] = r.objective;
-      slice.max_violation[q] = r.max_violation;
-      slice.kkt_residual[q] = r.kkt_residual;
-      if (r.status == static_cast<std::int8_t>(NodeStatus::kInfeasible)) {
-        ++st.infeasible;
-        if (first_infeasible < 0) first_infeasible = s * per + k;
-      } else {
-        if (r.status == static_cast<std::int8_t>(NodeStatus::kSaturated)) ++st.saturated;
-        st.worst_violation = std::max(st.worst_violation, r.max_violation);
-        st.worst_kkt_residual = std::max(st.worst_kkt_residual, r.kkt_residual);
-      }
-      switch (static_cast<NodePath>(r.path)) {
-        case NodePath::kContinuation: ++st.by_continuation; break;
-        case NodePath::kSolver: ++st.by_solver; break;
-        case NodePath::kExactFallback: ++st.by_fallback; break;
-        case NodePath::kBoundary: ++st.by_boundary; break;
-      }
-    }
-    if (s == 0) TestStopPoint("solve");
-    if (stream.slice) stream.slice(s, slice);
-  };
-
+  SliceCollector collector(t, stream, &st);
   std::vector<std::string> problems;
-  size_t running = workers.size();
-  std::vector<bool> reaped(workers.size(), false);
-  long next = 0;         // the next slice to deliver, in order
-  long delivered = 0;    // nodes delivered
-  bool copied = false;   // shells: shared edges copied
+  long delivered = 0;
   try {
-    while (next < slices) {
-      bool ready = state[SlotOf(t, jobs, next)].load(std::memory_order_acquire) == kSlotFull;
-      if (!Streams(t) && ready) {
-        for (long s = 0; s < slices && ready; ++s) ready = state[s].load(std::memory_order_acquire) == kSlotFull;
-        if (ready && !copied) {
-          // Shared edges and corners: every duplicate takes its owner face's record, bit for bit.
-          const int m = static_cast<int>(t.face_axis.size());
-          const int K = static_cast<int>(t.shells.size());
-          for (int f = 0; f < 6; ++f) {
-            for (int i = 0; i < m; ++i) {
-              for (int j = 0; j < m; ++j) {
-                for (int k = 0; k < K; ++k) {
-                  const long self = t.ShellIndex(f, i, j, k);
-                  const long owner = ShellOwner(t, f, i, j, k);
-                  if (owner != self) records[self] = records[owner];
-                }
-              }
-            }
-          }
-          copied = true;
-        }
-      }
-      if (ready) {
-        deliver(next);
-        if (Streams(t)) state[SlotOf(t, jobs, next)].store(kSlotFree, std::memory_order_release);
-        delivered += per;
-        ++next;
-        continue;
-      }
-      for (size_t k = 0; k < workers.size(); ++k) {
-        if (reaped[k]) continue;
-        int wstatus = 0;
-        const pid_t r = waitpid(workers[k], &wstatus, WNOHANG);
-        if (r == workers[k]) {
-          reaped[k] = true;
-          ForgetChildOnSignal(workers[k]);
-          --running;
-          if (!(WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0)) {
-            problems.push_back("worker " + std::to_string(k + 1) + " " + DescribeExit(wstatus));
-          }
-        }
-      }
-      if (header->failed.load() != 0 || !problems.empty()) break;
-      if (running == 0) {
-        // Every worker ended but slice `next` never came (a MUMPS abort inside Ipopt ends a worker
-        // with status 0): look once more, the last slice may have landed just before the exit.
-        if (state[SlotOf(t, jobs, next)].load(std::memory_order_acquire) == kSlotFull) continue;
-        break;
-      }
-      if (options.progress) options.progress(header->done_nodes.load(), nodes);
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
+    delivered = CollectSlices(t, jobs, options, shared, &workers, &collector, &problems);
   } catch (...) {
-    stop_workers();
+    workers.Stop();
     throw;
   }
-  if (next < slices) {
-    stop_workers();
-    std::ostringstream s;
-    s << "table generation failed";
-    if (header->failed.load() != 0) s << ": " << header->error;
-    for (const auto& p : problems) s << "; " << p;
-    s << "; " << (nodes - delivered) << " of " << nodes << " nodes were not solved";
-    throw std::runtime_error(s.str());
+  if (delivered < t.slices()) {
+    workers.Stop();
+    ThrowUnsolved(t, shared, problems, delivered);
   }
-  for (size_t k = 0; k < workers.size(); ++k) {
-    if (!reaped[k]) waitpid(workers[k], nullptr, 0);
-    ForgetChildOnSignal(workers[k]);
-  }
-  if (options.progress) options.progress(nodes, nodes);
+  workers.WaitAll();
+  if (options.progress) options.progress(t.nodes(), t.nodes());
 
   st.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (stats != nullptr) *stats = st;
-
-  if (st.infeasible > 0 && !options.allow_infeasible) {
-    const Eigen::Vector3d bad = t.TauAt(first_infeasible);
-    std::ostringstream s;
-    s.precision(17);
-    s << t.layout.source << ": " << st.infeasible << " of " << nodes
-      << " grid nodes are infeasible (no allocation within the sectors produces them), e.g. (X, Y, N) = ("
-      << bad(0) << ", " << bad(1) << ", " << bad(2)
-      << "); widen max_swing_deg, add or turn thrusters, shrink the grid, or pass --allow-infeasible to store "
-         "them with status infeasible";
-    throw InfeasibleLayoutError(s.str());
-  }
+  RequireFeasible(t, st, collector.first_infeasible(), options);
   return t;
 }
 
