@@ -11,6 +11,8 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "commands.hpp"
@@ -108,7 +110,10 @@ std::string AxisText(const GridAxis& a) {
   return s.str();
 }
 
-void RunGenerate(const GenerateOptions& o) {
+// ---------------------------------------------------------------- load
+
+// The layout file with the command line's overrides, each validated as the layout file is.
+Layout LoadLayoutWithOverrides(const GenerateOptions& o) {
   Layout layout = LoadLayout(o.layout);
   // --name decides the C++ namespace and C prefix; a layout name spelling the same identifier
   // ("quad-azimuth" for quad_azimuth) is kept as it is.
@@ -131,127 +136,191 @@ void RunGenerate(const GenerateOptions& o) {
   if (!o.saturation.empty()) {
     layout.saturation = o.saturation == "yaw-first" ? SaturationPolicy::kYawFirst : SaturationPolicy::kDirection;
   }
-  const std::string output = o.output.empty() ? layout.name + ".h5" : o.output;
+  return layout;
+}
+
+// The files the command writes: the HDF5 table first, then --cpp and --c-header if given.
+std::vector<std::string> OutputPaths(const GenerateOptions& o, const Layout& layout) {
+  std::vector<std::string> outputs = {o.output.empty() ? layout.name + ".h5" : o.output};
+  if (!o.cpp.empty()) outputs.push_back(o.cpp);
+  if (!o.c_header.empty()) outputs.push_back(o.c_header);
+  return outputs;
+}
+
+// Checked before any node is solved, so that a long run is not lost at the end.
+void RequireWritableOutputs(const GenerateOptions& o, const std::string& output) {
   RequireWritableFolder(output, "-o");
   if (!o.cpp.empty()) RequireWritableFolder(o.cpp, "--cpp");
   if (!o.c_header.empty()) RequireWritableFolder(o.c_header, "--c-header");
+}
 
+BuildOptions MakeBuildOptions(const GenerateOptions& o, const std::shared_ptr<Progress>& progress) {
   BuildOptions options;
   options.solver = ParseSolverKind(o.solver);
   options.continuation = !o.no_continuation;
   options.jobs = o.jobs;
   options.allow_infeasible = o.allow_infeasible;
-  auto progress = std::make_shared<Progress>(o.quiet);
   options.progress = [progress](long done, long total) { (*progress)(done, total); };
-  const std::uint64_t limit = o.max_memory.empty() ? MemAvailable() : ParseByteSize(o.max_memory, "--max-memory");
-  const std::string limit_text = o.max_memory.empty() ? "available (MemAvailable)" : "allowed by --max-memory";
+  return options;
+}
 
-  // A signal stops the workers and removes the temporaries; a file size limit makes write() fail
-  // with EFBIG (reported with the file's name) instead of killing the process with SIGXFSZ.
+// A signal stops the workers and removes the temporaries; a file size limit makes write() fail
+// with EFBIG (reported with the file's name) instead of killing the process with SIGXFSZ.
+void PrepareForWriting(const GenerateOptions& o, const std::vector<std::string>& outputs) {
   InstallInterruptHandlers();
   std::signal(SIGXFSZ, SIG_IGN);
-  std::vector<std::string> outputs = {output};
-  if (!o.cpp.empty()) outputs.push_back(o.cpp);
-  if (!o.c_header.empty()) outputs.push_back(o.c_header);
   for (const std::string& path : outputs) {
     for (const std::string& stale : RemoveStaleTemporaries(path)) {
       if (!o.quiet) std::cerr << "generate: removed " << stale << ", left by a run that was killed\n";
     }
   }
+}
 
-  // Box grids with -o only stream: X-slices go to the file as the workers finish them, in order.
-  // Generated headers need the whole table in memory.
-  const bool keep_table = !o.cpp.empty() || !o.c_header.empty();
-  Table table;  // the header, and with keep_table every node
-  std::unique_ptr<AtomicOutput> h5;
-  std::unique_ptr<TableFileWriter> writer;
-  TableStream stream;
-  stream.begin = [&](const Table& header) {
-    const int jobs = ResolveJobs(header, options);
-    MemoryEstimate m = EstimateBuildMemory(header, jobs, keep_table);
-    if (keep_table) {
-      m.bytes_per_node += kHeaderTextBytesPerNode;
-      m.bytes += static_cast<std::uint64_t>(header.nodes()) * kHeaderTextBytesPerNode;
-    }
-    const double seconds = EstimateBuildSeconds(header, options);
-    if (limit > 0 && m.bytes > limit) {
-      std::ostringstream e;
-      e << "the table of " << header.nodes() << " nodes needs about " << FormatBytes(m.bytes) << " of memory but "
-        << FormatBytes(limit) << " "
-        << (o.max_memory.empty() ? "is available (MemAvailable in /proc/meminfo)" : "is allowed (--max-memory)") << ": ";
-      if (m.bytes_per_node > 0) {
-        e << FormatBytes(m.bytes_per_node * static_cast<std::uint64_t>(header.nodes())) << " for the whole table ("
-          << m.bytes_per_node << " bytes per node" << (keep_table ? ", kept for --cpp/--c-header" : "") << "), ";
-      }
-      e << FormatBytes(m.shared_bytes + m.slice_bytes) << " for "
-        << (header.is_shells() ? std::string("the worker results of all 6 faces")
-                               : "2 x " + std::to_string(jobs) + " X-slices in flight")
-        << " of " << header.slice_nodes() << " nodes each, " << FormatBytes(m.fixed_bytes) << " for " << jobs
-        << (jobs == 1 ? " worker" : " workers") << " and the libraries. Shrink the grid (--grid-points N";
-      if (header.is_shells()) e << ", --face-points M";
-      e << ")";
-      if (keep_table) e << ", leave out --cpp/--c-header (-o alone streams box grids)";
-      if (jobs > 1) e << ", use fewer --jobs";
-      e << " or raise --max-memory";
-      throw InputError(e.str());
-    }
-    if (!o.quiet) {
-      std::cerr << std::fixed << std::setprecision(0) << "generate: " << header.nodes() << " nodes in "
-                << header.slices() << " slices on " << jobs << (jobs == 1 ? " job" : " jobs") << "; estimated memory "
-                << FormatBytes(m.bytes) << " (" << FormatBytes(limit) << " " << limit_text << "), time about "
-                << std::setprecision(seconds < 10 ? 1 : 0) << seconds << " s ("
-                << (options.continuation ? "continuation" : o.solver + " at every node") << ")\n";
-    }
-    progress->SetEstimate(seconds, FormatBytes(m.bytes));
-    table = header;
-    h5 = std::make_unique<AtomicOutput>(output);
-    writer = std::make_unique<TableFileWriter>(header, h5->temp_path(), output);
-  };
-  // The amplification is accumulated as the slices pass (a streamed table is never whole in memory).
-  Amplification amp;
-  stream.slice = [&](long s, const TableSlice& slice) {
-    if (amp.per_thruster.empty()) amp = Amplification::For(table);
-    amp.Add(slice.T.data(), slice.status.data(), slice.target.data(), static_cast<long>(slice.status.size()),
-            s * table.slice_nodes());
-    writer->WriteSlice(s, slice);
-    if (s == 0) TestStopPoint("write");  // slice 0 is flushed into the temporary file
-    if (keep_table) table.StoreSlice(s, slice);
-  };
-  BuildStats stats;
-  StreamTable(layout, options, stream, &stats);
-  writer->Close();
-  writer.reset();
+// ---------------------------------------------------------------- estimate
 
-  // Every output is complete and synced before the first is renamed: all of them or none.
-  std::vector<std::unique_ptr<AtomicOutput>> texts;
+// The memory generation may take (bytes; 0: unknown, no limit): --max-memory or MemAvailable.
+struct MemoryLimit {
+  std::uint64_t bytes = 0;
+  bool given = false;  // by --max-memory
+};
+
+MemoryLimit MemoryLimitOf(const GenerateOptions& o) {
+  if (o.max_memory.empty()) return {MemAvailable(), false};
+  return {ParseByteSize(o.max_memory, "--max-memory"), true};
+}
+
+// What a build of the resolved header costs, estimated before any worker starts.
+struct BuildEstimate {
+  int jobs = 0;
+  MemoryEstimate memory;
+  double seconds = 0.0;
+};
+
+BuildEstimate EstimateBuild(const Table& header, const BuildOptions& options, bool keep_table) {
+  BuildEstimate e;
+  e.jobs = ResolveJobs(header, options);
+  e.memory = EstimateBuildMemory(header, e.jobs, keep_table);
   if (keep_table) {
-    table.SyncCoefficients();
-    if (!o.cpp.empty()) {
-      texts.push_back(std::make_unique<AtomicOutput>(o.cpp));
-      texts.back()->Write(GenerateCppHeader(table));
-    }
-    if (!o.c_header.empty()) {
-      texts.push_back(std::make_unique<AtomicOutput>(o.c_header));
-      texts.back()->Write(GenerateCHeader(table));
-    }
+    e.memory.bytes_per_node += kHeaderTextBytesPerNode;
+    e.memory.bytes += static_cast<std::uint64_t>(header.nodes()) * kHeaderTextBytesPerNode;
   }
-  h5->Sync();
-  for (auto& t : texts) t->Sync();
-  h5->Commit();
-  for (auto& t : texts) t->Commit();
+  e.seconds = EstimateBuildSeconds(header, options);
+  return e;
+}
 
-  // Even with --quiet: an extreme amplification usually means a wrong unit in the layout.
-  if (amp.max() > kAmplificationWarning) {
-    std::cerr << "thrustlut generate: warning: " << layout.source << ": a thruster gives up to " << std::setprecision(3)
-              << amp.max() << "x the demanded force (max |T_i| / |tau|_L: " << amp.ToText(table.layout)
-              << "; above " << kAmplificationWarning
-              << " no sound layout goes): is a max_swing_deg or mount_angle_deg given in radians?\n";
-  }
-  if (o.quiet) return;
+// Refuses a table whose estimated memory exceeds the limit, naming where the memory goes and what
+// shrinks it.
+void RequireMemory(const Table& header, const BuildEstimate& e, const MemoryLimit& limit, bool keep_table) {
+  const MemoryEstimate& m = e.memory;
+  if (limit.bytes == 0 || m.bytes <= limit.bytes) return;
   std::ostringstream s;
-  s << "thrustlut generate: " << layout.name << " (" << table.thrusters() << " thrusters, from " << layout.source
-    << ")\n";
-  const Grid& grid = table.layout.grid;  // with automatic axes resolved to the attainable box
+  s << "the table of " << header.nodes() << " nodes needs about " << FormatBytes(m.bytes) << " of memory but "
+    << FormatBytes(limit.bytes) << " "
+    << (limit.given ? "is allowed (--max-memory)" : "is available (MemAvailable in /proc/meminfo)") << ": ";
+  if (m.bytes_per_node > 0) {
+    s << FormatBytes(m.bytes_per_node * static_cast<std::uint64_t>(header.nodes())) << " for the whole table ("
+      << m.bytes_per_node << " bytes per node" << (keep_table ? ", kept for --cpp/--c-header" : "") << "), ";
+  }
+  s << FormatBytes(m.shared_bytes + m.slice_bytes) << " for "
+    << (header.is_shells() ? std::string("the worker results of all 6 faces")
+                           : "2 x " + std::to_string(e.jobs) + " X-slices in flight")
+    << " of " << header.slice_nodes() << " nodes each, " << FormatBytes(m.fixed_bytes) << " for " << e.jobs
+    << (e.jobs == 1 ? " worker" : " workers") << " and the libraries. Shrink the grid (--grid-points N";
+  if (header.is_shells()) s << ", --face-points M";
+  s << ")";
+  if (keep_table) s << ", leave out --cpp/--c-header (-o alone streams box grids)";
+  if (e.jobs > 1) s << ", use fewer --jobs";
+  s << " or raise --max-memory";
+  throw InputError(s.str());
+}
+
+void PrintPlan(const GenerateOptions& o, const BuildOptions& options, const Table& header, const BuildEstimate& e,
+               const MemoryLimit& limit) {
+  if (o.quiet) return;
+  const std::string limit_text = limit.given ? "allowed by --max-memory" : "available (MemAvailable)";
+  std::cerr << std::fixed << std::setprecision(0) << "generate: " << header.nodes() << " nodes in " << header.slices()
+            << " slices on " << e.jobs << (e.jobs == 1 ? " job" : " jobs") << "; estimated memory "
+            << FormatBytes(e.memory.bytes) << " (" << FormatBytes(limit.bytes) << " " << limit_text
+            << "), time about " << std::setprecision(e.seconds < 10 ? 1 : 0) << e.seconds << " s ("
+            << (options.continuation ? "continuation" : o.solver + " at every node") << ")\n";
+}
+
+// ---------------------------------------------------------------- write
+
+// Where the solved slices go. Box grids with -o only stream: X-slices go to the file as the
+// workers finish them, in order. Generated headers need the whole table in memory. Every output is
+// complete and synced before the first is renamed: all of them or none.
+class TableOutputs {
+ public:
+  TableOutputs(const GenerateOptions& o, std::string output)
+      : o_(o), output_(std::move(output)), keep_table_(!o.cpp.empty() || !o.c_header.empty()) {}
+
+  bool keep_table() const { return keep_table_; }
+  /// The header, and with keep_table() every node.
+  const Table& table() const { return table_; }
+  /// Accumulated as the slices pass (a streamed table is never whole in memory).
+  const Amplification& amplification() const { return amp_; }
+
+  void Begin(const Table& header) {
+    table_ = header;
+    h5_ = std::make_unique<AtomicOutput>(output_);
+    writer_ = std::make_unique<TableFileWriter>(header, h5_->temp_path(), output_);
+  }
+
+  void Slice(long s, const TableSlice& slice) {
+    if (amp_.per_thruster.empty()) amp_ = Amplification::For(table_);
+    amp_.Add(slice.T.data(), slice.status.data(), slice.target.data(), static_cast<long>(slice.status.size()),
+             s * table_.slice_nodes());
+    writer_->WriteSlice(s, slice);
+    if (s == 0) TestStopPoint("write");  // slice 0 is flushed into the temporary file
+    if (keep_table_) table_.StoreSlice(s, slice);
+  }
+
+  void Commit() {
+    writer_->Close();
+    writer_.reset();
+    std::vector<std::unique_ptr<AtomicOutput>> texts;
+    if (keep_table_) {
+      table_.SyncCoefficients();
+      if (!o_.cpp.empty()) {
+        texts.push_back(std::make_unique<AtomicOutput>(o_.cpp));
+        texts.back()->Write(GenerateCppHeader(table_));
+      }
+      if (!o_.c_header.empty()) {
+        texts.push_back(std::make_unique<AtomicOutput>(o_.c_header));
+        texts.back()->Write(GenerateCHeader(table_));
+      }
+    }
+    h5_->Sync();
+    for (auto& t : texts) t->Sync();
+    h5_->Commit();
+    for (auto& t : texts) t->Commit();
+  }
+
+ private:
+  const GenerateOptions& o_;
+  std::string output_;
+  bool keep_table_;
+  Table table_;
+  Amplification amp_;
+  std::unique_ptr<AtomicOutput> h5_;
+  std::unique_ptr<TableFileWriter> writer_;
+};
+
+// ---------------------------------------------------------------- report
+
+// Even with --quiet: an extreme amplification usually means a wrong unit in the layout.
+void WarnOfAmplification(const Layout& layout, const Table& table, const Amplification& amp) {
+  if (!(amp.max() > kAmplificationWarning)) return;
+  std::cerr << "thrustlut generate: warning: " << layout.source << ": a thruster gives up to " << std::setprecision(3)
+            << amp.max() << "x the demanded force (max |T_i| / |tau|_L: " << amp.ToText(table.layout) << "; above "
+            << kAmplificationWarning << " no sound layout goes): is a max_swing_deg or mount_angle_deg given in radians?\n";
+}
+
+// The summary's grid line(s): `table`'s grid, with automatic axes resolved to the attainable box;
+// `layout`'s says which axes were automatic.
+void PrintGrid(const Layout& layout, const Table& table, std::ostringstream& s) {
+  const Grid& grid = table.layout.grid;
   if (table.is_bias_shells()) {
     s << "  grid              bias shells: 6 faces x " << table.face_axis.size() << " x " << table.face_axis.size()
       << " (" << (grid.equiangular ? "equiangular" : "uniform") << ") x " << table.shells.size()
@@ -270,6 +339,14 @@ void RunGenerate(const GenerateOptions& o) {
   bool automatic = false;
   for (const GridAxis* a : given) automatic = automatic || a->automatic;
   s << (automatic ? "\n                    (axes without min/max span the attainable set's bounding box)" : "") << "\n";
+}
+
+void PrintSummary(const GenerateOptions& o, const Layout& layout, const std::string& output, const Table& table,
+                  const BuildStats& stats, const Amplification& amp) {
+  std::ostringstream s;
+  s << "thrustlut generate: " << layout.name << " (" << table.thrusters() << " thrusters, from " << layout.source
+    << ")\n";
+  PrintGrid(layout, table, s);
   if (table.layout.limited()) {
     s << "  thrust limits     polygon of " << table.layout.polygon_chords << " chords per turn (capacity loss <= "
       << std::setprecision(3) << 100.0 * (1.0 - std::cos(3.14159265358979323846 / table.layout.polygon_chords))
@@ -295,6 +372,38 @@ void RunGenerate(const GenerateOptions& o) {
   if (!o.c_header.empty()) s << ", " << o.c_header;
   s << "\n";
   std::cout << s.str();
+}
+
+// ---------------------------------------------------------------- the command
+
+// load -> (StreamTable: resolve the grid -> estimate -> solve -> write) -> commit -> report.
+void RunGenerate(const GenerateOptions& o) {
+  const Layout layout = LoadLayoutWithOverrides(o);
+  const std::vector<std::string> outputs = OutputPaths(o, layout);
+  const std::string& output = outputs.front();
+  RequireWritableOutputs(o, output);
+  auto progress = std::make_shared<Progress>(o.quiet);
+  const BuildOptions options = MakeBuildOptions(o, progress);
+  const MemoryLimit limit = MemoryLimitOf(o);
+  PrepareForWriting(o, outputs);
+
+  TableOutputs files(o, output);
+  TableStream stream;
+  // The header comes with the grid resolved (automatic axes: the attainable set's bounding box).
+  stream.begin = [&](const Table& header) {
+    const BuildEstimate estimate = EstimateBuild(header, options, files.keep_table());
+    RequireMemory(header, estimate, limit, files.keep_table());
+    PrintPlan(o, options, header, estimate, limit);
+    progress->SetEstimate(estimate.seconds, FormatBytes(estimate.memory.bytes));
+    files.Begin(header);
+  };
+  stream.slice = [&files](long s, const TableSlice& slice) { files.Slice(s, slice); };
+  BuildStats stats;
+  StreamTable(layout, options, stream, &stats);
+  files.Commit();
+
+  WarnOfAmplification(layout, files.table(), files.amplification());
+  if (!o.quiet) PrintSummary(o, layout, output, files.table(), stats, files.amplification());
 }
 
 }  // namespace
