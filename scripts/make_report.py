@@ -1,9 +1,11 @@
 #!/usr/bin/python3
-"""Writes report/README.md from the outputs of scripts/demo (runs/demo by default).
+"""Writes a report (README.md) from the outputs of scripts/demo.
 
-usage: /usr/bin/python3 scripts/make_report.py --runs runs/demo --out report [--exe build/bin/thrustlut]
+usage: /usr/bin/python3 scripts/make_report.py [--runs build/runs/demo] [--out build/report] [--exe build/bin/thrustlut]
 
-Every number in the report is read from the run's own files; the figures are copied beside it.
+Every number in the report is read from the run's own files (the version table from `EXE --version`);
+the figures are copied beside it. The figures an earlier README.md in --out linked are removed first;
+no other file in --out is touched. (scripts/demo --refresh-report writes the committed report/.)
 """
 import argparse
 import glob
@@ -114,14 +116,17 @@ def bench_filter():
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--runs", default="runs/demo")
-    ap.add_argument("--out", default="report")
+    ap.add_argument("--runs", default="build/runs/demo")
+    ap.add_argument("--out", default="build/report")
     ap.add_argument("--exe", default="build/bin/thrustlut")
     a = ap.parse_args()
     runs = a.runs
     os.makedirs(a.out, exist_ok=True)
-    for old in glob.glob(os.path.join(a.out, "*.png")):
-        os.remove(old)
+    old_readme = os.path.join(a.out, "README.md")
+    if os.path.exists(old_readme):  # the figures the earlier report linked (none is a path outside --out)
+        for name in set(re.findall(r"\]\(([^)/]+\.png)\)", text(old_readme))):
+            if os.path.exists(os.path.join(a.out, name)):
+                os.remove(os.path.join(a.out, name))
     r = Report(runs, a.out, a.exe)
 
     gen = text(os.path.join(runs, "generate.txt"))
