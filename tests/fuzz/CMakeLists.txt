@@ -2,7 +2,9 @@
 # tests/fuzz/fuzz_<target>.cpp, linked with -fsanitize=fuzzer on top of the project's sanitizers,
 # and has a smoke test: a fixed-seed run over the committed corpus tests/fuzz/corpus/<target>/ that
 # fails on any crash, leak, timeout or sanitizer report. New inputs of a smoke run go to a scratch
-# folder in the build tree, never into the source tree (scripts/fuzz --merge adds them on request).
+# folder in the build tree, never into the source tree (scripts/fuzz --merge adds them on request);
+# so do its artifacts (crash-*, leak-*, slow-unit-*, ...: -artifact_prefix), and the run's current
+# folder is that scratch folder too, for anything written relative to it.
 set(THRUSTLUT_FUZZ_RUNS 4000 CACHE STRING "Executions per fuzz smoke test (after the corpus)")
 # The HDF5 loader is slow (a file per input): fewer executions keep its smoke test at a few seconds.
 set(THRUSTLUT_FUZZ_LOADER_RUNS 60 CACHE STRING "Executions of the table_loader fuzz smoke test")
@@ -37,7 +39,7 @@ function(thrustlut_add_fuzzer TARGET)
   endif()
   # sh: the scratch corpus folder must exist (libFuzzer writes new inputs to the first folder).
   add_test(NAME fuzz_smoke.${TARGET}
-           COMMAND sh -c "rm -rf '${scratch}' && mkdir -p '${scratch}' && exec \"$0\" \"$@\""
+           COMMAND sh -c "rm -rf '${scratch}' && mkdir -p '${scratch}' && cd '${scratch}' && exec \"$0\" \"$@\""
                    $<TARGET_FILE:${exe}> -seed=1 -runs=${ARG_RUNS} -max_total_time=120 -timeout=20
                    -print_final_stats=1 ${dict} ${ARG_FLAGS} -artifact_prefix=${scratch}/
                    ${scratch} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${ARG_CORPUS})

@@ -8,7 +8,9 @@
 // report in the child is kept apart: the child writes it (ASan's report callback) to a file that
 // this process reads after the load; a report whose innermost frame outside the sanitizer runtime
 // and libc is in libhdf5 is HDF5's (counted, and the load was refused); any other is this
-// project's, and aborts the run as a finding.
+// project's, and aborts the run as a finding. The child writes no libFuzzer artifact: its crash is
+// the refusal under test, not a finding (and a crash-<sha1> of it would land in the current folder
+// when the target replays files without -artifact_prefix).
 // A damaged file must be refused with an InputError naming the file and what is wrong; nothing else
 // may escape, crash, leak or trip a sanitizer. A file the loader accepts must give a TableView that
 // validates and allocates finite commands (the loader's checks imply the view's). Whether it
@@ -22,6 +24,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -51,9 +54,27 @@ std::string& ReportPath() {
 extern "C" void __asan_set_error_report_callback(void (*callback)(const char*));
 extern "C" void __sanitizer_set_death_callback(void (*callback)(void));
 
-// In the child, libFuzzer's death callback would treat the child's crash as the fuzzer's own (write
-// a crash artifact, print final statistics): the child drops it and dies with its report only.
-void DropFuzzerDeathCallbackInChild() { __sanitizer_set_death_callback(nullptr); }
+// The actions of the crash signals before libFuzzer's driver (main) installs its handlers: the
+// sanitizer runtime's (installed before any static initialiser runs) or the defaults.
+constexpr int kCrashSignals[] = {SIGSEGV, SIGBUS, SIGABRT, SIGILL, SIGFPE};
+struct sigaction g_before_fuzzer[sizeof kCrashSignals / sizeof kCrashSignals[0]];
+const bool g_saved_before_fuzzer = [] {
+  for (size_t i = 0; i < sizeof kCrashSignals / sizeof kCrashSignals[0]; ++i)
+    sigaction(kCrashSignals[i], nullptr, &g_before_fuzzer[i]);
+  return true;
+}();
+
+// In the child, libFuzzer's death callback and its crash-signal handlers would treat the child's
+// crash as the fuzzer's own: write crash-<sha1> (under -artifact_prefix, or into the current
+// folder), print final statistics and exit 1. E.g. without ASan's handle_abort, the abort after an
+// ASan report, or the parent's SIGABRT on a time-out, reaches libFuzzer's SIGABRT handler. The child
+// drops the callback and restores the actions from before libFuzzer (ASan's, or the defaults), so
+// it dies with its sanitizer report only and the parent sees the signal.
+void LeaveLibFuzzerInChild() {
+  __sanitizer_set_death_callback(nullptr);
+  for (size_t i = 0; i < sizeof kCrashSignals / sizeof kCrashSignals[0]; ++i)
+    sigaction(kCrashSignals[i], &g_before_fuzzer[i], nullptr);
+}
 
 void SaveReport(const char* report) {
   if (std::FILE* f = std::fopen(ReportPath().c_str(), "w")) {
@@ -100,8 +121,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   options.max_bytes = std::uint64_t{64} << 20;
 #ifdef THRUSTLUT_FUZZ_ISOLATED
   static const bool installed = (__asan_set_error_report_callback(SaveReport), std::remove(ReportPath().c_str()),
-                                 pthread_atfork(nullptr, nullptr, DropFuzzerDeathCallbackInChild), true);
+                                 pthread_atfork(nullptr, nullptr, LeaveLibFuzzerInChild), true);
   (void)installed;
+  (void)g_saved_before_fuzzer;
   options.isolate = true;
   options.isolate_seconds = 10.0;  // under libFuzzer's -timeout=20
 #endif
