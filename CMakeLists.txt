@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(thrustlut VERSION 0.1.0
+project(thrustlut VERSION 0.2.0
         DESCRIPTION "Offline-optimised lookup-table thrust allocation for azimuth thrusters with angle limits"
         LANGUAGES C CXX)  # C: FindHDF5's C component and the C API test
 

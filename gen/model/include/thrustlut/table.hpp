@@ -13,7 +13,7 @@
 
 namespace thrustlut {
 
-/// Version string of this build ("0.1.0"), as written into tables and generated headers.
+/// Version of this build (project VERSION in the top-level CMakeLists.txt), written into tables and headers.
 const char* Version();
 
 /// SHA-256 (hex) of the canonical serialisation of a layout (docs/formats.md, format v2): names,
