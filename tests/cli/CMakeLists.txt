@@ -2,7 +2,9 @@
 # bad-input matrix, the demo pipeline and the staging install a library user would do.
 thrustlut_add_gtest(gen_cli_test SOURCES cli_generate_test.cpp LIBS thrustlut_table_io thrustlut_model)
 # A test compiles a generated header as a controller's build would.
-target_compile_definitions(gen_cli_test PRIVATE THRUSTLUT_CXX_COMPILER="${CMAKE_CXX_COMPILER}"
+# THRUSTLUT_PROJECT_VERSION: the version --version and the banner must say, from project() itself.
+target_compile_definitions(gen_cli_test PRIVATE THRUSTLUT_PROJECT_VERSION="${PROJECT_VERSION}"
+                           THRUSTLUT_CXX_COMPILER="${CMAKE_CXX_COMPILER}"
                            THRUSTLUT_RUNTIME_INCLUDE="${PROJECT_SOURCE_DIR}/runtime/include")
 # GCC's manual (-fsanitize=address): sanitizers raise the rate of false -Wmaybe-uninitialized
 # warnings; GCC 12 gives one inside <regex> (std::function in _State) when this file is built
@@ -44,7 +46,7 @@ if(THRUSTLUT_FUZZ)
 endif()
 add_test(NAME install_staging
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_staging
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_staging -DEXPECTED_VERSION=${PROJECT_VERSION}
                  -DC_COMPILER=${CMAKE_C_COMPILER} -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
                  "-DCONSUMER_FLAGS=${_consumer_flags}" -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(install_staging PROPERTIES TIMEOUT 300)

@@ -74,6 +74,21 @@ foreach(f include/thrustlut/allocator.hpp include/thrustlut/runtime.h include/th
   endif()
 endforeach()
 
+# The version, kept in one place (project() in the top-level CMakeLists.txt, EXPECTED_VERSION): the
+# installed executable and the package version file say it.
+if(EXPECTED_VERSION)
+  run("${prefix}/bin/thrustlut" --version)
+  if(NOT last_output STREQUAL "thrustlut ${EXPECTED_VERSION}\n")
+    message(FATAL_ERROR "installed thrustlut --version: '${last_output}', expected 'thrustlut ${EXPECTED_VERSION}'")
+  endif()
+  set(PACKAGE_FIND_VERSION "${EXPECTED_VERSION}")
+  include("${prefix}/lib/cmake/thrustlut/thrustlutConfigVersion.cmake")
+  if(NOT PACKAGE_VERSION STREQUAL EXPECTED_VERSION OR NOT PACKAGE_VERSION_EXACT)
+    message(FATAL_ERROR "thrustlutConfigVersion.cmake: version '${PACKAGE_VERSION}', expected '${EXPECTED_VERSION}'")
+  endif()
+  message(STATUS "installed version: ${EXPECTED_VERSION} (thrustlut --version, thrustlutConfigVersion.cmake)")
+endif()
+
 run("${build}/controller")
 set(cpp "${last_output}")
 run("${build}/controller_c")

@@ -6,6 +6,8 @@ thrustlut_add_gtest(gen_solve_test SOURCES solve_test.cpp LIBS thrustlut_solve t
 thrustlut_add_gtest(gen_table_io_test SOURCES table_io_test.cpp
                     LIBS thrustlut_table_io thrustlut_solve thrustlut_codegen thrustlut_model hdf5::hdf5
                          kajiwara2009 quad_azimuth)
+# The version the generator attribute and the banner must say, from project() itself.
+target_compile_definitions(gen_table_io_test PRIVATE THRUSTLUT_PROJECT_VERSION="${PROJECT_VERSION}")
 
 # Objectives beyond the paper's (issue 12): layout keys, the bias allocation, power.
 thrustlut_add_gtest(gen_objective_test SOURCES objective_test.cpp
