@@ -905,7 +905,7 @@ TEST(GenTableIo, UntrustedRefusesEveryKnownHdf5Crasher) {
       EXPECT_NE(c.err.find("crashed the isolated reader"), std::string::npos) << name << ": " << c.err;
     }
   }
-  EXPECT_GE(files, 8);
+  EXPECT_GE(files, 14);  // every file in the folder: a finding removed by mistake shows here
 }
 
 TEST(GenTableIo, MissingFileIsRefusedWithItsName) {
