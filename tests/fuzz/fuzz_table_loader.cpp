@@ -66,10 +66,11 @@ const bool g_saved_before_fuzzer = [] {
 
 // In the child, libFuzzer's death callback and its crash-signal handlers would treat the child's
 // crash as the fuzzer's own: write crash-<sha1> (under -artifact_prefix, or into the current
-// folder), print final statistics and exit 1. E.g. without ASan's handle_abort, the abort after an
-// ASan report, or the parent's SIGABRT on a time-out, reaches libFuzzer's SIGABRT handler. The child
-// drops the callback and restores the actions from before libFuzzer (ASan's, or the defaults), so
-// it dies with its sanitizer report only and the parent sees the signal.
+// folder), print final statistics and exit. E.g. without ASan's handle_abort, the parent's SIGABRT
+// on a time-out reaches libFuzzer's SIGABRT handler in the child (seen: a run over a folder holding
+// tests/fuzz/hdf5-findings/h5fopen-2gb-allocation wrote crash-1e8e43cd... into the current folder).
+// The child drops the callback and restores the actions from before libFuzzer (ASan's, or the
+// defaults), so it dies with its sanitizer report only and the parent sees the signal.
 void LeaveLibFuzzerInChild() {
   __sanitizer_set_death_callback(nullptr);
   for (size_t i = 0; i < sizeof kCrashSignals / sizeof kCrashSignals[0]; ++i)
