@@ -44,3 +44,11 @@ add_test(NAME GenCrashSafety
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/crash_safety_test.py $<TARGET_FILE:thrustlut>
                  ${PROJECT_SOURCE_DIR}/tables/layouts/kajiwara2009.yaml)
 set_tests_properties(GenCrashSafety PROPERTIES TIMEOUT 900)
+
+# Units do not change the verdicts (docs/allocation.md#scales): every committed layout as written,
+# with forces x 1e-3, and with positions x 100 and forces x 1e5, on small grids; `check` and
+# `check --accuracy` compared item by item.
+add_test(NAME GenScaledUnits
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scaled_units_test.py $<TARGET_FILE:thrustlut>
+                 ${PROJECT_SOURCE_DIR}/tables/layouts ${CMAKE_CURRENT_BINARY_DIR}/scaled_units)
+set_tests_properties(GenScaledUnits PROPERTIES TIMEOUT 900)

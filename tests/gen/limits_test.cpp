@@ -90,7 +90,8 @@ TEST_P(Limits, TenThousandTauInsideAndFarBeyondHoldEveryLimit) {
                                               std::max(1.0, made.norm()));
     if (st == AllocStatus::kOk) {
       ++ok;
-      worst_force = std::max(worst_force, (made - tv).norm() / std::max(1.0, tv.norm()));
+      // Relative to tau itself: no floor at small demands (docs/allocation.md#small-demands).
+      if (tv.norm() > 0.0) worst_force = std::max(worst_force, (made - tv).norm() / tv.norm());
     } else {
       ++saturated;
     }
@@ -101,6 +102,35 @@ TEST_P(Limits, TenThousandTauInsideAndFarBeyondHoldEveryLimit) {
   EXPECT_LE(worst_report, kForceTolerance) << "produced force is A~ T~ of the commands";
   EXPECT_GT(ok, kSamples / 20) << "the sample must exercise the attainable set";
   EXPECT_GT(saturated, kSamples / 20) << "the sample must exercise saturation";
+}
+
+TEST_P(Limits, SmallDemandsAreExactRelativeToThemselves) {
+  // docs/allocation.md#small-demands: a limited box table blends a tiny tau at beta tau and divides
+  // by beta; the polygons contain the origin, so the limits hold, and the force is exact relative
+  // to tau itself at 1e-8 and 1e-300 of the box.
+  Allocator allocator(view_);
+  Random rng(kSeed + 3);
+  const int n = table_.thrusters();
+  ThrusterCommand cmd[kMaxThrusters];
+  for (const double magnitude : {1e-8, 1e-300}) {
+    double worst_force = 0.0;
+    for (long s = 0; s < 1000; ++s) {
+      const double tau[3] = {magnitude * rng.Uniform(view_.lower(0), view_.upper(0)),
+                             magnitude * rng.Uniform(view_.lower(1), view_.upper(1)),
+                             magnitude * rng.Uniform(view_.lower(2), view_.upper(2))};
+      ASSERT_EQ(allocator.Allocate(tau, cmd), AllocStatus::kOk) << "magnitude " << magnitude << " sample " << s;
+      Eigen::VectorXd t(2 * n);
+      for (int i = 0; i < n; ++i) {
+        t(2 * i) = cmd[i].tx / magnitude;
+        t(2 * i + 1) = cmd[i].ty / magnitude;
+        EXPECT_LE(cmd[i].thrust, table_.max_thrust[static_cast<size_t>(i)]);
+        EXPECT_LE(std::fabs(cmd[i].theta), table_.max_swing[static_cast<size_t>(i)] + kLimitTolerance);
+      }
+      const Eigen::Vector3d tv(tau[0] / magnitude, tau[1] / magnitude, tau[2] / magnitude);
+      worst_force = std::max(worst_force, (table_.A * t - tv).norm() / tv.norm());
+    }
+    EXPECT_LE(worst_force, kForceTolerance) << "magnitude " << magnitude << ", seed " << kSeed + 3;
+  }
 }
 
 TEST_P(Limits, EveryNodeIsCertifiedAndEverySaturationFactorIsMaximal) {

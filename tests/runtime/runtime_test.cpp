@@ -101,6 +101,27 @@ TEST_P(RuntimeProperty, InsideTheBoxForceIsExactAndSectorsHold) {
   EXPECT_LE(worst_plane, kHalfPlaneTolerance) << "seed " << kSeed;
 }
 
+TEST_P(RuntimeProperty, SmallDemandsHaveNoForceErrorFloor) {
+  // docs/allocation.md#small-demands: tiny demands are blended at beta tau and divided by beta, so
+  // the relative force error stays at round-off however small tau is (down to normal doubles).
+  Allocator allocator(view_);
+  Random rng(kSeed + 7);
+  ThrusterCommand cmd[kMaxThrusters];
+  for (const double magnitude : {1e-4, 1e-8, 1e-150, 1e-300}) {
+    double worst_force = 0.0;
+    for (long s = 0; s < 2000; ++s) {
+      const double tau[3] = {magnitude * rng.Uniform(view_.lower(0), view_.upper(0)),
+                             magnitude * rng.Uniform(view_.lower(1), view_.upper(1)),
+                             magnitude * rng.Uniform(view_.lower(2), view_.upper(2))};
+      ASSERT_EQ(allocator.Allocate(tau, cmd), AllocStatus::kOk) << "magnitude " << magnitude << " sample " << s;
+      worst_force = std::max(worst_force, ForceError(tau, cmd));
+      EXPECT_LE(HalfPlaneViolation(tau, cmd), kHalfPlaneTolerance);
+      ExpectInSectors(cmd);
+    }
+    EXPECT_LE(worst_force, kForceTolerance) << "magnitude " << magnitude << ", seed " << kSeed + 7;
+  }
+}
+
 TEST_P(RuntimeProperty, OutsideTheBoxScaledForceIsExactAndSectorsHold) {
   Allocator allocator(view_);
   Random rng(kSeed + 1);

@@ -337,6 +337,20 @@ class PowerTnlp : public LinearRowsTnlp {
   Ipopt::Index HessianNonzeros(Ipopt::Index n) const override { return n * (n + 1) / 2; }  // dense
 
  public:
+  // Ipopt's tolerances are absolute: it works in x / s with s the node's thrust scale, and on the
+  // objective divided by its size at that scale, so its answer (and the polish's start) is equally good
+  // in every unit system (docs/allocation.md#scales).
+  bool get_scaling_parameters(Ipopt::Number& obj_scaling, bool& use_x_scaling, Ipopt::Index n, Ipopt::Number* x_scaling,
+                              bool& use_g_scaling, Ipopt::Index m, Ipopt::Number* g_scaling) override {
+    const double s = p_.qp().scale;
+    const double w = p_.model().thrust_coefficients().cwiseSqrt().cwiseInverse().maxCoeff();
+    obj_scaling = 1.0 / (w * s * std::sqrt(s));
+    use_x_scaling = true;
+    for (int i = 0; i < n; ++i) x_scaling[i] = 1.0 / s;
+    use_g_scaling = true;
+    for (int r = 0; r < m; ++r) g_scaling[r] = 1.0 / s;
+    return true;
+  }
   bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number& obj) override {
     obj = p_.Evaluate(qp::VarVector::Map(x, n), nullptr, nullptr);
     return true;
@@ -377,6 +391,7 @@ Result SolveIpopt(const Problem& p, const qp::VarVector& start) {
   o.SetIntegerValue("print_level", 0);
   o.SetStringValue("sb", "yes");
   o.SetNumericValue("tol", 1e-12);
+  o.SetStringValue("nlp_scaling_method", "user-scaling");  // PowerTnlp::get_scaling_parameters
   o.SetNumericValue("bound_relax_factor", 0.0);
   o.SetStringValue("jac_c_constant", "yes");
   o.SetStringValue("jac_d_constant", "yes");

@@ -4,6 +4,8 @@
 #include <limits>
 #include <vector>
 
+#include "thrustlut/scales.hpp"
+
 namespace thrustlut::qp {
 namespace {
 
@@ -122,7 +124,7 @@ Outcome DualCore(const Eigen::MatrixXd& B, const Eigen::VectorXd& d, double tole
 Problem::Problem(const AllocationModel& model, const Eigen::Vector3d& tau) : B(&model.B()) { SetTau(model, tau); }
 
 void Problem::SetTau(const AllocationModel& model, const Eigen::Vector3d& tau) {
-  scale = std::fmax(1.0, tau.norm());
+  scale = NodeThrustScale(model, tau);
   d.resize(model.rows());
   d.noalias() = model.D() * tau;
   d += model.e();

@@ -10,6 +10,7 @@
 
 #include "thrustlut/allocator.hpp"
 #include "thrustlut/node_solver.hpp"
+#include "thrustlut/scales.hpp"
 
 namespace thrustlut {
 
@@ -69,6 +70,9 @@ AccuracyReport EvaluateAccuracy(const Table& table, const AccuracyOptions& optio
   const double lo[3] = {table.axis_x.front(), table.axis_y.front(), table.axis_n.front()};
   const double hi[3] = {table.axis_x.back(), table.axis_y.back(), table.axis_n.back()};
   rep.grid_kind = ToString(table.layout.grid.kind);
+  // Force errors and directions are measured in units of the table's scales (docs/allocation.md#scales):
+  // (X, Y, N) mixes force and moment, and these figures must not depend on the layout's units.
+  const Scales scales = ScalesOf(table);
   for (long s = 0; s < options.samples; ++s) {
     const double widen = 1.0 + options.outside;
     const double tau[3] = {rng.Uniform(lo[0], hi[0]) * widen, rng.Uniform(lo[1], hi[1]) * widen,
@@ -87,14 +91,14 @@ AccuracyReport EvaluateAccuracy(const Table& table, const AccuracyOptions& optio
       }
     }
     const Eigen::Vector3d tv(tau[0], tau[1], tau[2]);
-    const double norm = tv.norm();
+    const double norm = scales.Norm(tv);
     const Eigen::Vector3d made = table.A * t;
-    rep.produced_report_error = std::max(
-        rep.produced_report_error, (made - Eigen::Vector3d(produced[0], produced[1], produced[2])).norm() / std::max(1.0, norm));
+    rep.produced_report_error =
+        std::max(rep.produced_report_error, scales.Force(made - Eigen::Vector3d(produced[0], produced[1], produced[2])));
     const bool exact_force = st == AllocStatus::kOk || st == AllocStatus::kScaled;
-    if (norm > 0.0 && exact_force) rep.max_force_error = std::max(rep.max_force_error, (made - tv).norm() / norm);
+    if (norm > 0.0 && exact_force) rep.max_force_error = std::max(rep.max_force_error, scales.Norm(made - tv) / norm);
     const Eigen::VectorXd g = table.G * t - table.h;
-    rep.max_halfplane_violation = std::max(rep.max_halfplane_violation, g.maxCoeff() / std::max(1.0, norm));
+    rep.max_halfplane_violation = std::max(rep.max_halfplane_violation, g.maxCoeff() / scales.thrust);
     for (int i = 0; i < n; ++i) {
       rep.max_sector_violation =
           std::max(rep.max_sector_violation, std::fabs(cmd[i].theta) - table.max_swing[static_cast<size_t>(i)]);
@@ -104,10 +108,11 @@ AccuracyReport EvaluateAccuracy(const Table& table, const AccuracyOptions& optio
     previous = opt.active;
     if (opt.status == NodeStatus::kSaturated) ++rep.exact_saturated;
     if (st == AllocStatus::kSaturated || opt.status == NodeStatus::kSaturated) {
-      const double target_norm = std::max(opt.target.norm(), 1e-300);
-      sat_error.push_back((made - opt.target).norm() / target_norm);
+      const double target_norm = std::max(scales.Norm(opt.target), 1e-300);
+      sat_error.push_back(scales.Norm(made - opt.target) / target_norm);
       if (table.layout.saturation == SaturationPolicy::kDirection && made.norm() > 0.0 && norm > 0.0) {
-        const double cosine = std::clamp(made.dot(tv) / (made.norm() * norm), -1.0, 1.0);
+        const double cosine =
+            std::clamp(scales.Scaled(made).dot(scales.Scaled(tv)) / (scales.Norm(made) * norm), -1.0, 1.0);
         sat_angle.push_back(std::acos(cosine));
       }
       continue;
@@ -148,7 +153,9 @@ AccuracyReport EvaluateAccuracy(const Table& table, const AccuracyOptions& optio
         t(2 * i + 1) = cmd[i].ty;
       }
       const Eigen::Vector3d tv(tau[0], tau[1], tau[2]);
-      if (tv.norm() > 0.0) row.max_force_error = std::max(row.max_force_error, (table.A * t - tv).norm() / tv.norm());
+      if (tv.norm() > 0.0) {
+        row.max_force_error = std::max(row.max_force_error, scales.Norm(table.A * t - tv) / scales.Norm(tv));
+      }
       const NodeSolution opt = exact.SolveWarm(tv, &prev, 1);
       prev = opt.active;
       if (opt.status != NodeStatus::kOptimal) continue;
@@ -203,9 +210,9 @@ std::string AccuracyReport::ToText() const {
     << " table vs exact QP\n";
   s << "  sub-optimality   mean " << suboptimality_mean << ", p99 " << suboptimality_p99 << ", max "
     << suboptimality_max << "   ((J_lut - J_opt) / J_opt, J = " << objective_text << ")\n";
-  s << "  force error      max " << max_force_error << "   (|A T - tau| / |tau|)\n";
+  s << "  force error      max " << max_force_error << "   (|A T - tau|_F / |tau|_F, in units of the axes' scales)\n";
   s << "  sector           max |theta| - theta_bar = " << max_sector_violation << " rad   (negative: always inside)\n";
-  s << "  half-planes      max (G T)_i / max(1, |tau|) = " << max_halfplane_violation << "\n";
+  s << "  half-planes      max (G T - h)_i / T_scale = " << max_halfplane_violation << "\n";
   if (infeasible > 0) s << "  infeasible       " << infeasible << " samples touched infeasible nodes\n";
   if (!by_magnitude.empty()) {
     s << "  per magnitude    tau = m x (uniform in the box), " << samples << " each (sub-optimality of exact-force samples):\n";
@@ -221,8 +228,9 @@ std::string AccuracyReport::ToText() const {
     s << "  saturation       " << saturated << " of " << samples << " samples saturated by the table ("
       << (samples > 0 ? 100.0 * saturated / samples : 0.0) << " %), " << exact_saturated
       << " beyond the attainable set\n";
-    s << "  thrust limit     max (T - T_max) / T_max = " << max_thrust_excess << "   (<= 0: never above)\n";
-    s << "  saturated force  |produced - exact policy| / |exact|: mean " << saturated_force_error_mean << ", p99 "
+    s << "  thrust limit     max (T - T_max) / T_max = " << max_thrust_excess
+      << (max_thrust_excess <= 0.0 ? "   (<= 0: never above)\n" : "   (ABOVE the limit)\n");
+    s << "  saturated force  |produced - exact policy|_F / |exact|_F: mean " << saturated_force_error_mean << ", p99 "
       << saturated_force_error_p99 << ", max " << saturated_force_error_max << "\n";
     if (saturated_angle_max > 0.0 || saturated_angle_mean > 0.0) {
       s << "  saturated angle  produced vs demanded direction: mean " << saturated_angle_mean << " rad, max "

@@ -11,6 +11,7 @@
 #include "thrustlut/node_solver.hpp"
 #include "thrustlut/objective.hpp"
 #include "thrustlut/power.hpp"
+#include "thrustlut/scales.hpp"
 
 namespace thrustlut {
 namespace {
@@ -131,24 +132,39 @@ Amplification ThrustAmplification(const Table& t) {
   return a;
 }
 
+namespace {
+// max over rows r of |delta_r|_inf / |reference_r|_inf (a zero reference row: |delta_r|_inf itself).
+double RowRelative(const Eigen::MatrixXd& delta, const Eigen::MatrixXd& reference) {
+  double worst = 0.0;
+  for (Eigen::Index r = 0; r < delta.rows(); ++r) {
+    const double size = reference.row(r).cwiseAbs().maxCoeff();
+    const double d = delta.row(r).cwiseAbs().maxCoeff();
+    worst = std::max(worst, size > 0.0 ? d / size : d);
+  }
+  return worst;
+}
+}  // namespace
+
 CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
   CheckReport rep;
   const AllocationModel fresh(t.layout);  // A~, P = pinv(A~), G, h recomputed from the stored layout
   const int m = t.null_dim();
   const int w = 2 * t.thrusters();
-  rep.items.push_back(Item("A~ equals the formula of the stored layout", (t.A - fresh.A()).cwiseAbs().maxCoeff(),
-                           kMatrixTolerance));
-  rep.items.push_back(Item(t.layout.weighted() ? "P is the weighted pseudoinverse W^-1/2 (A~ W^-1/2)^+"
-                                               : "P is the pseudoinverse of A~",
-                           (t.P - fresh.P()).cwiseAbs().maxCoeff(), kMatrixTolerance));
+  const Scales scales = ScalesOf(t);
+  // Matrices compare relative to their own entries' size: a row of A~ (and a column of P) carries
+  // the units of its axis, metres for N (docs/allocation.md#scales).
+  rep.items.push_back(Item("A~ equals the formula of the stored layout (per row, relative)",
+                           RowRelative(t.A - fresh.A(), fresh.A()), kMatrixTolerance));
+  rep.items.push_back(Item(t.layout.weighted() ? "P is the weighted pseudoinverse W^-1/2 (A~ W^-1/2)^+ (per column, relative)"
+                                               : "P is the pseudoinverse of A~ (per column, relative)",
+                           RowRelative((t.P - fresh.P()).transpose(), fresh.P().transpose()), kMatrixTolerance));
   const bool same_rows = t.G.rows() == fresh.G().rows() && t.h.size() == fresh.h().size();
   rep.items.push_back(Item("G, h equal the sector and polygon half-planes of the stored layout",
                            same_rows ? std::max((t.G - fresh.G()).cwiseAbs().maxCoeff(),
-                                                (t.h - fresh.h()).cwiseAbs().maxCoeff() /
-                                                    std::max(1.0, fresh.h().cwiseAbs().maxCoeff()))
+                                                (t.h - fresh.h()).cwiseAbs().maxCoeff() / scales.thrust)
                                      : INFINITY,
                            kMatrixTolerance, same_rows ? "" : "row counts differ"));
-  rep.items.push_back(Item("A~ V2 = 0", (t.A * t.V2).cwiseAbs().maxCoeff(), kMatrixTolerance));
+  rep.items.push_back(Item("A~ V2 = 0 (per row of A~, relative)", RowRelative(t.A * t.V2, t.A), kMatrixTolerance));
   rep.items.push_back(Item(t.layout.weighted() ? "V2^T W V2 = I" : "V2^T V2 = I",
                            (t.V2.transpose() * fresh.weights().asDiagonal() * t.V2 - Eigen::MatrixXd::Identity(m, m))
                                .cwiseAbs()
@@ -160,8 +176,8 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
     const Eigen::Map<const Eigen::VectorXd> stored(t.bias_pattern.data(), w);
     rep.items.push_back(Item("bias allocation B is the layout's (|B - B(layout)|)", (stored - b.B).cwiseAbs().maxCoeff(),
                              kMatrixTolerance));
-    rep.items.push_back(Item("bias allocation produces no force (|A~ B|)", (t.A * stored).cwiseAbs().maxCoeff(),
-                             kBiasForceTolerance));
+    rep.items.push_back(Item("bias allocation produces no force (|A~ B| per row of A~, relative)",
+                             RowRelative(t.A * stored, t.A), kBiasForceTolerance));
   }
 
   // Every stored node: force, feasibility and KKT certificate, with the stored P and V2 (and each
@@ -186,7 +202,7 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
     const AllocationModel& model = models[BiasLevelOf(t, k)];
     const Eigen::Vector3d target = Eigen::Vector3d::Map(t.target.data() + 3 * k);
     const Eigen::Map<const Eigen::VectorXd> thrust(t.T.data() + k * w, w);
-    worst_force = std::max(worst_force, (t.A * thrust - target).norm() / std::max(1.0, target.norm()));
+    worst_force = std::max(worst_force, scales.Force(t.A * thrust - target));
     for (int i = 0; i < t.thrusters(); ++i) {
       if (!t.layout.thrusters[static_cast<size_t>(i)].limited()) continue;
       const double limit = t.max_thrust[static_cast<size_t>(i)];
@@ -200,7 +216,7 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
                             (tau(0) != 0.0 || tau(1) != 0.0);
       const Eigen::Vector3d shrunk = yaw_kept ? Eigen::Vector3d(tau(0), tau(1), 0.0) : tau;
       const Eigen::Vector3d fixed = yaw_kept ? Eigen::Vector3d(0.0, 0.0, tau(2)) : Eigen::Vector3d::Zero();
-      const bool consistent = (fixed + f * shrunk - target).norm() <= 1e-12 * std::max(1.0, tau.norm());
+      const bool consistent = scales.Force(fixed + f * shrunk - target) <= kNodeForceTolerance;
       const qp::Problem beyond(model, fixed + std::min(1.0, f + kMaximalityMargin) * shrunk);
       const bool proved = f + kMaximalityMargin >= 1.0 ? false : qp::SolveDual(beyond).outcome == qp::Outcome::kInfeasible;
       if (!consistent || !proved) ++not_maximal;
@@ -251,9 +267,9 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
     const Eigen::Vector3d tau = t.TauAt(first_failed);
     detail << "; " << failed << " fail the KKT certificate, e.g. tau = (" << tau(0) << ", " << tau(1) << ", " << tau(2) << ")";
   }
-  rep.items.push_back(Item("stored nodes produce their target (|A~ T~ - target| / max(1,|target|))", worst_force,
+  rep.items.push_back(Item("stored nodes produce their target (max_a |A~ T~ - target|_a / F_a)", worst_force,
                            kNodeForceTolerance));
-  rep.items.push_back(Item("stored nodes exactly feasible (max (G T~ - h)_i / max(1,|tau|))", worst_primal,
+  rep.items.push_back(Item("stored nodes exactly feasible (max (G T~ - h)_i / node thrust scale)", worst_primal,
                            qp::Tolerance::kPrimal, detail.str()));
   const bool power_objective = t.layout.objective.kind == ObjectiveKind::kPower;
   CheckItem kkt = Item(power_objective ? "stored nodes satisfy the power problem's KKT (stationarity relative to |grad f|)"
@@ -290,7 +306,7 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
     if (sol.status == NodeStatus::kInfeasible) continue;
     const Eigen::Map<const Eigen::VectorXd> stored(t.T.data() + k * w, w);
     const Eigen::VectorXd diff = stored - model.Thrust(sol.target, Eigen::VectorXd(sol.c));
-    worst = std::max(worst, diff.cwiseAbs().maxCoeff() / std::max(1.0, tau.norm()));
+    worst = std::max(worst, diff.cwiseAbs().maxCoeff() / NodeThrustScale(model, sol.target));
   }
   std::ostringstream d2;
   d2 << count << " nodes (seed " << seed << ") re-solved by the exact dual active-set method";

@@ -122,6 +122,11 @@ struct AllocatorOptions {
 /// function never throws and does not allocate.
 class Allocator {
  public:
+  /// A box table blends a demand whose cube norm max_a |tau_a| / max(|min_a|, |max_a|) is below this
+  /// at beta tau (beta = kSmallDemand / that norm) and divides by beta: the relative force error then
+  /// has no floor at small demands (docs/allocation.md#small-demands). Not for biased box tables.
+  static constexpr double kSmallDemand = 1e-4;
+
   /// An allocator with no table; ready() is false and Allocate() returns kInvalid.
   constexpr Allocator() noexcept = default;
 
@@ -266,6 +271,22 @@ class Allocator {
       }
     }
     *outside = alpha < 1.0;
+    if (!*outside && view_.zero_at_origin()) {
+      // A tiny demand (docs/allocation.md#small-demands): the cell's nodes are ~ a cell wide, so the
+      // blend's round-off, relative to tau, would grow as 1 / |tau|. Blend at beta tau instead and
+      // divide by beta: every allowed set contains 0 and is convex (a cone, or a polygon around the
+      // origin), so T~ / beta stays feasible, and A~ T~ / beta = tau wherever the cell is attainable.
+      double r = 0.0;
+      for (int a = 0; a < 3; ++a) {
+        const double q = (tau[a] < 0.0 ? -tau[a] : tau[a]) * view_.inv_scale(a);
+        r = q > r ? q : r;
+      }
+      const double beta = r > 0.0 && r < kSmallDemand ? kSmallDemand / r : 1.0;
+      if (beta > 1.0 && beta <= std::numeric_limits<double>::max()) {
+        for (int a = 0; a < 3; ++a) in[a] = beta * tau[a];
+        return beta;
+      }
+    }
     in[0] = alpha * tau[0];
     in[1] = alpha * tau[1];
     in[2] = yaw_first ? tau[2] : alpha * tau[2];
@@ -511,7 +532,7 @@ class Allocator {
       }
     }
     Blend<kM>(d.T + node * kM, view_.corner_offsets(), w, t);
-    if (alpha < 1.0) {
+    if (alpha != 1.0) {
       const double inv = 1.0 / alpha;
       for (int j = 0; j < kM; ++j) t[j] *= inv;
     }

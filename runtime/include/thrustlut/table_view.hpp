@@ -217,6 +217,13 @@ class TableView {
       for (int k = 0; k < 8; ++k) {
         view.corner_offset_[k] = (k >> 2) * stride_x + ((k >> 1) & 1) * stride_y + (k & 1) * stride_n;
       }
+      // Box: 1 / max(|min_a|, |max_a|), the scale of a small demand (Allocator::kSmallDemand).
+      for (int a = 0; a < 3; ++a) {
+        const double lo = view.axes_[a].lo < 0.0 ? -view.axes_[a].lo : view.axes_[a].lo;
+        const double hi = view.axes_[a].hi < 0.0 ? -view.axes_[a].hi : view.axes_[a].hi;
+        view.inv_scale_[a] = 1.0 / (lo > hi ? lo : hi);
+      }
+      view.zero_at_origin_ = BlendAtOriginIsZero(view);
     }
     view.has_nonoptimal_ = false;
     if (data.status != nullptr) {
@@ -385,8 +392,11 @@ class TableView {
   constexpr bool bias_shells() const noexcept { return bias_shells_; }
   /// Bias shells: 1 / b_ref.
   constexpr double inv_bias_reference() const noexcept { return inv_bias_reference_; }
-  /// Shells: 1 / S_a.
+  /// Shells: 1 / S_a. Box: 1 / max(|min_a|, |max_a|).
   constexpr double inv_scale(int a) const noexcept { return inv_scale_[a]; }
+  /// Box: the table's blend at tau = 0 is exactly the zero allocation (false for a biased table,
+  /// whose nodes near 0 hold the bias allocation b B). Only then may a tiny demand be scaled up.
+  constexpr bool zero_at_origin() const noexcept { return zero_at_origin_; }
   /// Shells: 1 / s_1 (the first shell level).
   constexpr double inv_first_shell() const noexcept { return inv_first_shell_; }
   /// Shells: flat node index of (face, i, j, shell k).
@@ -498,6 +508,27 @@ class TableView {
     return ax;
   }
 
+  // Box: whether the trilinear blend at tau = 0 is exactly zero (the corners the origin uses, with
+  // non-zero weight, all store T~ = 0).
+  static bool BlendAtOriginIsZero(const TableView& view) noexcept {
+    int cell[3];
+    double frac[3];
+    for (int a = 0; a < 3; ++a) view.Locate(a, 0.0, &cell[a], &frac[a]);
+    const long kM = 2L * view.data_.thrusters;
+    const long node = view.NodeIndex(cell[0], cell[1], cell[2]);
+    for (int k = 0; k < 8; ++k) {
+      const double wx = (k & 4) ? frac[0] : 1.0 - frac[0];
+      const double wy = (k & 2) ? frac[1] : 1.0 - frac[1];
+      const double wn = (k & 1) ? frac[2] : 1.0 - frac[2];
+      if (wx * wy * wn == 0.0) continue;
+      const double* t = view.data_.T + node * kM + view.corner_offset_[k];
+      for (long j = 0; j < kM; ++j) {
+        if (t[j] != 0.0) return false;
+      }
+    }
+    return true;
+  }
+
   TableData data_{};
   Axis axes_[3]{};  // box: X, Y, N; shells: [0] is the face axis
   double inv_scale_[3] = {};
@@ -510,6 +541,7 @@ class TableView {
   bool has_nonoptimal_ = false;
   bool limited_ = false;
   bool has_idle_ = false;
+  bool zero_at_origin_ = false;
 };
 
 }  // namespace thrustlut

@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 
+#include <cmath>
 #include <vector>
 
 #include "thrustlut/layout.hpp"
@@ -77,6 +78,10 @@ class AllocationModel {
   /// The node problem's objective of an allocation: sum_i w_i |T~_i - b B_i|^2 (|T~|^2 without
   /// weights and bias), or sum_i |T~_i|^(3/2) / sqrt(k_i) for the power objective.
   double Objective(const Eigen::VectorXd& thrust) const;
+  /// T_max of thruster i (force units; infinity for an unlimited thruster).
+  double max_thrust(int i) const { return max_thrust_[static_cast<size_t>(i)]; }
+  /// Thruster i has a max_thrust.
+  bool limited_thruster(int i) const { return std::isfinite(max_thrust_[static_cast<size_t>(i)]); }
   /// theta_bar of thruster i, rad.
   double max_swing(int i) const { return max_swing_[static_cast<size_t>(i)]; }
   /// [n] k_i of T = k n|n| (the power objective weighs thrust i by 1 / sqrt(k_i)).

@@ -18,7 +18,7 @@ namespace thrustlut::power {
 
 /// Tolerances of the power certificate.
 struct Tolerance {
-  /// Largest allowed (B c - d)_i relative to max(1, |tau|), as for the QP.
+  /// Largest allowed (B c - d)_i relative to the node's thrust scale, as for the QP.
   static constexpr double kPrimal = 1e-12;
   /// |grad f + B_W^T lambda|_inf relative to |grad f|_inf (issue 12: KKT residual <= 1e-10 relative).
   static constexpr double kStationarity = 1e-10;

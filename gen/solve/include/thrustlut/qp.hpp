@@ -103,7 +103,9 @@ inline std::ostream& operator<<(std::ostream& out, const ActiveSet& w) {
   return out << "}";
 }
 
-/// Acceptance tolerances of the certificate. Forces are scaled by max(1, |tau|).
+/// Acceptance tolerances of the certificate, relative to the node problem's thrust scale
+/// Problem::scale = max(|P tau|_inf, largest row offset |e_r|) (docs/allocation.md#scales): the rows of
+/// B c <= d are thrust-valued, so the verdicts do not depend on the layout's units.
 struct Tolerance {
   /// Largest allowed (B c - d)_i, and |B_i c - d_i| on active rows: round-off of exact KKT solves
   /// is ~1e-16; 1e-12 leaves room for the condition of B_W and keeps nodes exactly feasible.
@@ -121,7 +123,7 @@ struct Problem {
   void SetTau(const AllocationModel& model, const Eigen::Vector3d& tau);
   const RowMatrix* B;
   RowVector d;
-  double scale;  ///< max(1, |tau|)
+  double scale;  ///< the thrust scale NodeThrustScale(model, tau), > 0
   int rows() const { return static_cast<int>(B->rows()); }
   int vars() const { return static_cast<int>(B->cols()); }
 };

@@ -36,9 +36,9 @@ struct AccuracyReport {
   double suboptimality_mean = 0.0;
   double suboptimality_p99 = 0.0;
   double suboptimality_max = 0.0;
-  double max_force_error = 0.0;      ///< max |A T_lut - tau| / |tau|
+  double max_force_error = 0.0;      ///< max |A T_lut - tau|_F / |tau|_F (Scales::Norm: per-axis scaled)
   double max_sector_violation = 0.0;     ///< max over thrusters of |theta_cmd| - theta_bar, rad
-  double max_halfplane_violation = 0.0;  ///< max (G T~_lut - h)_i / max(1, |tau|): the raw force's feasibility
+  double max_halfplane_violation = 0.0;  ///< max (G T~_lut - h)_i / Scales::thrust: the raw force's feasibility
   long infeasible = 0;               ///< samples whose cell touched an infeasible node
   // Layouts with thrust limits:
   bool limited = false;

@@ -59,12 +59,14 @@ Amplification ThrustAmplification(const Table& table);
 /// `generate` warns above this: no sound layout needs a thruster to give 10x the demanded force.
 inline constexpr double kAmplificationWarning = 10.0;
 
-/// Tolerance of the matrix comparisons (|A~_stored - A~|, |P_stored - pinv(A~)|, |A~ V2|, |V2^T V2 - I|).
+/// Tolerance of the matrix comparisons (|A~_stored - A~| and |A~ V2| per row of A~, |P_stored - pinv(A~)|
+/// per column of P, each relative to that row's or column's largest entry; |V2^T V2 - I|; |h_stored - h|
+/// relative to the thrust scale): unit-free (docs/allocation.md#scales).
 inline constexpr double kMatrixTolerance = 1e-12;
-/// Re-solved nodes must agree with the stored T~ to this, relative to max(1, |tau|).
+/// Re-solved nodes must agree with the stored T~ to this, relative to the node's thrust scale.
 inline constexpr double kResolveTolerance = 1e-10;
-/// A stored node's A~ T~ must equal its target to this, relative to max(1, |target|): T~ = P tau +
-/// V2 c is exact up to the round-off of two small matrix products.
+/// A stored node's A~ T~ must equal its target to this, per axis relative to the grid's extent on that
+/// axis (Scales::Force): T~ = P tau + V2 c is exact up to the round-off of two small matrix products.
 inline constexpr double kNodeForceTolerance = 1e-12;
 /// A saturated node's factor is maximal when this much more is proved unattainable (the bisection
 /// closes to kSaturationBracket = 1e-13, so 1e-9 leaves a wide margin).
