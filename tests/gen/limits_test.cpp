@@ -90,8 +90,12 @@ TEST_P(Limits, TenThousandTauInsideAndFarBeyondHoldEveryLimit) {
                                               std::max(1.0, made.norm()));
     if (st == AllocStatus::kOk) {
       ++ok;
-      // Relative to tau itself: no floor at small demands (docs/allocation.md#small-demands).
-      if (tv.norm() > 0.0) worst_force = std::max(worst_force, (made - tv).norm() / tv.norm());
+      // In units of the box (docs/allocation.md#scales), relative to max(|tau|, the box): the small-demand
+      // band, where a table whose origin is not a node keeps a floor, is SmallDemands... below.
+      const Eigen::Vector3d scale(std::max(-view_.lower(0), view_.upper(0)), std::max(-view_.lower(1), view_.upper(1)),
+                                  std::max(-view_.lower(2), view_.upper(2)));
+      worst_force = std::max(worst_force, (made - tv).cwiseQuotient(scale).norm() /
+                                              std::max(1.0, tv.cwiseQuotient(scale).norm()));
     } else {
       ++saturated;
     }
@@ -105,12 +109,17 @@ TEST_P(Limits, TenThousandTauInsideAndFarBeyondHoldEveryLimit) {
 }
 
 TEST_P(Limits, SmallDemandsAreExactRelativeToThemselves) {
-  // docs/allocation.md#small-demands: a limited box table blends a tiny tau at beta tau and divides
-  // by beta; the polygons contain the origin, so the limits hold, and the force is exact relative
-  // to tau itself at 1e-8 and 1e-300 of the box.
+  // docs/allocation.md#small-demands: a limited box table whose origin is a zero node blends a tiny
+  // tau at beta tau and divides by beta; the polygons contain the origin, so the limits hold, and the
+  // force is exact relative to tau itself at 1e-8 and 1e-300 of the box. Where the origin falls
+  // between nodes (an automatic, asymmetric box) the documented floor holds instead.
+  // Off-grid origin: |A~ T~ - tau| in units of the box, at most this (round-off of nodes ~ a cell).
+  constexpr double kOffGridFloor = 1e-14;
   Allocator allocator(view_);
   Random rng(kSeed + 3);
   const int n = table_.thrusters();
+  const Eigen::Vector3d scale(std::max(-view_.lower(0), view_.upper(0)), std::max(-view_.lower(1), view_.upper(1)),
+                              std::max(-view_.lower(2), view_.upper(2)));
   ThrusterCommand cmd[kMaxThrusters];
   for (const double magnitude : {1e-8, 1e-300}) {
     double worst_force = 0.0;
@@ -119,17 +128,23 @@ TEST_P(Limits, SmallDemandsAreExactRelativeToThemselves) {
                              magnitude * rng.Uniform(view_.lower(1), view_.upper(1)),
                              magnitude * rng.Uniform(view_.lower(2), view_.upper(2))};
       ASSERT_EQ(allocator.Allocate(tau, cmd), AllocStatus::kOk) << "magnitude " << magnitude << " sample " << s;
-      Eigen::VectorXd t(2 * n);
+      Eigen::VectorXd t(2 * n), raw(2 * n);
       for (int i = 0; i < n; ++i) {
         t(2 * i) = cmd[i].tx / magnitude;
         t(2 * i + 1) = cmd[i].ty / magnitude;
+        raw(2 * i) = cmd[i].tx;
+        raw(2 * i + 1) = cmd[i].ty;
         EXPECT_LE(cmd[i].thrust, table_.max_thrust[static_cast<size_t>(i)]);
         EXPECT_LE(std::fabs(cmd[i].theta), table_.max_swing[static_cast<size_t>(i)] + kLimitTolerance);
       }
       const Eigen::Vector3d tv(tau[0] / magnitude, tau[1] / magnitude, tau[2] / magnitude);
-      worst_force = std::max(worst_force, (table_.A * t - tv).norm() / tv.norm());
+      // Without the rescale (the origin is not a node), the stated floor: round-off of the cell's
+      // nodes, about a cell wide, in units of the box.
+      worst_force = std::max(worst_force, view_.zero_at_origin() ? (table_.A * t - tv).norm() / tv.norm()
+                                                                 : (table_.A * raw - magnitude * tv).cwiseQuotient(scale).norm());
     }
-    EXPECT_LE(worst_force, kForceTolerance) << "magnitude " << magnitude << ", seed " << kSeed + 3;
+    EXPECT_LE(worst_force, view_.zero_at_origin() ? kForceTolerance : kOffGridFloor)
+        << "magnitude " << magnitude << ", seed " << kSeed + 3 << ", origin a zero node: " << view_.zero_at_origin();
   }
 }
 

@@ -69,7 +69,8 @@ class RuntimeProperty : public ::testing::TestWithParam<Fixture> {
 
   double HalfPlaneViolation(const double tau[3], const ThrusterCommand* cmd) const {
     const Eigen::VectorXd t = Forces(cmd);
-    const double s = Eigen::Vector3d(tau[0], tau[1], tau[2]).norm();
+    // The largest component, not the norm: the norm's squares underflow at |tau| = 1e-300.
+    const double s = Eigen::Vector3d(tau[0], tau[1], tau[2]).cwiseAbs().maxCoeff();
     return (table_.G * (t / s)).maxCoeff();
   }
 

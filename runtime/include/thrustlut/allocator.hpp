@@ -124,8 +124,9 @@ class Allocator {
  public:
   /// A box table blends a demand whose cube norm max_a |tau_a| / max(|min_a|, |max_a|) is below this
   /// at beta tau (beta = kSmallDemand / that norm) and divides by beta: the relative force error then
-  /// has no floor at small demands (docs/allocation.md#small-demands). Not for biased box tables.
-  static constexpr double kSmallDemand = 1e-4;
+  /// has no floor at small demands (docs/allocation.md#small-demands). Only where the table's blend at
+  /// tau = 0 is exactly the zero allocation (TableView::zero_at_origin()).
+  static constexpr double kSmallDemand = 1e-3;
 
   /// An allocator with no table; ready() is false and Allocate() returns kInvalid.
   constexpr Allocator() noexcept = default;
