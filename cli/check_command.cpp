@@ -26,6 +26,7 @@ struct CheckOptions {
   std::uint64_t seed = 1;
   bool json = false;
   std::string layout;               // empty: no layout comparison
+  bool strict = false;              // --strict: unit slips of the stored layout are errors (exit 2)
   // Gates of --accuracy (the in-box sample; saturated samples excluded). The defaults are met with
   // a margin of 2x or more by every table the build makes (worst: hexa_drillship_limited, mean
   // 0.008, p99 0.09); the per-magnitude rows are not gated (a box table's worst case, ~0.6, sits in
@@ -156,6 +157,8 @@ int RunCheck(const CheckOptions& o) {
     }
     throw;
   }
+  ReportUnitSlips("thrustlut check", o.table + " (stored layout " + table.layout.name + ")", "", table.layout,
+                  o.strict, "not checked");
   if (!o.layout.empty()) return CompareLayout(o, table);
   if (o.accuracy) {
     AccuracyOptions a;
@@ -196,6 +199,9 @@ void AddCheckCommand(CLI::App& app, Status* status) {
       ->check(CLI::Range(1L, 100000000L));
   sub->add_option("--seed", o->seed, "Seed of the sample")->capture_default_str();
   sub->add_flag("--json", o->json, "Print the report as JSON");
+  sub->add_flag("--strict", o->strict,
+                "Unit slips in the stored layout (as generate --strict) are errors: exit 2 before checking "
+                "(default: warnings on stderr)");
   sub->add_option("--layout", o->layout,
                   "Instead: verify that the table was generated from this layout file (layout sha256; exit 1 "
                   "naming the first differing field when not)");

@@ -41,6 +41,14 @@ std::uint64_t ParseByteSize(const std::string& text, const std::string& option);
 /// Bytes as a short text with a binary unit ("1.5 GiB", "812 MiB", "3.2 KiB", "17 B").
 std::string FormatBytes(std::uint64_t bytes);
 
+/// Unit slips (thrustlut/layout_warnings.hpp) of `layout`, one line each on stderr, prefixed by
+/// `prefix` ("thrustlut generate") and naming `where` (the layout file, or the table and its stored
+/// layout); `layout_file` (may be empty) is read for the line of each unit. With `strict` the
+/// lines say "error" and an InputError follows (exit 2) saying what it stopped (`stopped`: "nothing
+/// written", "not checked").
+void ReportUnitSlips(const std::string& prefix, const std::string& where, const std::string& layout_file,
+                     const Layout& layout, bool strict, const std::string& stopped);
+
 /// The table-loading options of every command that loads tables: --max-table-bytes TEXT (empty:
 /// LoadOptions' default) and --untrusted. AddTableLoadOptions declares them; TableLoadOptions turns
 /// them into LoadOptions (a bad size is a usage error).

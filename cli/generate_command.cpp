@@ -40,6 +40,7 @@ struct GenerateOptions {
   bool allow_infeasible = false;
   bool no_continuation = false;
   bool quiet = false;
+  bool strict = false;     // --strict: unit slips are errors
   std::string max_memory;  // --max-memory; empty: MemAvailable of /proc/meminfo
 };
 
@@ -379,6 +380,8 @@ void PrintSummary(const GenerateOptions& o, const Layout& layout, const std::str
 // load -> (StreamTable: resolve the grid -> estimate -> solve -> write) -> commit -> report.
 void RunGenerate(const GenerateOptions& o) {
   const Layout layout = LoadLayoutWithOverrides(o);
+  // Before any output is touched: with --strict a slip exits 2 and writes nothing.
+  ReportUnitSlips("thrustlut generate", o.layout, o.layout, layout, o.strict, "nothing written");
   const std::vector<std::string> outputs = OutputPaths(o, layout);
   const std::string& output = outputs.front();
   RequireWritableOutputs(o, output);
@@ -436,6 +439,9 @@ void AddGenerateCommand(CLI::App& app, Status* /*status*/) {
                 "Store infeasible nodes (status 1, least-violation c) instead of failing");
   sub->add_flag("--no-continuation", o->no_continuation, "Send every node through the solver");
   sub->add_flag("-q,--quiet", o->quiet, "No progress and no summary");
+  sub->add_flag("--strict", o->strict,
+                "Unit slips (a max_thrust or thrust_coefficient 100x off the other units' median, angles that "
+                "look like radians, a lopsided box) are errors: exit 2, nothing written (default: warnings)");
   sub->add_option("--max-memory", o->max_memory,
                   "Refuse a grid whose estimated memory exceeds this (K, M, G, T suffixes; default: MemAvailable "
                   "of /proc/meminfo); -o alone streams box grids, --cpp/--c-header keep the whole table");

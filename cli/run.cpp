@@ -2,11 +2,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <limits>
+#include <vector>
 
 #include "commands.hpp"
 #include "thrustlut/layout.hpp"
+#include "thrustlut/layout_warnings.hpp"
 
 namespace thrustlut::cli {
 
@@ -63,6 +66,49 @@ std::uint64_t ParseByteSize(const std::string& text, const std::string& option) 
   const double bytes = value * scale;
   if (!(bytes >= 1.0) || !std::isfinite(bytes) || bytes > 1.8e19) throw InputError(rule);
   return static_cast<std::uint64_t>(bytes);
+}
+
+namespace {
+
+// The line of `file` naming the unit ("name: <unit>" followed by a delimiter), 0 if none.
+int LineOfUnit(const std::vector<std::string>& lines, const std::string& unit) {
+  for (size_t k = 0; k < lines.size(); ++k) {
+    for (const std::string& key : {std::string("name: ") + unit, std::string("name: \"") + unit + "\"",
+                                   std::string("name: '") + unit + "'"}) {
+      const size_t at = lines[k].find(key);
+      if (at == std::string::npos) continue;
+      const size_t end = at + key.size();
+      const char next = end < lines[k].size() ? lines[k][end] : ' ';
+      if (next == ' ' || next == ',' || next == '}' || next == '#' || next == '\r') return static_cast<int>(k + 1);
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+void ReportUnitSlips(const std::string& prefix, const std::string& where, const std::string& layout_file,
+                     const Layout& layout, bool strict, const std::string& stopped) {
+  const std::vector<LayoutWarning> found = FindLayoutWarnings(layout);
+  if (found.empty()) return;
+  std::vector<std::string> lines;
+  if (!layout_file.empty()) {
+    std::ifstream in(layout_file);
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+  }
+  std::cout.flush();
+  for (const LayoutWarning& w : found) {
+    std::string at = where;
+    if (!w.units.empty() && !lines.empty()) {
+      const int line = LineOfUnit(lines, layout.thrusters[static_cast<size_t>(w.units.front())].name);
+      if (line > 0) at += ":" + std::to_string(line);
+    }
+    std::cerr << prefix << ": " << (strict ? "error" : "warning") << ": " << at << ": " << w.Text() << "\n";
+  }
+  if (strict) {
+    throw InputError(where + ": " + std::to_string(found.size()) + (found.size() == 1 ? " unit slip" : " unit slips") +
+                     " above, an error with --strict (" + stopped + ")");
+  }
 }
 
 std::string FormatBytes(std::uint64_t bytes) {

@@ -492,6 +492,80 @@ TEST(GenCliCheck, AccuracyGates) {
 
 // A sector typed in radians (0.785 for 45 degrees) makes the thrusters fight: generate warns with
 // the amplification; the paper layout does not warn, and check prints the figure.
+// Unit slips (issue 19): the issue's two examples warn naming the unit and exit 0; --strict exits 2
+// and writes nothing; check of a slipped table warns likewise and --strict exits 2 before checking.
+constexpr const char* kNAmongKn = R"(name: slipped
+thrusters:
+  - {name: aft-port,      x: -30.0, y: -6.0, mount_angle_deg: -135, max_swing_deg: 75, thrust_coefficient: 0.9, max_thrust: 150}
+  - {name: aft-starboard, x: -30.0, y:  6.0, mount_angle_deg:  135, max_swing_deg: 75, thrust_coefficient: 0.9, max_thrust: 150}
+  - {name: bow-port,      x:  28.0, y: -4.0, mount_angle_deg:  -45, max_swing_deg: 75, thrust_coefficient: 0.5, max_thrust: 100000}
+  - {name: bow-starboard, x:  28.0, y:  4.0, mount_angle_deg:   45, max_swing_deg: 75, thrust_coefficient: 0.5, max_thrust: 150}
+grid:
+  X: {points: 3}
+  Y: {points: 3}
+  N: {points: 3}
+)";
+
+TEST(GenCliUnitSlips, WarnNamingTheUnitAndStrictExitsTwoWritingNothing) {
+  std::string radians = kNAmongKn;
+  radians.replace(radians.find("max_thrust: 100000"), 18, "max_thrust: 150");
+  radians.replace(radians.find("mount_angle_deg:  135, max_swing_deg: 75"), 40,
+                  "mount_angle_deg: 2.3562, max_swing_deg: 1.309");
+  const struct {
+    const char* file;
+    std::vector<std::string> expect;
+  } cases[] = {
+      {"newtons.yaml",
+       {"thrustlut generate: warning: newtons.yaml:5: thrusters[2] (\"bow-port\").max_thrust = 100000: 667x the median "
+        "150"}},
+      {"radians.yaml",
+       {"thrustlut generate: warning: radians.yaml:4: thrusters[1] (\"aft-starboard\").mount_angle_deg, max_swing_deg "
+        "= 2.3562, 1.309: both read as a multiple of 15 deg in radians"}},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.file);
+    TempDir dir;
+    WriteFile(dir / "newtons.yaml", kNAmongKn);
+    WriteFile(dir / "radians.yaml", radians);
+    PlantOutputs(dir);
+    const CommandResult strict = InDir(dir, std::string("generate ") + c.file + " -o out.h5 --cpp out.hpp --strict");
+    EXPECT_EQ(strict.exit_code, 2) << strict.out << strict.err;
+    EXPECT_NE(strict.err.find("thrustlut generate: error: "), std::string::npos) << strict.err;
+    EXPECT_NE(strict.err.find("an error with --strict (nothing written)"), std::string::npos) << strict.err;
+    ExpectOutputsUntouched(dir, {"newtons.yaml", "radians.yaml"});
+    // Without an existing output --strict creates none.
+    const CommandResult fresh = InDir(dir, std::string("generate ") + c.file + " -o fresh.h5 --strict");
+    EXPECT_EQ(fresh.exit_code, 2) << fresh.err;
+    const std::vector<std::string> files = ListDir(dir.path());
+    EXPECT_EQ(std::count(files.begin(), files.end(), "fresh.h5"), 0);
+
+    const CommandResult warn = InDir(dir, std::string("generate ") + c.file + " -o slipped.h5 -q");
+    EXPECT_EQ(warn.exit_code, 0) << warn.out << warn.err;
+    for (const std::string& s : c.expect) EXPECT_NE(warn.err.find(s), std::string::npos) << warn.err;
+    const CommandResult check = InDir(dir, "check slipped.h5");
+    EXPECT_NE(check.err.find("thrustlut check: warning: slipped.h5 (stored layout slipped): thrusters["),
+              std::string::npos)
+        << check.err;
+    const CommandResult check_strict = InDir(dir, "check slipped.h5 --strict");
+    EXPECT_EQ(check_strict.exit_code, 2) << check_strict.out << check_strict.err;
+    EXPECT_NE(check_strict.err.find("an error with --strict (not checked)"), std::string::npos) << check_strict.err;
+    EXPECT_EQ(check_strict.out.find("PASS"), std::string::npos) << check_strict.out;
+  }
+}
+
+TEST(GenCliUnitSlips, CommittedLayoutsGiveNoWarningEvenWithStrict) {
+  TempDir dir;
+  for (const char* name : {"kajiwara2009", "quad-azimuth-limited", "hexa-drillship-limited"}) {
+    const std::string layout = Q(std::string(THRUSTLUT_SOURCE_DIR) + "/tables/layouts/" + name + ".yaml");
+    const CommandResult r = InDir(dir, "generate " + layout + " -o t.h5 --grid-points 3 -q --strict");
+    EXPECT_EQ(r.exit_code, 0) << name << r.err;
+    EXPECT_EQ(r.err.find("warning"), std::string::npos) << name << r.err;
+    const CommandResult c = InDir(dir, "check t.h5 --strict --samples 5");
+    EXPECT_EQ(c.exit_code, 0) << name << c.out << c.err;
+    EXPECT_EQ(c.err.find("warning"), std::string::npos) << name << c.err;
+  }
+}
+
 TEST(GenCliGenerate, AmplificationWarning) {
   TempDir dir;
   // The user guide's example layout (docs/user-guide.md#your-layout) with the aft sectors typed in

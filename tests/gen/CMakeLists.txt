@@ -1,7 +1,7 @@
 # Generator layer (gen/): allocation model, layout files, node solve, table files and generated
 # headers, objectives, thrust limits, shell tables, crash safety of `generate`.
 # Suite names start with "Gen" where they test one gen library, so `ctest -R '^Gen'` runs those.
-thrustlut_add_gtest(gen_model_test SOURCES model_test.cpp layout_test.cpp LIBS thrustlut_model)
+thrustlut_add_gtest(gen_model_test SOURCES model_test.cpp layout_test.cpp layout_warnings_test.cpp LIBS thrustlut_model)
 thrustlut_add_gtest(gen_solve_test SOURCES solve_test.cpp LIBS thrustlut_solve thrustlut_model)
 thrustlut_add_gtest(gen_table_io_test SOURCES table_io_test.cpp
                     LIBS thrustlut_table_io thrustlut_solve thrustlut_codegen thrustlut_model hdf5::hdf5
