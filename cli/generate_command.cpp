@@ -1,4 +1,6 @@
 // thrustlut generate LAYOUT.yaml: the table of a layout, as HDF5 and generated headers (issue 2).
+#include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -235,15 +237,80 @@ void RequireMemory(const Table& header, const BuildEstimate& e, const MemoryLimi
   throw InputError(s.str());
 }
 
+// ---------------------------------------------------------------- disk
+
+// The outputs' estimated sizes per filesystem (st_dev of the folder), with its free space.
+struct DiskUse {
+  std::string folder;           // the first output's folder on this filesystem
+  dev_t device = 0;
+  std::uint64_t needed = 0;     // bytes: the HDF5 file's and the headers' estimates
+  std::uint64_t free = 0;       // statvfs f_bavail x f_frsize (what an unprivileged writer may use)
+  std::vector<std::string> files;
+};
+
+std::string FolderOf(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+}
+
+// Every output is written whole into a temporary beside it before any is renamed, so each
+// filesystem needs the sum of its outputs' sizes free (an existing output is replaced only at the end).
+std::vector<DiskUse> EstimateDisk(const Table& header, const std::vector<std::string>& outputs) {
+  std::vector<DiskUse> uses;
+  for (size_t k = 0; k < outputs.size(); ++k) {
+    const std::uint64_t bytes = k == 0 ? EstimateTableFileBytes(header) : EstimateHeaderBytes(header);
+    const std::string folder = FolderOf(outputs[k]);
+    struct stat st {};
+    struct statvfs vfs {};
+    if (stat(folder.c_str(), &st) != 0 || statvfs(folder.c_str(), &vfs) != 0) continue;  // checked writable before
+    DiskUse* use = nullptr;
+    for (DiskUse& u : uses) {
+      if (u.device == st.st_dev) use = &u;
+    }
+    if (use == nullptr) {
+      uses.push_back({folder, st.st_dev, 0, static_cast<std::uint64_t>(vfs.f_bavail) * vfs.f_frsize, {}});
+      use = &uses.back();
+    }
+    use->needed += bytes;
+    use->files.push_back(outputs[k]);
+  }
+  return uses;
+}
+
+std::uint64_t TotalNeeded(const std::vector<DiskUse>& uses) {
+  std::uint64_t total = 0;
+  for (const DiskUse& u : uses) total += u.needed;
+  return total;
+}
+
+// Refuses up front a table whose files would not fit, rather than hours later.
+void RequireDisk(const Table& header, const std::vector<DiskUse>& uses) {
+  for (const DiskUse& u : uses) {
+    if (u.needed <= u.free) continue;
+    std::ostringstream s;
+    s << u.files.front();
+    for (size_t k = 1; k < u.files.size(); ++k) s << ", " << u.files[k];
+    s << ": the table of " << header.nodes() << " nodes needs about " << u.needed << " bytes (" << FormatBytes(u.needed)
+      << ") on the filesystem of '" << u.folder << "' but " << u.free << " bytes (" << FormatBytes(u.free)
+      << ") are free there (statvfs): free space, write elsewhere (-o, --cpp, --c-header) or shrink the grid "
+         "(--grid-points N"
+      << (header.is_shells() ? ", --face-points M" : "") << ")";
+    throw InputError(s.str());
+  }
+}
+
 void PrintPlan(const GenerateOptions& o, const BuildOptions& options, const Table& header, const BuildEstimate& e,
-               const MemoryLimit& limit) {
+               const MemoryLimit& limit, const std::vector<DiskUse>& disk) {
   if (o.quiet) return;
   const std::string limit_text = limit.given ? "allowed by --max-memory" : "available (MemAvailable)";
   std::cerr << std::fixed << std::setprecision(0) << "generate: " << header.nodes() << " nodes in " << header.slices()
             << " slices on " << e.jobs << (e.jobs == 1 ? " job" : " jobs") << "; estimated memory "
             << FormatBytes(e.memory.bytes) << " (" << FormatBytes(limit.bytes) << " " << limit_text
             << "), time about " << std::setprecision(e.seconds < 10 ? 1 : 0) << e.seconds << " s ("
-            << (options.continuation ? "continuation" : o.solver + " at every node") << ")\n";
+            << (options.continuation ? "continuation" : o.solver + " at every node") << "), files about "
+            << FormatBytes(TotalNeeded(disk));
+  for (const DiskUse& u : disk) std::cerr << " (" << FormatBytes(u.free) << " free in " << u.folder << ")";
+  std::cerr << "\n";
 }
 
 // ---------------------------------------------------------------- write
@@ -396,7 +463,9 @@ void RunGenerate(const GenerateOptions& o) {
   stream.begin = [&](const Table& header) {
     const BuildEstimate estimate = EstimateBuild(header, options, files.keep_table());
     RequireMemory(header, estimate, limit, files.keep_table());
-    PrintPlan(o, options, header, estimate, limit);
+    const std::vector<DiskUse> disk = EstimateDisk(header, outputs);
+    RequireDisk(header, disk);
+    PrintPlan(o, options, header, estimate, limit, disk);
     progress->SetEstimate(estimate.seconds, FormatBytes(estimate.memory.bytes));
     files.Begin(header);
   };

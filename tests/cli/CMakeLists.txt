@@ -1,6 +1,6 @@
 # Command-line layer (cli/): generate / check / allocate end to end, the CSV row parser, the
 # bad-input matrix, the demo pipeline and the staging install a library user would do.
-thrustlut_add_gtest(gen_cli_test SOURCES cli_generate_test.cpp LIBS thrustlut_table_io thrustlut_model)
+thrustlut_add_gtest(gen_cli_test SOURCES cli_generate_test.cpp LIBS thrustlut_table_io thrustlut_codegen thrustlut_model)
 # A test compiles a generated header as a controller's build would.
 target_compile_definitions(gen_cli_test PRIVATE THRUSTLUT_CXX_COMPILER="${CMAKE_CXX_COMPILER}"
                            THRUSTLUT_RUNTIME_INCLUDE="${PROJECT_SOURCE_DIR}/runtime/include")

@@ -18,6 +18,7 @@
 #include "fixtures.hpp"
 #include "test_util.hpp"
 #include "thrustlut/allocator.hpp"
+#include "thrustlut/codegen.hpp"
 #include "thrustlut/table_io.hpp"
 
 namespace thrustlut {
@@ -161,6 +162,76 @@ TEST(GenCliResources, EstimateIsPrintedBeforeSolvingAndInTheProgressLine) {
   const std::regex before(R"(generate: 729 nodes in 9 slices on \d+ jobs?; estimated memory [0-9.]+ MiB \(2\.0 GiB allowed by --max-memory\), time about [0-9.]+ s \(continuation\))");
   EXPECT_TRUE(std::regex_search(r.err, before)) << r.err;
   EXPECT_NE(r.err.find("(estimated before start: "), std::string::npos) << r.err;
+}
+
+// The disk estimate (issue 19) against the files written, for box and shell grids of 3, 4 and 6
+// units, limited and not: never below the real size, at most 2x above it.
+constexpr double kDiskEstimateBelow = 1.0;
+constexpr double kDiskEstimateAbove = 2.0;
+
+TEST(GenCliResources, DiskEstimateIsWithinTwoXOfTheFilesWritten) {
+  TempDir dir;
+  const std::string layouts = std::string(THRUSTLUT_SOURCE_DIR) + "/tables/layouts/";
+  const struct {
+    const char* layout;
+    const char* args;
+  } cases[] = {
+      {"kajiwara2009", "--grid-points 5"},          {"kajiwara2009", "--grid-points 17"},
+      {"kajiwara2009", "--grid-points 33"},         {"hexa-drillship", "--grid-points 9"},
+      {"hexa-drillship", "--grid-points 33"},       {"quad-azimuth-limited", "--grid-points 17"},
+      {"kajiwara2009", "--grid-kind shells --face-points 9"},
+      {"hexa-drillship", "--grid-kind shells --face-points 17"},
+      {"quad-azimuth-limited-shells", "--face-points 9"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(std::string(c.layout) + " " + c.args);
+    const CommandResult r = InDir(dir, "generate " + Q(layouts + c.layout + ".yaml") + " -o t.h5 --cpp t.hpp --c-header t.h " +
+                                           c.args);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find(", files about "), std::string::npos) << r.err;
+    const Table t = LoadTable(dir / "t.h5");
+    const double h5 = static_cast<double>(ReadFile(dir / "t.h5").size());
+    const double cpp = static_cast<double>(ReadFile(dir / "t.hpp").size());
+    const double ch = static_cast<double>(ReadFile(dir / "t.h").size());
+    const double est_h5 = static_cast<double>(EstimateTableFileBytes(t));
+    const double est_text = static_cast<double>(EstimateHeaderBytes(t));
+    EXPECT_GE(est_h5, kDiskEstimateBelow * h5);
+    EXPECT_LE(est_h5, kDiskEstimateAbove * h5);
+    EXPECT_GE(est_text, cpp);
+    EXPECT_LE(est_text, kDiskEstimateAbove * cpp);
+    EXPECT_GE(est_text, ch);
+    EXPECT_LE(est_text, kDiskEstimateAbove * ch);
+    std::printf("disk estimate %s %s: h5 %.0f / %.0f = %.3f, hpp %.0f / %.0f = %.3f, h %.3f\n", c.layout, c.args, est_h5,
+                h5, est_h5 / h5, est_text, cpp, est_text / cpp, est_text / ch);
+  }
+}
+
+// A filesystem too small for the table: refused before solving, exit 2, with the numbers, nothing
+// written. Needs root to mount a 1 MiB tmpfs; skipped (with the reason) where mounting is refused.
+TEST(GenCliResources, DiskTooSmallIsRefusedUpFront) {
+  TempDir dir;
+  const std::string mnt = dir / "small";
+  ASSERT_EQ(test::Run("mkdir " + Q(mnt)).exit_code, 0);
+  const CommandResult m = test::Run("mount -t tmpfs -o size=1M tmpfs " + Q(mnt) + " 2>&1");
+  if (m.exit_code != 0) GTEST_SKIP() << "cannot mount a 1 MiB tmpfs here (needs root): " << m.out << m.err;
+  WriteFile(dir / "paper.yaml", test::kPaperYaml);
+  WriteFile(mnt + "/out.h5", kOldTable);
+  // 33^3: about 4 MB of HDF5 file, more than the 1 MiB filesystem holds.
+  const CommandResult r = InDir(dir, "generate paper.yaml -o small/out.h5 --grid-points 33");
+  // 9^3 (110 KB) fits: the check does not refuse what fits.
+  const CommandResult fits = InDir(dir, "generate paper.yaml -o small/fits.h5 --grid-points 9 -q");
+  const std::string old = ReadFile(mnt + "/out.h5");
+  const std::vector<std::string> files = ListDir(mnt);
+  test::Run("umount " + Q(mnt));
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  for (const char* want : {"small/out.h5: the table of 35937 nodes needs about ", " bytes (",
+                           ") on the filesystem of 'small' but ", ") are free there (statvfs)"}) {
+    EXPECT_NE(r.err.find(want), std::string::npos) << "want '" << want << "' in: " << r.err;
+  }
+  EXPECT_EQ(r.err.find("nodes/s"), std::string::npos) << "refused before solving: " << r.err;
+  EXPECT_EQ(old, kOldTable);
+  EXPECT_EQ(fits.exit_code, 0) << fits.err;
+  EXPECT_EQ(files, (std::vector<std::string>{"fits.h5", "out.h5"})) << "no temporary left";
 }
 
 // -o alone streams X-slices into the file; --cpp keeps the whole table: the same bytes either way,

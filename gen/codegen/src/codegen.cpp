@@ -237,4 +237,16 @@ std::string GenerateCHeader(const Table& t) {
   return s.str();
 }
 
+std::uint64_t EstimateHeaderBytes(const Table& header) {
+  const auto n = static_cast<std::uint64_t>(header.thrusters());
+  const auto nodes = static_cast<std::uint64_t>(header.nodes());
+  // "%a" of a double is at most 24 characters ("-0x1.fffffffffffffp-1022"), 26 with ", ".
+  const std::uint64_t per_node = 2 * n * 26 + 4 + 5;  // T, the status ("2, "), indent and newline
+  const std::uint64_t axes = static_cast<std::uint64_t>(header.axis_x.size() + header.axis_y.size() +
+                                                        header.axis_n.size() + header.face_axis.size() +
+                                                        header.shells.size());
+  const std::uint64_t fixed = 8192 + 26 * (8 * n * n + 40 * n + axes);  // A, P, V2, G, per-thruster, axes
+  return nodes * per_node + fixed;
+}
+
 }  // namespace thrustlut

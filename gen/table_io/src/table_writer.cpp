@@ -369,4 +369,12 @@ void WriteTable(const Table& t, const std::string& path) {
   out.Commit();
 }
 
+std::uint64_t EstimateTableFileBytes(const Table& header) {
+  const auto n = static_cast<std::uint64_t>(header.thrusters());
+  const auto nodes = static_cast<std::uint64_t>(header.nodes());
+  const auto slices = static_cast<std::uint64_t>(header.slices());
+  constexpr std::uint64_t kNodeDatasets = 9;
+  return nodes * (16 * n + 64) + slices * kNodeDatasets * 160 + 32768 + 1024 * n;  // 62 per node + 2 margin
+}
+
 }  // namespace thrustlut

@@ -1,6 +1,7 @@
 // Generated headers: a table compiled into a controller, no loading at all (docs/formats.md).
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "thrustlut/table.hpp"
@@ -16,5 +17,11 @@ std::string GenerateCppHeader(const Table& table);
 /// C99 header for the C API: `static const` arrays prefixed `thrustlut_<name>_` and a function
 /// `thrustlut_<name>_table()` returning a thrustlut_table.
 std::string GenerateCHeader(const Table& table);
+
+/// An upper bound of GenerateCppHeader's (and GenerateCHeader's) size in bytes for a table with
+/// `header`'s grid and thrusters, before any node is solved (the disk check of `generate`): per node
+/// 2n hexadecimal doubles of at most 24 characters + ", " and the status, plus 8 KiB and 26 bytes per
+/// value of the matrices. Measured: 1.2x - 1.4x the real size from 5^3 to 33^3, box and shells.
+std::uint64_t EstimateHeaderBytes(const Table& header);
 
 }  // namespace thrustlut

@@ -45,6 +45,14 @@ struct LoadOptions {
 /// Throws std::runtime_error naming the file on failure; an existing file is then untouched.
 void WriteTable(const Table& table, const std::string& path);
 
+/// An estimate of the table file's size in bytes for a table with `header`'s grid and thrusters,
+/// before any node is solved (the disk check of `generate`; the file is not compressed): per node
+/// 16n + 64 bytes (62 of per-node data, T 2n doubles, target 3, objective, violation, KKT residual,
+/// scale, iterations, status, path; 2 of margin), 160 bytes per chunk of each of the 9 per-node datasets (one
+/// chunk per slice: index nodes and the Fletcher-32 checksum), 32 KiB + 1 KiB per thruster for the
+/// header groups. Measured: 1.02x - 1.4x the real size from 5^3 to 33^3, box and shells.
+std::uint64_t EstimateTableFileBytes(const Table& header);
+
 /// Writes a table file slice by slice (Table::slices()), so that generation never holds the whole
 /// table: the constructor writes everything but the per-node data, WriteSlice one slice of every
 /// per-node dataset, Close finishes the file. The per-node datasets are chunked by slice. The bytes
