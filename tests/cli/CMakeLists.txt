@@ -1,6 +1,6 @@
 # Command-line layer (cli/): generate / check / allocate end to end, the CSV row parser, the
 # bad-input matrix, the demo pipeline and the staging install a library user would do.
-thrustlut_add_gtest(gen_cli_test SOURCES cli_generate_test.cpp LIBS thrustlut_table_io thrustlut_model)
+thrustlut_add_gtest(gen_cli_test SOURCES cli_generate_test.cpp LIBS thrustlut_table_io thrustlut_codegen thrustlut_model)
 # A test compiles a generated header as a controller's build would.
 # THRUSTLUT_PROJECT_VERSION: the version --version and the banner must say, from project() itself.
 target_compile_definitions(gen_cli_test PRIVATE THRUSTLUT_PROJECT_VERSION="${PROJECT_VERSION}"

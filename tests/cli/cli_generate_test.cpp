@@ -18,6 +18,7 @@
 #include "fixtures.hpp"
 #include "test_util.hpp"
 #include "thrustlut/allocator.hpp"
+#include "thrustlut/codegen.hpp"
 #include "thrustlut/table_io.hpp"
 
 namespace thrustlut {
@@ -161,6 +162,76 @@ TEST(GenCliResources, EstimateIsPrintedBeforeSolvingAndInTheProgressLine) {
   const std::regex before(R"(generate: 729 nodes in 9 slices on \d+ jobs?; estimated memory [0-9.]+ MiB \(2\.0 GiB allowed by --max-memory\), time about [0-9.]+ s \(continuation\))");
   EXPECT_TRUE(std::regex_search(r.err, before)) << r.err;
   EXPECT_NE(r.err.find("(estimated before start: "), std::string::npos) << r.err;
+}
+
+// The disk estimate (issue 19) against the files written, for box and shell grids of 3, 4 and 6
+// units, limited and not: never below the real size, at most 2x above it.
+constexpr double kDiskEstimateBelow = 1.0;
+constexpr double kDiskEstimateAbove = 2.0;
+
+TEST(GenCliResources, DiskEstimateIsWithinTwoXOfTheFilesWritten) {
+  TempDir dir;
+  const std::string layouts = std::string(THRUSTLUT_SOURCE_DIR) + "/tables/layouts/";
+  const struct {
+    const char* layout;
+    const char* args;
+  } cases[] = {
+      {"kajiwara2009", "--grid-points 5"},          {"kajiwara2009", "--grid-points 17"},
+      {"kajiwara2009", "--grid-points 33"},         {"hexa-drillship", "--grid-points 9"},
+      {"hexa-drillship", "--grid-points 33"},       {"quad-azimuth-limited", "--grid-points 17"},
+      {"kajiwara2009", "--grid-kind shells --face-points 9"},
+      {"hexa-drillship", "--grid-kind shells --face-points 17"},
+      {"quad-azimuth-limited-shells", "--face-points 9"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(std::string(c.layout) + " " + c.args);
+    const CommandResult r = InDir(dir, "generate " + Q(layouts + c.layout + ".yaml") + " -o t.h5 --cpp t.hpp --c-header t.h " +
+                                           c.args);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find(", files about "), std::string::npos) << r.err;
+    const Table t = LoadTable(dir / "t.h5");
+    const double h5 = static_cast<double>(ReadFile(dir / "t.h5").size());
+    const double cpp = static_cast<double>(ReadFile(dir / "t.hpp").size());
+    const double ch = static_cast<double>(ReadFile(dir / "t.h").size());
+    const double est_h5 = static_cast<double>(EstimateTableFileBytes(t));
+    const double est_text = static_cast<double>(EstimateHeaderBytes(t));
+    EXPECT_GE(est_h5, kDiskEstimateBelow * h5);
+    EXPECT_LE(est_h5, kDiskEstimateAbove * h5);
+    EXPECT_GE(est_text, cpp);
+    EXPECT_LE(est_text, kDiskEstimateAbove * cpp);
+    EXPECT_GE(est_text, ch);
+    EXPECT_LE(est_text, kDiskEstimateAbove * ch);
+    std::printf("disk estimate %s %s: h5 %.0f / %.0f = %.3f, hpp %.0f / %.0f = %.3f, h %.3f\n", c.layout, c.args, est_h5,
+                h5, est_h5 / h5, est_text, cpp, est_text / cpp, est_text / ch);
+  }
+}
+
+// A filesystem too small for the table: refused before solving, exit 2, with the numbers, nothing
+// written. Needs root to mount a 1 MiB tmpfs; skipped (with the reason) where mounting is refused.
+TEST(GenCliResources, DiskTooSmallIsRefusedUpFront) {
+  TempDir dir;
+  const std::string mnt = dir / "small";
+  ASSERT_EQ(test::Run("mkdir " + Q(mnt)).exit_code, 0);
+  const CommandResult m = test::Run("mount -t tmpfs -o size=1M tmpfs " + Q(mnt) + " 2>&1");
+  if (m.exit_code != 0) GTEST_SKIP() << "cannot mount a 1 MiB tmpfs here (needs root): " << m.out << m.err;
+  WriteFile(dir / "paper.yaml", test::kPaperYaml);
+  WriteFile(mnt + "/out.h5", kOldTable);
+  // 33^3: about 4 MB of HDF5 file, more than the 1 MiB filesystem holds.
+  const CommandResult r = InDir(dir, "generate paper.yaml -o small/out.h5 --grid-points 33");
+  // 9^3 (110 KB) fits: the check does not refuse what fits.
+  const CommandResult fits = InDir(dir, "generate paper.yaml -o small/fits.h5 --grid-points 9 -q");
+  const std::string old = ReadFile(mnt + "/out.h5");
+  const std::vector<std::string> files = ListDir(mnt);
+  test::Run("umount " + Q(mnt));
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  for (const char* want : {"small/out.h5: the table of 35937 nodes needs about ", " bytes (",
+                           ") on the filesystem of 'small' but ", ") are free there (statvfs)"}) {
+    EXPECT_NE(r.err.find(want), std::string::npos) << "want '" << want << "' in: " << r.err;
+  }
+  EXPECT_EQ(r.err.find("nodes/s"), std::string::npos) << "refused before solving: " << r.err;
+  EXPECT_EQ(old, kOldTable);
+  EXPECT_EQ(fits.exit_code, 0) << fits.err;
+  EXPECT_EQ(files, (std::vector<std::string>{"fits.h5", "out.h5"})) << "no temporary left";
 }
 
 // -o alone streams X-slices into the file; --cpp keeps the whole table: the same bytes either way,
@@ -492,6 +563,80 @@ TEST(GenCliCheck, AccuracyGates) {
 
 // A sector typed in radians (0.785 for 45 degrees) makes the thrusters fight: generate warns with
 // the amplification; the paper layout does not warn, and check prints the figure.
+// Unit slips (issue 19): the issue's two examples warn naming the unit and exit 0; --strict exits 2
+// and writes nothing; check of a slipped table warns likewise and --strict exits 2 before checking.
+constexpr const char* kNAmongKn = R"(name: slipped
+thrusters:
+  - {name: aft-port,      x: -30.0, y: -6.0, mount_angle_deg: -135, max_swing_deg: 75, thrust_coefficient: 0.9, max_thrust: 150}
+  - {name: aft-starboard, x: -30.0, y:  6.0, mount_angle_deg:  135, max_swing_deg: 75, thrust_coefficient: 0.9, max_thrust: 150}
+  - {name: bow-port,      x:  28.0, y: -4.0, mount_angle_deg:  -45, max_swing_deg: 75, thrust_coefficient: 0.5, max_thrust: 100000}
+  - {name: bow-starboard, x:  28.0, y:  4.0, mount_angle_deg:   45, max_swing_deg: 75, thrust_coefficient: 0.5, max_thrust: 150}
+grid:
+  X: {points: 3}
+  Y: {points: 3}
+  N: {points: 3}
+)";
+
+TEST(GenCliUnitSlips, WarnNamingTheUnitAndStrictExitsTwoWritingNothing) {
+  std::string radians = kNAmongKn;
+  radians.replace(radians.find("max_thrust: 100000"), 18, "max_thrust: 150");
+  radians.replace(radians.find("mount_angle_deg:  135, max_swing_deg: 75"), 40,
+                  "mount_angle_deg: 2.3562, max_swing_deg: 1.309");
+  const struct {
+    const char* file;
+    std::vector<std::string> expect;
+  } cases[] = {
+      {"newtons.yaml",
+       {"thrustlut generate: warning: newtons.yaml:5: thrusters[2] (\"bow-port\").max_thrust = 100000: 667x the median "
+        "150"}},
+      {"radians.yaml",
+       {"thrustlut generate: warning: radians.yaml:4: thrusters[1] (\"aft-starboard\").mount_angle_deg, max_swing_deg "
+        "= 2.3562, 1.309: both read as a multiple of 15 deg in radians"}},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.file);
+    TempDir dir;
+    WriteFile(dir / "newtons.yaml", kNAmongKn);
+    WriteFile(dir / "radians.yaml", radians);
+    PlantOutputs(dir);
+    const CommandResult strict = InDir(dir, std::string("generate ") + c.file + " -o out.h5 --cpp out.hpp --strict");
+    EXPECT_EQ(strict.exit_code, 2) << strict.out << strict.err;
+    EXPECT_NE(strict.err.find("thrustlut generate: error: "), std::string::npos) << strict.err;
+    EXPECT_NE(strict.err.find("an error with --strict (nothing written)"), std::string::npos) << strict.err;
+    ExpectOutputsUntouched(dir, {"newtons.yaml", "radians.yaml"});
+    // Without an existing output --strict creates none.
+    const CommandResult fresh = InDir(dir, std::string("generate ") + c.file + " -o fresh.h5 --strict");
+    EXPECT_EQ(fresh.exit_code, 2) << fresh.err;
+    const std::vector<std::string> files = ListDir(dir.path());
+    EXPECT_EQ(std::count(files.begin(), files.end(), "fresh.h5"), 0);
+
+    const CommandResult warn = InDir(dir, std::string("generate ") + c.file + " -o slipped.h5 -q");
+    EXPECT_EQ(warn.exit_code, 0) << warn.out << warn.err;
+    for (const std::string& s : c.expect) EXPECT_NE(warn.err.find(s), std::string::npos) << warn.err;
+    const CommandResult check = InDir(dir, "check slipped.h5");
+    EXPECT_NE(check.err.find("thrustlut check: warning: slipped.h5 (stored layout slipped): thrusters["),
+              std::string::npos)
+        << check.err;
+    const CommandResult check_strict = InDir(dir, "check slipped.h5 --strict");
+    EXPECT_EQ(check_strict.exit_code, 2) << check_strict.out << check_strict.err;
+    EXPECT_NE(check_strict.err.find("an error with --strict (not checked)"), std::string::npos) << check_strict.err;
+    EXPECT_EQ(check_strict.out.find("PASS"), std::string::npos) << check_strict.out;
+  }
+}
+
+TEST(GenCliUnitSlips, CommittedLayoutsGiveNoWarningEvenWithStrict) {
+  TempDir dir;
+  for (const char* name : {"kajiwara2009", "quad-azimuth-limited", "hexa-drillship-limited"}) {
+    const std::string layout = Q(std::string(THRUSTLUT_SOURCE_DIR) + "/tables/layouts/" + name + ".yaml");
+    const CommandResult r = InDir(dir, "generate " + layout + " -o t.h5 --grid-points 3 -q --strict");
+    EXPECT_EQ(r.exit_code, 0) << name << r.err;
+    EXPECT_EQ(r.err.find("warning"), std::string::npos) << name << r.err;
+    const CommandResult c = InDir(dir, "check t.h5 --strict --samples 5");
+    EXPECT_EQ(c.exit_code, 0) << name << c.out << c.err;
+    EXPECT_EQ(c.err.find("warning"), std::string::npos) << name << c.err;
+  }
+}
+
 TEST(GenCliGenerate, AmplificationWarning) {
   TempDir dir;
   // The user guide's example layout (docs/user-guide.md#your-layout) with the aft sectors typed in
