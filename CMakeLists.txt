@@ -73,6 +73,7 @@ include(CMakePackageConfigHelpers)
 find_package(Eigen3 3.3 CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)  # Ipopt 3.11 has no CMake config
+pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)      # COIN-OR Clp 1.17: the saturation factor's LP
 find_package(NLopt 2.7 CONFIG REQUIRED)                  # -> ${NLOPT_LIBRARIES} (nlopt or nlopt_cxx)
 find_package(HDF5 REQUIRED COMPONENTS C CXX HL)
 find_package(yaml-cpp CONFIG REQUIRED)                   # target yaml-cpp (no namespace in 0.7)

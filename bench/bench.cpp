@@ -23,6 +23,7 @@
 #include "kajiwara2009_shells.hpp"
 #include "thrustlut/allocator.hpp"
 #include "thrustlut/node_solver.hpp"
+#include "thrustlut/saturation.hpp"
 #include "thrustlut/sim/builtin_table.hpp"
 #include "thrustlut/sim/dp.hpp"
 #include "thrustlut/table_builder.hpp"
@@ -262,6 +263,29 @@ void BM_dp_case2_lut(benchmark::State& s) { DpBench(s, "lut"); }
 void BM_dp_case2_qp(benchmark::State& s) { DpBench(s, "qp"); }
 void BM_dp_case1_pinv(benchmark::State& s) { DpBench(s, "pinv"); }
 
+// One saturated demand's target (docs/allocation.md#saturation): the factor by one LP plus one
+// certified QP (what generate does), against the exact bisection's ~45 QP decisions. Demands on a
+// ring 3x beyond the six-unit layout's box, one after another as along a slice (the LP warm-starts).
+void SaturateBench(benchmark::State& state, bool lp) {
+  const thrustlut::AllocationModel& model = *HexaLimited().model;
+  thrustlut::FactorLp factor_lp(model);
+  std::vector<Eigen::Vector3d> demands;
+  for (int k = 0; k < 64; ++k) {
+    const double a = 2.0 * 3.14159265358979323846 * k / 64.0;
+    demands.emplace_back(9.0 * std::cos(a), 12.0 * std::sin(a), 3.0 * std::sin(3.0 * a));
+  }
+  size_t next = 0;
+  for (auto _ : state) {
+    const Eigen::Vector3d& tau = demands[next++ % demands.size()];
+    const thrustlut::SaturationResult r =
+        lp ? thrustlut::Saturate(model, tau, thrustlut::SaturationPolicy::kDirection, &factor_lp)
+           : thrustlut::SaturateByBisection(model, tau, thrustlut::SaturationPolicy::kDirection);
+    benchmark::DoNotOptimize(r.scale);
+  }
+}
+void BM_saturate_lp_hexa(benchmark::State& s) { SaturateBench(s, true); }
+void BM_saturate_bisection_hexa(benchmark::State& s) { SaturateBench(s, false); }
+
 // Table generation of the paper layout at 33^3 with continuation (the default), both cores.
 void BM_generate_paper_33_continuation(benchmark::State& state) {
   thrustlut::Layout layout = Paper().layout;
@@ -295,6 +319,8 @@ BENCHMARK(BM_lut_paper_limited_latency)->Iterations(1)->Unit(benchmark::kMillise
 BENCHMARK(BM_shells_paper_latency)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_activeset_paper_limited_latency)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_activeset_hexa_limited_latency)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_saturate_lp_hexa)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_saturate_bisection_hexa)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_dp_case2_lut)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_dp_case2_qp)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_dp_case1_pinv)->Unit(benchmark::kMillisecond);

@@ -197,6 +197,7 @@ struct BuildEstimate {
   int jobs = 0;
   MemoryEstimate memory;
   double seconds = 0.0;
+  SaturationSample sample;
 };
 
 BuildEstimate EstimateBuild(const Table& header, const BuildOptions& options, bool keep_table) {
@@ -207,7 +208,8 @@ BuildEstimate EstimateBuild(const Table& header, const BuildOptions& options, bo
     e.memory.bytes_per_node += kHeaderTextBytesPerNode;
     e.memory.bytes += static_cast<std::uint64_t>(header.nodes()) * kHeaderTextBytesPerNode;
   }
-  e.seconds = EstimateBuildSeconds(header, options);
+  e.sample = SampleSaturation(header);
+  e.seconds = EstimateBuildSeconds(header, options, e.sample);
   return e;
 }
 
@@ -307,7 +309,14 @@ void PrintPlan(const GenerateOptions& o, const BuildOptions& options, const Tabl
             << " slices on " << e.jobs << (e.jobs == 1 ? " job" : " jobs") << "; estimated memory "
             << FormatBytes(e.memory.bytes) << " (" << FormatBytes(limit.bytes) << " " << limit_text
             << "), time about " << std::setprecision(e.seconds < 10 ? 1 : 0) << e.seconds << " s ("
-            << (options.continuation ? "continuation" : o.solver + " at every node") << "), files about "
+            << (options.continuation ? "continuation" : o.solver + " at every node");
+  if (e.sample.sampled > 0) {
+    std::cerr << "; " << e.sample.saturated << " of " << e.sample.sampled << " sampled nodes saturated";
+    if (e.sample.saturated > 0) {
+      std::cerr << std::setprecision(2) << ", " << 1e3 * e.sample.saturated_node_seconds << " ms each";
+    }
+  }
+  std::cerr << std::setprecision(0) << "), files about "
             << FormatBytes(TotalNeeded(disk));
   for (const DiskUse& u : disk) std::cerr << " (" << FormatBytes(u.free) << " free in " << u.folder << ")";
   std::cerr << "\n";
@@ -425,6 +434,7 @@ void PrintSummary(const GenerateOptions& o, const Layout& layout, const std::str
   s << "  nodes             " << stats.nodes << " (continuation " << stats.by_continuation << ", " << o.solver << " "
     << stats.by_solver << ", exact fallback " << stats.by_fallback;
   if (stats.by_boundary > 0) s << ", saturation boundary " << stats.by_boundary;
+  if (stats.by_exact > 0) s << ", exact " << stats.by_exact;
   s << ")\n";
   s << "  infeasible        " << stats.infeasible << "\n";
   s << std::setprecision(3);

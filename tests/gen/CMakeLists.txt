@@ -14,6 +14,16 @@ thrustlut_add_gtest(gen_objective_test SOURCES objective_test.cpp
                     LIBS thrustlut_verify thrustlut_solve thrustlut_model thrustlut_table_io)
 thrustlut_add_gtest(gen_power_test SOURCES power_test.cpp LIBS thrustlut_verify thrustlut_solve thrustlut_model)
 
+# The saturation factor by one LP against the exact bisection (issue 19).
+thrustlut_add_gtest(gen_saturation_test SOURCES saturation_test.cpp LIBS thrustlut_verify thrustlut_solve thrustlut_model)
+target_compile_definitions(gen_saturation_test PRIVATE THRUSTLUT_LAYOUTS_DIR="${PROJECT_SOURCE_DIR}/tables/layouts")
+
+# Thin sectors generate and pass their check down to the layout minimum of 0.1 deg; below, exit 2.
+add_test(NAME GenThinSectors
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/thin_sector_test.py $<TARGET_FILE:thrustlut>
+                 ${PROJECT_SOURCE_DIR}/tables/layouts ${CMAKE_CURRENT_BINARY_DIR}/thin_sectors)
+set_tests_properties(GenThinSectors PROPERTIES TIMEOUT 600)
+
 # Thrust limits and saturation (issue 9).
 thrustlut_add_gtest(limits_test SOURCES limits_test.cpp
                     LIBS thrustlut_runtime thrustlut_table_io thrustlut_verify thrustlut_solve kajiwara2009_limited

@@ -13,6 +13,10 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 // Largest max_swing_deg below 90 that a layout may have (see ValidateWithLines).
 constexpr double kMaxSwingGapDeg = 89.99;
+// Below this the sector's two edges are within 0.2 deg of one line: nearly parallel constraint rows
+// that the exact active-set method cannot certify everywhere (docs/allocation.md#thin-sectors;
+// generation at 0.05 deg failed on two of three committed limited layouts, 0.1 deg passed on all).
+constexpr double kMinSwingDeg = 0.1;
 
 const std::set<std::string> kCppKeywords = {
     "alignas", "alignof", "and", "and_eq", "asm", "auto", "bitand", "bitor", "bool", "break", "case",
@@ -186,6 +190,9 @@ void ValidateThruster(const Layout& layout, int i, const Lines& lines, const std
   const double swing_deg = RadToDeg(t.max_swing);
   Require(std::isfinite(t.max_swing) && t.max_swing > 0.0 && t.max_swing <= kPi / 2, line_of(4), source,
           p + ".max_swing_deg", shown(4, swing_deg), "must be in (0, 90]");
+  Require(!(swing_deg < kMinSwingDeg), line_of(4), source, p + ".max_swing_deg", shown(4, swing_deg),
+          "must be at least 0.1 (a thinner sector's edges are nearly parallel constraint rows, which the exact "
+          "solver cannot certify; give the unit a swing of 0.1 or more)");
   // Just short of 90 deg the sector's two edges are nearly the same half-plane: a point on the
   // wrong side of one of them violates it by ~cos^2, below what double precision certifies, while
   // the optimum moves by ~cos. Such a sector is 90 deg for every practical purpose.

@@ -95,6 +95,7 @@ const char* ToString(NodePath path) {
     case NodePath::kSolver: return "solver";
     case NodePath::kExactFallback: return "exact-fallback";
     case NodePath::kBoundary: return "boundary";
+    case NodePath::kExact: return "exact";
   }
   return "unknown";
 }
@@ -103,6 +104,7 @@ struct NodeSolver::Impl {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> ipopt;
   Ipopt::SmartPtr<NodeTnlp> tnlp;
   bool optimized_once = false;
+  std::unique_ptr<FactorLp> lp;  // the saturation factor's LP, made at the first saturated node
 };
 
 NodeSolver::NodeSolver(const AllocationModel& model, SolverKind kind, SaturationPolicy policy)
@@ -183,7 +185,13 @@ NodeSolution NodeSolver::SolveQuadratic(const Eigen::Vector3d& tau, const qp::Ac
     }
   }
   if (model_.limited() && !known_attainable) {
-    const SaturationResult sat = Saturate(model_, tau, policy_);
+    if (!impl_->lp) impl_->lp = std::make_unique<FactorLp>(model_);
+    const SaturationResult sat = Saturate(model_, tau, policy_, impl_->lp.get());
+    if (sat.attainable && sat.at_target.outcome == qp::Outcome::kOptimal) {
+      NodeSolution out = Certified(sat.at_target, NodePath::kExact, tried + sat.solves);
+      out.target = tau;
+      return out;
+    }
     if (!sat.attainable && sat.reachable) {
       NodeSolution out;
       const qp::Problem at(model_, sat.target);
@@ -196,7 +204,7 @@ NodeSolution NodeSolver::SolveQuadratic(const Eigen::Vector3d& tau, const qp::Ac
         }
       }
       if (!done) {
-        // The bisection's exact solution at the target, re-solved on its active set and certified.
+        // Saturate's exact solution at the target, re-solved on its active set and certified.
         const qp::Result res = qp::SolveFromActiveSet(at, sat.at_target.active, kContinuationFixes);
         const qp::Result& use = res.outcome == qp::Outcome::kOptimal ? res : sat.at_target;
         if (use.outcome != qp::Outcome::kOptimal) {
@@ -304,52 +312,6 @@ NodeSolution NodeSolver::SolverPath(const qp::Problem& p, const Eigen::Vector3d&
   }
   throw std::runtime_error("no certified solution at " + TauText(tau) + " (" + ToString(kind_) +
                            " and the exact dual active-set method both failed)");
-}
-
-SaturationResult Saturate(const AllocationModel& model, const Eigen::Vector3d& tau, SaturationPolicy policy) {
-  SaturationResult out;
-  qp::Problem p(model, tau);
-  auto attainable = [&](const Eigen::Vector3d& t) {
-    p.SetTau(model, t);
-    ++out.solves;
-    qp::Result r = qp::SolveDual(p);
-    if (r.outcome == qp::Outcome::kFailed) {
-      throw std::runtime_error("saturation: the exact dual method failed at " + TauText(t));
-    }
-    if (r.outcome != qp::Outcome::kOptimal) return false;
-    out.at_target = std::move(r);
-    return true;
-  };
-  out.target = tau;
-  if (attainable(tau)) return out;
-  out.attainable = false;
-  // Bisection on the factor f of the part of tau that the policy shrinks: the set of attainable f is
-  // an interval [0, f*] (the attainable set is convex and contains the starting point), and each
-  // step is decided exactly.
-  Eigen::Vector3d fixed = Eigen::Vector3d::Zero();
-  Eigen::Vector3d shrunk = tau;
-  if (policy == SaturationPolicy::kYawFirst && attainable(Eigen::Vector3d(0.0, 0.0, tau(2)))) {
-    fixed = Eigen::Vector3d(0.0, 0.0, tau(2));
-    shrunk = Eigen::Vector3d(tau(0), tau(1), 0.0);
-  }
-  double lo = 0.0;
-  double hi = 1.0;
-  p.SetTau(model, fixed);
-  out.at_target = qp::SolveDual(p);  // the bisection's start, attainable (0 or (0, 0, N))
-  while (hi - lo > kSaturationBracket) {
-    const double mid = 0.5 * (lo + hi);
-    if (mid <= lo || mid >= hi) break;
-    if (attainable(fixed + mid * shrunk)) {
-      lo = mid;
-    } else {
-      hi = mid;
-    }
-  }
-  out.scale = lo;
-  out.infeasible_above = hi;
-  out.target = fixed + lo * shrunk;
-  out.reachable = !(fixed.isZero(0.0) && lo < kMinSaturationScale);
-  return out;
 }
 
 }  // namespace thrustlut

@@ -191,6 +191,89 @@ Certificate Certify(const Problem& p, const VarVector& c, ActiveSet active, RowV
   return cert;
 }
 
+namespace {
+
+// Lawson and Hanson's NNLS (Solving Least Squares Problems, 1974, ch. 23): lambda >= 0 minimising
+// |M lambda - b|, by a finite active-set method; M is [vars][k] with k the rows that touch.
+Eigen::VectorXd NonNegativeLeastSquares(const Eigen::MatrixXd& M, const Eigen::VectorXd& b) {
+  const int k = static_cast<int>(M.cols());
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(k);
+  std::vector<bool> passive(static_cast<size_t>(k), false);
+  const double tol = 1e-14 * (1.0 + M.cwiseAbs().maxCoeff()) * (1.0 + b.cwiseAbs().maxCoeff());
+  const auto solve_passive = [&](Eigen::VectorXd* z) {
+    std::vector<int> cols;
+    for (int j = 0; j < k; ++j) {
+      if (passive[static_cast<size_t>(j)]) cols.push_back(j);
+    }
+    Eigen::MatrixXd Mp(M.rows(), static_cast<Eigen::Index>(cols.size()));
+    for (size_t j = 0; j < cols.size(); ++j) Mp.col(static_cast<Eigen::Index>(j)) = M.col(cols[j]);
+    const Eigen::VectorXd zp = Mp.colPivHouseholderQr().solve(b);
+    *z = Eigen::VectorXd::Zero(k);
+    for (size_t j = 0; j < cols.size(); ++j) (*z)(cols[j]) = zp(static_cast<Eigen::Index>(j));
+  };
+  for (int outer = 0; outer < 3 * k + 3; ++outer) {
+    const Eigen::VectorXd w = M.transpose() * (b - M * x);
+    int t = -1;
+    for (int j = 0; j < k; ++j) {
+      if (!passive[static_cast<size_t>(j)] && w(j) > tol && (t < 0 || w(j) > w(t))) t = j;
+    }
+    if (t < 0) break;
+    passive[static_cast<size_t>(t)] = true;
+    Eigen::VectorXd z;
+    for (int inner = 0; inner < 3 * k + 3; ++inner) {
+      solve_passive(&z);
+      double alpha = 1.0;
+      bool all_positive = true;
+      for (int j = 0; j < k; ++j) {
+        if (passive[static_cast<size_t>(j)] && z(j) <= 0.0) {
+          all_positive = false;
+          alpha = std::min(alpha, x(j) / (x(j) - z(j)));
+        }
+      }
+      if (all_positive) break;
+      x += alpha * (z - x);
+      for (int j = 0; j < k; ++j) {
+        if (passive[static_cast<size_t>(j)] && x(j) <= tol) passive[static_cast<size_t>(j)] = false;
+      }
+    }
+    x = z;
+  }
+  return x;
+}
+
+}  // namespace
+
+Certificate CertifyDegenerate(const Problem& p, const VarVector& c, ActiveSet* carrying) {
+  Certificate cert;
+  if (carrying != nullptr) *carrying = ActiveSet();
+  const int rows = p.rows();
+  RowVector residual(rows);
+  residual.noalias() = (*p.B) * c;
+  residual -= p.d;
+  std::vector<int> touching;
+  for (int r = 0; r < rows; ++r) {
+    cert.max_violation = std::fmax(cert.max_violation, residual(r));
+    if (residual(r) >= -kTouchingSlack * p.scale) touching.push_back(r);
+  }
+  Eigen::MatrixXd M(p.vars(), static_cast<Eigen::Index>(touching.size()));
+  for (size_t j = 0; j < touching.size(); ++j) M.col(static_cast<Eigen::Index>(j)) = p.B->row(touching[j]).transpose();
+  const Eigen::VectorXd lam = touching.empty() ? Eigen::VectorXd() : NonNegativeLeastSquares(M, -2.0 * Eigen::VectorXd(c));
+  Eigen::VectorXd stat = 2.0 * Eigen::VectorXd(c);
+  if (!touching.empty()) stat.noalias() += M * lam;
+  cert.stationarity = stat.lpNorm<Eigen::Infinity>();
+  for (size_t j = 0; j < touching.size(); ++j) {
+    // Rows carrying a multiplier must hold with equality; the others merely touch.
+    if (lam(static_cast<Eigen::Index>(j)) > 0.0) {
+      cert.complementarity = std::fmax(cert.complementarity, std::fabs(residual(touching[j])));
+      if (carrying != nullptr) carrying->Add(touching[j]);
+    }
+  }
+  cert.min_multiplier = touching.empty() ? 0.0 : std::fmin(0.0, lam.minCoeff());
+  cert.ok = cert.max_violation <= Tolerance::kPrimal * p.scale && cert.complementarity <= Tolerance::kPrimal * p.scale &&
+            cert.stationarity <= Tolerance::kStationarity * p.scale;
+  return cert;
+}
+
 Result SolveFromActiveSet(const Problem& p, ActiveSet guess, int max_iterations) {
   Result res;
   ActiveSet w = guess.Below(p.rows());
@@ -269,6 +352,19 @@ Result SolveDual(const Problem& p) {
   // Re-solve on the final set so that the stored point is the exact KKT solution of its active set.
   Result exact = SolveFromActiveSet(p, w, 2 * p.rows() + 4);
   exact.iterations += res.iterations;
+  if (exact.outcome != Outcome::kOptimal) {
+    // Nearly dependent rows (a thin sector's two edges, both touching) defeat the re-solve; the
+    // dual method's own point is then certified with non-negative multipliers instead.
+    const VarVector c = x;
+    ActiveSet carrying;
+    const Certificate cert = CertifyDegenerate(p, c, &carrying);
+    if (cert.ok) {
+      exact.outcome = Outcome::kOptimal;
+      exact.c = c;
+      exact.active = carrying;
+      exact.certificate = cert;
+    }
+  }
   return exact;
 }
 

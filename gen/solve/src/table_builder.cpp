@@ -28,14 +28,10 @@ namespace {
 // this machine kind): the parent with its libraries and HDF5 has an RSS of 21 MB, each worker
 // (Ipopt and the MUMPS workspace kept by the mallopt settings below) 13 MB, partly shared with the
 // parent; rounded up for layouts with more thrusters.
+// A worker's exit status after it wrote its error into the shared header.
+constexpr int kWorkerErrorStatus = 3;
 constexpr std::uint64_t kFixedBytes = std::uint64_t{32} << 20;
 constexpr std::uint64_t kWorkerBytes = std::uint64_t{24} << 20;
-// Seconds per node and job: continuation (paper table 33^3: 0.33 s on 2 jobs), every node through
-// Ipopt (123 s on 1 job) or NLopt (0.36 s on 1 job), README "Benchmarks". A first guess only: the
-// progress line replaces it by the measured rate.
-constexpr double kContinuationSeconds = 20e-6;
-constexpr double kIpoptSeconds = 3.5e-3;
-constexpr double kNloptSeconds = 10e-6;
 
 // One node's result as the workers write it into memory shared with the parent.
 struct NodeRecord {
@@ -394,7 +390,7 @@ struct WorkerTask {
     }
   } catch (const std::exception& e) {
     if (header.failed.exchange(1) == 0) std::snprintf(header.error, sizeof header.error, "%s", e.what());
-    _exit(3);
+    _exit(kWorkerErrorStatus);
   }
   _exit(0);
 }
@@ -437,7 +433,10 @@ class Workers {
         reaped_[k] = true;
         ForgetChildOnSignal(pids_[k]);
         --running_;
-        if (!(WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0)) {
+        // A worker that stops with its own error (exit 3) has said why in the shared header: only
+        // an unexplained end (a signal, another status) is worth naming.
+        const bool explained = WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == kWorkerErrorStatus;
+        if (!(WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0) && !explained) {
           problems->push_back("worker " + std::to_string(k + 1) + " " + DescribeExit(wstatus));
         }
       }
@@ -528,6 +527,7 @@ class SliceCollector {
       case NodePath::kSolver: ++st_.by_solver; break;
       case NodePath::kExactFallback: ++st_.by_fallback; break;
       case NodePath::kBoundary: ++st_.by_boundary; break;
+      case NodePath::kExact: ++st_.by_exact; break;
     }
   }
 
@@ -580,12 +580,30 @@ long CollectSlices(const Table& t, int jobs, const BuildOptions& options, const 
   return next;
 }
 
+// What to change when the exact method fails: nearly dependent constraint rows come from the
+// thinnest sector (its two edges nearly one line).
+std::string ThinnestSectorHint(const Layout& layout) {
+  const Thruster* thinnest = nullptr;
+  for (const Thruster& th : layout.thrusters) {
+    if (thinnest == nullptr || th.max_swing < thinnest->max_swing) thinnest = &th;
+  }
+  if (thinnest == nullptr) return "";
+  std::ostringstream s;
+  s << "the thinnest sector is thruster '" << thinnest->name << "' (max_swing_deg " << RadToDeg(thinnest->max_swing)
+    << "): widen it, or choose --grid-points so that no node lies at this demand";
+  return s.str();
+}
+
 [[noreturn]] void ThrowUnsolved(const Table& t, const SharedResults& shared, const std::vector<std::string>& problems,
                                 long delivered_slices) {
   const long nodes = t.nodes();
   std::ostringstream s;
   s << "table generation failed";
-  if (shared.header().failed.load() != 0) s << ": " << shared.header().error;
+  if (shared.header().failed.load() != 0) {
+    const std::string error = shared.header().error;
+    s << ": " << error;
+    if (error.find("exact dual method failed") != std::string::npos) s << "; " << ThinnestSectorHint(t.layout);
+  }
   for (const auto& p : problems) s << "; " << p;
   s << "; " << (nodes - delivered_slices * t.slice_nodes()) << " of " << nodes << " nodes were not solved";
   throw std::runtime_error(s.str());
@@ -631,13 +649,6 @@ MemoryEstimate EstimateBuildMemory(const Table& header, int jobs, bool keep_tabl
   e.fixed_bytes = kFixedBytes + static_cast<std::uint64_t>(jobs) * kWorkerBytes;
   e.bytes = e.fixed_bytes + e.shared_bytes + e.slice_bytes + nodes * e.bytes_per_node;
   return e;
-}
-
-double EstimateBuildSeconds(const Table& header, const BuildOptions& options) {
-  const double per_node = options.continuation ? kContinuationSeconds
-                          : options.solver == SolverKind::kIpopt ? kIpoptSeconds
-                                                                 : kNloptSeconds;
-  return per_node * static_cast<double>(header.nodes()) / std::max(1, ResolveJobs(header, options));
 }
 
 // plan (the header: grid resolved) -> begin -> solve in the workers -> deliver the slices -> check.

@@ -217,8 +217,10 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
       const Eigen::Vector3d shrunk = yaw_kept ? Eigen::Vector3d(tau(0), tau(1), 0.0) : tau;
       const Eigen::Vector3d fixed = yaw_kept ? Eigen::Vector3d(0.0, 0.0, tau(2)) : Eigen::Vector3d::Zero();
       const bool consistent = scales.Force(fixed + f * shrunk - target) <= kNodeForceTolerance;
-      const qp::Problem beyond(model, fixed + std::min(1.0, f + kMaximalityMargin) * shrunk);
-      const bool proved = f + kMaximalityMargin >= 1.0 ? false : qp::SolveDual(beyond).outcome == qp::Outcome::kInfeasible;
+      // (Also when f is within the margin of 1: tau itself then lies within round-off of the
+      // boundary, and the proof is about the point beyond it.)
+      const qp::Problem beyond(model, fixed + (f + kMaximalityMargin) * shrunk);
+      const bool proved = qp::SolveDual(beyond).outcome == qp::Outcome::kInfeasible;
       if (!consistent || !proved) ++not_maximal;
     } else if (target != tau) {
       ++not_maximal;
@@ -252,6 +254,12 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
       // tight): certify with the active set of the exact solution instead.
       const qp::Result exact = qp::SolveDual(p);
       if (exact.outcome == qp::Outcome::kOptimal) cert = qp::Certify(p, c, exact.active);
+    }
+    if (!cert.ok) {
+      // On a thin sector's boundary the rows that touch are nearly parallel: the exact active set
+      // is not unique: non-negative least-squares multipliers over every touching row certify it.
+      const qp::Certificate degenerate = qp::CertifyDegenerate(p, c);
+      if (degenerate.ok) cert = degenerate;
     }
     worst_primal = std::max(worst_primal, cert.max_violation / p.scale);
     worst_stationarity = std::max(worst_stationarity, cert.kkt_residual() / p.scale);

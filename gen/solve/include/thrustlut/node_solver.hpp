@@ -6,6 +6,7 @@
 #include <string>
 
 #include "thrustlut/qp.hpp"
+#include "thrustlut/saturation.hpp"
 
 namespace thrustlut {
 
@@ -23,10 +24,14 @@ enum class NodePath : std::int8_t {
   kContinuation = 0,   ///< a neighbour's active set, solved exactly and certified
   kSolver = 1,         ///< the chosen solver, then polished from its active set
   kExactFallback = 2,  ///< the solver's answer could not be polished; exact dual active set
-  /// A saturated node's target, on the attainable set's boundary: the exact dual active-set
-  /// solution of the bisection's last attainable step. There the feasible set has (almost) no
+  /// A saturated node's target, on the attainable set's boundary: the exact active-set solution
+  /// at the saturation factor (saturation.hpp). There the feasible set has (almost) no
   /// interior, so an interior-point method has nothing to work in; the certificate is the same.
   kBoundary = 3,
+  /// A node of a layout with thrust limits that no continuation guess certified: the saturation
+  /// test's exact dual active-set solve found it attainable, and that certified optimum is stored
+  /// (no solver needed; its certificate is the same).
+  kExact = 4,
 };
 const char* ToString(NodePath path);
 
@@ -46,28 +51,6 @@ struct NodeSolution {
   /// Saturated nodes: s of the direction policy, or the (X, Y) factor of yaw-first; 1 otherwise.
   double scale = 1.0;
 };
-
-/// The saturation policy's answer for a demand (docs/allocation.md#saturation).
-struct SaturationResult {
-  bool attainable = true;   ///< tau itself is attainable (target = tau, scale = 1)
-  bool reachable = true;    ///< false: no multiple s > 0 of tau's direction is attainable at all
-  Eigen::Vector3d target = Eigen::Vector3d::Zero();
-  double scale = 1.0;       ///< the factor found (s, or the (X, Y) factor of yaw-first)
-  double infeasible_above = 1.0;  ///< the smallest factor proved unattainable (scale < this <= scale + 1e-13)
-  int solves = 0;           ///< exact QP solves spent
-  /// The exact dual active-set result at the target (certified optimum), when not attainable.
-  qp::Result at_target;
-};
-
-/// Finds the policy's target for tau by bisection on the factor, each step decided by the exact
-/// dual active-set method (a certified optimum, or a proof of infeasibility). The bracket closes to
-/// kSaturationBracket: scale is attainable, scale + kSaturationBracket is proved not to be.
-SaturationResult Saturate(const AllocationModel& model, const Eigen::Vector3d& tau, SaturationPolicy policy);
-
-/// Width of the final bisection bracket on the saturation factor (which lies in [0, 1]).
-inline constexpr double kSaturationBracket = 1e-13;
-/// A saturation factor below this means tau's direction is not attainable at all (sector-infeasible).
-inline constexpr double kMinSaturationScale = 1e-12;
 
 /// Solves node problems for one model with one solver. Holds the solver's reusable state (an
 /// IpoptApplication, an NLopt optimizer), so one instance serves a sequence of nodes. Not

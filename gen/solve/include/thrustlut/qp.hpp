@@ -142,6 +142,19 @@ struct Certificate {
 /// Multipliers lambda (one per row, 0 off the active set) of min ||c||^2 + lambda^T (B c - d).
 Certificate Certify(const Problem& p, const VarVector& c, ActiveSet active, RowVector* lambda = nullptr);
 
+/// Rows whose slack is below this (relative to the thrust scale) count as touching in CertifyDegenerate.
+inline constexpr double kTouchingSlack = 1e-12;
+
+/// The KKT conditions at c without an active set: where more rows touch than are independent (a
+/// node on a thin sector's boundary, where the feasible set is almost a point), least-squares
+/// multipliers are not unique and Certify's rank test fails. Here the multipliers are the
+/// non-negative least-squares ones (Lawson–Hanson) over every row whose slack is below
+/// kTouchingSlack: c is a certified optimum when they leave stationarity within tolerance (signs
+/// hold by construction), the rows carrying them hold with equality and no row is violated.
+/// `carrying` (optional) receives the rows with a positive multiplier (Lawson–Hanson keeps them
+/// independent, so at most vars of them).
+Certificate CertifyDegenerate(const Problem& p, const VarVector& c, ActiveSet* carrying = nullptr);
+
 /// Exact solution of min ||c||^2 s.t. B_W c = d_W (minimum-norm, by Householder QR of B_W^T).
 /// Returns false when B_W is rank deficient.
 bool SolveEquality(const Problem& p, ActiveSet active, VarVector* c);

@@ -31,7 +31,8 @@ struct BuildStats {
   long by_continuation = 0;
   long by_solver = 0;
   long by_fallback = 0;
-  long by_boundary = 0;  ///< saturated targets solved by the bisection's exact method
+  long by_boundary = 0;  ///< saturated targets solved at the saturation factor by the exact method (saturation.hpp)
+  long by_exact = 0;     ///< limited layouts: found attainable by the exact saturation test, stored as solved there
   double worst_violation = 0.0;  ///< over optimal nodes
   double worst_kkt_residual = 0.0;
   double wall_seconds = 0.0;
@@ -83,8 +84,17 @@ struct MemoryEstimate {
 /// `keep_table`: the whole Table is collected (BuildTable, generated headers) instead of streamed.
 MemoryEstimate EstimateBuildMemory(const Table& header, int jobs, bool keep_table);
 
-/// A first estimate of the wall time (s) from the solver path's measured rate per node and job.
-double EstimateBuildSeconds(const Table& header, const BuildOptions& options);
+/// Saturated nodes measured on a fixed-seed sample of the grid's nodes (layouts with thrust limits).
+struct SaturationSample {
+  int sampled = 0;                     ///< nodes tried (0 without thrust limits)
+  int saturated = 0;                   ///< of which beyond the attainable set
+  double saturated_node_seconds = 0.0; ///< mean time of one saturated node's Saturate, s
+};
+SaturationSample SampleSaturation(const Table& header);
+
+/// A first estimate of the wall time (s): the solver path's measured rate per node and job for the
+/// attainable nodes, the sample's measured cost for the saturated share.
+double EstimateBuildSeconds(const Table& header, const BuildOptions& options, const SaturationSample& sample);
 
 /// The layout with every automatic grid axis (min/max left out) set to the attainable set's
 /// bounding box along that axis. Throws InputError when that range does not contain 0 inside.

@@ -68,8 +68,9 @@ inline constexpr double kResolveTolerance = 1e-10;
 /// A stored node's A~ T~ must equal its target to this, per axis relative to the grid's extent on that
 /// axis (Scales::Force): T~ = P tau + V2 c is exact up to the round-off of two small matrix products.
 inline constexpr double kNodeForceTolerance = 1e-12;
-/// A saturated node's factor is maximal when this much more is proved unattainable (the bisection
-/// closes to kSaturationBracket = 1e-13, so 1e-9 leaves a wide margin).
+/// A saturated node's factor is maximal when this much more is proved unattainable (the stored factor
+/// is the LP's, refined on its vertex, backed off by at most 1e-10 relative, or the bisection's,
+/// bracket 1e-13: 1e-9 leaves a wide margin).
 inline constexpr double kMaximalityMargin = 1e-9;
 
 }  // namespace thrustlut
