@@ -172,6 +172,7 @@ def main():
         ["compiler", first_line(["c++", "--version"])],
         ["Eigen (libeigen3-dev)", pkg_version("libeigen3-dev")],
         ["Ipopt (coinor-libipopt-dev)", pkg_version("coinor-libipopt-dev")],
+        ["Clp (coinor-libclp-dev)", pkg_version("coinor-libclp-dev")],
         ["NLopt (libnlopt-cxx-dev)", pkg_version("libnlopt-cxx-dev")],
         ["HDF5 (libhdf5-dev)", pkg_version("libhdf5-dev")],
         ["paper layout sha256", "`%s`" % sha],
