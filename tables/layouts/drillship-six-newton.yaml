@@ -5,12 +5,12 @@
 name: drillship-six-newton
 description: Six azimuths in N and metres, L = 228 m.
 thrusters:
-  - {name: aft-port,      x: -100.0, y: -12.0, mount_angle_deg: -150, max_swing_deg: 80, thrust_coefficient: 2.0e4, max_thrust: 8.0e5}
-  - {name: aft-centre,    x: -108.0, y:   0.0, mount_angle_deg:  180, max_swing_deg: 60, thrust_coefficient: 2.0e4, max_thrust: 8.0e5}
-  - {name: aft-starboard, x: -100.0, y:  12.0, mount_angle_deg:  150, max_swing_deg: 80, thrust_coefficient: 2.0e4, max_thrust: 8.0e5}
-  - {name: bow-port,      x:   95.0, y: -10.0, mount_angle_deg:  -30, max_swing_deg: 80, thrust_coefficient: 2.0e4, max_thrust: 8.0e5}
-  - {name: bow-centre,    x:  104.0, y:   0.0, mount_angle_deg:    0, max_swing_deg: 60, thrust_coefficient: 2.0e4, max_thrust: 8.0e5}
-  - {name: bow-starboard, x:   95.0, y:  10.0, mount_angle_deg:   30, max_swing_deg: 80, thrust_coefficient: 2.0e4, max_thrust: 8.0e5}
+  - {name: aft-port,      x: -100.0, y: -12.0, mount_angle_deg: -150, max_swing_deg: 80, thrust_coefficient: 20000, max_thrust: 800000}
+  - {name: aft-centre,    x: -108.0, y:   0.0, mount_angle_deg:  180, max_swing_deg: 60, thrust_coefficient: 20000, max_thrust: 800000}
+  - {name: aft-starboard, x: -100.0, y:  12.0, mount_angle_deg:  150, max_swing_deg: 80, thrust_coefficient: 20000, max_thrust: 800000}
+  - {name: bow-port,      x:   95.0, y: -10.0, mount_angle_deg:  -30, max_swing_deg: 80, thrust_coefficient: 20000, max_thrust: 800000}
+  - {name: bow-centre,    x:  104.0, y:   0.0, mount_angle_deg:    0, max_swing_deg: 60, thrust_coefficient: 20000, max_thrust: 800000}
+  - {name: bow-starboard, x:   95.0, y:  10.0, mount_angle_deg:   30, max_swing_deg: 80, thrust_coefficient: 20000, max_thrust: 800000}
 grid:
   X: {points: 33}
   Y: {points: 33}

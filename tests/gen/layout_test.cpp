@@ -70,7 +70,8 @@ TEST(GenLayout, BoundariesOfTheRangesAreAccepted) {
   const Layout l2 = ParseLayout(test::EditQuad(8, "    max_swing_deg: 90"), "ok.yaml");
   EXPECT_EQ(l2.thrusters[0].max_swing, kHalfPi);
   EXPECT_NO_THROW(ParseLayout(test::EditQuad(7, "    mount_angle_deg: -179.999"), "ok.yaml"));
-  EXPECT_NO_THROW(ParseLayout(test::EditQuad(8, "    max_swing_deg: 1e-6"), "ok.yaml"));
+  EXPECT_NO_THROW(ParseLayout(test::EditQuad(8, "    max_swing_deg: 0.1"), "ok.yaml"));  // the thin-sector minimum
+  EXPECT_THROW(ParseLayout(test::EditQuad(8, "    max_swing_deg: 0.0999"), "thin.yaml"), InputError);
   EXPECT_NO_THROW(ParseLayout(test::EditQuad(29, "  X: {min: -1e-3, max: 5.0, points: 2}"), "ok.yaml"));
   EXPECT_NO_THROW(ParseLayout(test::ManyThrusters(16), "ok.yaml"));
   EXPECT_NO_THROW(ParseLayout(test::ManyThrusters(2), "ok.yaml"));

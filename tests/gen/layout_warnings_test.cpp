@@ -160,8 +160,8 @@ TEST(GenLayoutWarnings, OneSwingInRadians) {
 
 TEST(GenLayoutWarnings, ThinSectorsInDegreesAreNotRadians) {
   std::vector<Unit> u = Quad();
-  u[2].mount = 0;  // a fixed unit modelled as a thin sector: 0.5 deg, 1 deg, 0.01 deg
-  for (double swing : {0.5, 1.0, 0.01, 1.2}) {
+  u[2].mount = 0;  // a fixed unit modelled as a thin sector: 0.5 deg, 1 deg, 0.1 deg (the minimum)
+  for (double swing : {0.5, 1.0, 0.1, 1.2}) {
     u[2].swing = swing;
     EXPECT_TRUE(Of(Make(u), LayoutWarningKind::kRadians).empty()) << swing;
   }
