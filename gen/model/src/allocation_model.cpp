@@ -17,7 +17,11 @@ AllocationModel::AllocationModel(const Layout& layout) {
   // V2_w c). P = Sigma P_w and V2 = Sigma V2_w keep T~ = P tau + V2 c and the node QP min |c|^2 as
   // they are; with every weight 1, Sigma = I and nothing changes (bit for bit).
   // One-off SVD on a dynamic matrix (a fixed-size JacobiSVD trips a GCC 12 false warning).
-  const Eigen::MatrixXd A = A_ * sigma_w_.asDiagonal();
+  // A tunnel's T~y is not a variable (docs/allocation.md#thruster-types): the SVD is of the columns
+  // that are, and P and V2 get exact zero rows at the tunnels' T~y, so that every T~ = P tau + V2 c,
+  // every blend of such T~ and the pseudoinverse have T~y = 0 exactly. Without tunnels the reduced
+  // matrix is A~ Sigma itself (the same bits as before).
+  const Eigen::MatrixXd A = Reduced(A_ * sigma_w_.asDiagonal());
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
   sigma_ = svd.singularValues().head<3>();
   if (!(sigma_(2) > kRankTolerance * sigma_(0))) {
@@ -31,14 +35,28 @@ AllocationModel::AllocationModel(const Layout& layout) {
   const Eigen::MatrixXd& U = svd.matrixU();
   const Eigen::MatrixXd& V = svd.matrixV();
   // P = V1 S1^-1 U^T (paper 001 §2.2, eq. (2), first term).
-  P_ = sigma_w_.asDiagonal() * (V.leftCols(3) * sigma_.cwiseInverse().asDiagonal() * U.transpose());
-  V2_ = sigma_w_.asDiagonal() * V.rightCols(null_dim());
+  P_ = sigma_w_.asDiagonal() * Expanded(V.leftCols(3) * sigma_.cwiseInverse().asDiagonal() * U.transpose());
+  V2_ = sigma_w_.asDiagonal() * Expanded(V.rightCols(null_dim()));
   BuildConstraints();
+}
+
+Eigen::MatrixXd AllocationModel::Reduced(const Eigen::MatrixXd& A) const {
+  if (free_.size() == static_cast<size_t>(A.cols())) return A;
+  Eigen::MatrixXd out(A.rows(), static_cast<Eigen::Index>(free_.size()));
+  for (size_t j = 0; j < free_.size(); ++j) out.col(static_cast<Eigen::Index>(j)) = A.col(free_[j]);
+  return out;
+}
+
+Eigen::MatrixXd AllocationModel::Expanded(const Eigen::MatrixXd& M) const {
+  if (free_.size() == static_cast<size_t>(2 * n_)) return M;
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(2 * n_, M.cols());
+  for (size_t j = 0; j < free_.size(); ++j) out.row(free_[j]) = M.row(static_cast<Eigen::Index>(j));
+  return out;
 }
 
 AllocationModel::AllocationModel(const Layout& layout, const RowMatrix& P, const RowMatrix& V2) {
   BuildAG(layout);
-  const Eigen::MatrixXd A = A_ * sigma_w_.asDiagonal();
+  const Eigen::MatrixXd A = Reduced(A_ * sigma_w_.asDiagonal());
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(A);
   sigma_ = svd.singularValues().head<3>();
   if (P.rows() != 2 * n_ || P.cols() != 3 || V2.rows() != 2 * n_ || V2.cols() != null_dim()) {
@@ -50,7 +68,7 @@ AllocationModel::AllocationModel(const Layout& layout, const RowMatrix& P, const
 }
 
 int PolygonChords(const Thruster& t, int chords_per_turn) {
-  if (!t.limited()) return 0;
+  if (!t.limited() || t.tunnel()) return 0;  // a tunnel's segment has its two ends as rows 2i, 2i+1
   // Chords over the arc [-theta_bar, theta_bar]: as many as a full turn of `chords_per_turn` has
   // over that arc, at least one. (A tiny tolerance keeps 90 deg at exactly chords/2.)
   const double k = std::ceil(chords_per_turn * (2.0 * t.max_swing) / (4.0 * kHalfPi) - 1e-9);
@@ -63,13 +81,22 @@ void AllocationModel::BuildAG(const Layout& layout) {
   chords_.clear();
   max_swing_.clear();
   max_thrust_.clear();
+  max_reverse_.clear();
+  types_.clear();
+  free_.clear();
   int rows = 2 * n_;
   for (const Thruster& t : layout.thrusters) {
     chords_.push_back(PolygonChords(t, layout.polygon_chords));
     max_swing_.push_back(t.max_swing);
     max_thrust_.push_back(t.max_thrust);
+    max_reverse_.push_back(t.tunnel() ? t.max_reverse_thrust : 0.0);
+    types_.push_back(t.type);
+    const int i = static_cast<int>(types_.size()) - 1;
+    free_.push_back(2 * i);
+    if (!t.tunnel()) free_.push_back(2 * i + 1);
     rows += chords_.back();
   }
+  null_dim_ = static_cast<int>(free_.size()) - 3;
   limited_ = layout.limited();
   weighted_ = layout.weighted();
   objective_ = layout.objective.kind;
@@ -97,16 +124,29 @@ void AllocationModel::BuildAG(const Layout& layout) {
     const double sa = std::sin(t.mount_angle);
     R << ca, -sa, sa, ca;
     A_.block<3, 2>(0, 2 * i) = arm * R;
+    g_thruster_[static_cast<size_t>(2 * i)] = i;
+    g_thruster_[static_cast<size_t>(2 * i + 1)] = i;
+    if (t.tunnel()) {
+      // The segment -max_reverse <= T~x <= max_thrust (T~y is not a variable): rows 2i, 2i+1.
+      G_(2 * i, 2 * i) = 1.0;
+      h_(2 * i) = t.max_thrust;
+      G_(2 * i + 1, 2 * i) = -1.0;
+      h_(2 * i + 1) = t.max_reverse_thrust;
+      continue;
+    }
+    // An azimuth-360 has no sector: rows 2i, 2i+1 stay zero (0 <= 0) and are not constraints; with
+    // max_thrust its polygon's chords go round the whole turn (below, max_swing = pi).
+    const bool sector = t.type == ThrusterType::kAzimuth;
     // |theta_i| <= theta_bar_i as two half-planes in the mounting frame (docs/allocation.md#sectors).
     // cos(pi/2) is taken as exactly 0 so that the two rows coincide and one can be dropped.
     const double s = std::sin(t.max_swing);
     const double c = t.max_swing == kHalfPi ? 0.0 : std::cos(t.max_swing);
-    G_(2 * i, 2 * i) = -s;
-    G_(2 * i, 2 * i + 1) = c;
-    G_(2 * i + 1, 2 * i) = -s;
-    G_(2 * i + 1, 2 * i + 1) = -c;
-    g_thruster_[static_cast<size_t>(2 * i)] = i;
-    g_thruster_[static_cast<size_t>(2 * i + 1)] = i;
+    if (sector) {
+      G_(2 * i, 2 * i) = -s;
+      G_(2 * i, 2 * i + 1) = c;
+      G_(2 * i + 1, 2 * i) = -s;
+      G_(2 * i + 1, 2 * i + 1) = -c;
+    }
     // Inscribed polygon of the arc |T~_i| = T_max, |theta| <= theta_bar: chord j joins the circle
     // points at -theta_bar + j delta and -theta_bar + (j+1) delta; its half-plane is
     // (cos phi_j, sin phi_j) . T~ <= T_max cos(delta / 2) with phi_j the chord's middle angle.
@@ -127,6 +167,12 @@ void AllocationModel::BuildAG(const Layout& layout) {
 
 std::vector<Eigen::Vector2d> AllocationModel::Vertices(int i) const {
   std::vector<Eigen::Vector2d> v;
+  if (types_[static_cast<size_t>(i)] == ThrusterType::kTunnel) {
+    v.emplace_back(0.0, 0.0);
+    v.emplace_back(max_thrust_[static_cast<size_t>(i)], 0.0);
+    v.emplace_back(-max_reverse_[static_cast<size_t>(i)], 0.0);
+    return v;
+  }
   const int k = chords_[static_cast<size_t>(i)];
   if (k == 0) return v;
   const double bar = max_swing_[static_cast<size_t>(i)];
@@ -163,7 +209,9 @@ void AllocationModel::BuildConstraints() {
   g_row_.clear();
   for (int r = 0; r < static_cast<int>(G_.rows()); ++r) {
     const bool duplicate = r < 2 * n_ && (r % 2 == 1) && G_.row(r) == G_.row(r - 1);
-    if (!duplicate) g_row_.push_back(r);
+    // An azimuth-360's rows 2i, 2i+1 are zero (no sector): not constraints.
+    const bool empty = r < 2 * n_ && G_.row(r).isZero(0.0);
+    if (!duplicate && !empty) g_row_.push_back(r);
   }
   const int rows = static_cast<int>(g_row_.size());
   B_.resize(rows, null_dim());
@@ -188,6 +236,10 @@ void AllocationModel::SetBias(const Eigen::VectorXd& bias) {
 Eigen::VectorXd AllocationModel::Thrust(const Eigen::Vector3d& tau, const Eigen::VectorXd& c) const {
   Eigen::VectorXd t = P_ * tau + V2_ * c;
   t += bias_;
+  // A tunnel's T~y: the zero rows of P and V2 give +-0; store +0 (docs/allocation.md#thruster-types).
+  for (int i = 0; i < n_; ++i) {
+    if (types_[static_cast<size_t>(i)] == ThrusterType::kTunnel) t(2 * i + 1) = 0.0;
+  }
   return t;
 }
 

@@ -116,7 +116,7 @@ class Reader {
 struct Lines {
   int name = 0;
   std::vector<std::vector<int>> thruster;  // per thruster: name, x, y, mount, swing, k, max, idle, weight,
-                                           // swing_weight
+                                           // swing_weight, type, max_reverse_thrust, reverse_efficiency
   int grid[3][3] = {};                     // per axis: min, max, points
   int thrusters = 0;
   int polygon_chords = 0;
@@ -169,6 +169,42 @@ void ValidateName(const Layout& layout, const Lines& lines, const std::string& s
           "must not be a C++ keyword (it becomes a C++ namespace)");
 }
 
+// Thruster i of type tunnel or azimuth-360 (docs/allocation.md#thruster-types): its fixed swing,
+// the tunnel's rating both ways, and the objectives these types support so far.
+void ValidateThrusterType(const Layout& layout, int i, const Lines& lines, const std::string& source) {
+  const Thruster& t = layout.thrusters[i];
+  const std::string p = ThrusterPath(layout, i);
+  auto line_of = [&](int field) { return ThrusterLine(lines, i, field); };
+  auto shown = [&](int field, double value) { return ThrusterText(lines, i, field, value); };
+  const std::string type = ToString(t.type);
+  Require(layout.objective.kind == ObjectiveKind::kQuadratic, line_of(10), source, p + ".type", type,
+          std::string("objective ") + ToString(layout.objective.kind) +
+              " supports type azimuth only (not supported yet for tunnel and azimuth-360)");
+  if (t.tunnel()) {
+    Require(t.max_swing == 0.0, line_of(4), source, p + ".max_swing_deg", FormatValue(RadToDeg(t.max_swing)),
+            "a tunnel does not swing (leave max_swing_deg out: its axis is the mount)");
+    Require(t.limited(), line_of(10), source, p + ".max_thrust", "(absent)",
+            "type tunnel needs max_thrust (its forward rating, force units)");
+    Require(std::isfinite(t.max_reverse_thrust) && t.max_reverse_thrust > 0.0, line_of(11), source,
+            p + ".max_reverse_thrust", shown(11, t.max_reverse_thrust),
+            "must be finite and > 0 (force units; default max_thrust)");
+    Require(std::isfinite(t.reverse_efficiency) && t.reverse_efficiency > 0.0, line_of(12), source,
+            p + ".reverse_efficiency", shown(12, t.reverse_efficiency),
+            "must be finite and > 0 (reverse thrust per n|n| relative to forward; default 1)");
+    Require(t.swing_weight == 1.0, line_of(9), source, p + ".swing_weight", shown(9, t.swing_weight),
+            "a tunnel has no thrust across its mount (leave swing_weight out)");
+  } else {
+    Require(t.max_swing == kPi, line_of(4), source, p + ".max_swing_deg", FormatValue(RadToDeg(t.max_swing)),
+            "an azimuth-360 turns freely (leave max_swing_deg out)");
+  }
+  if (!t.tunnel()) {
+    Require(t.max_reverse_thrust == 0.0, line_of(11), source, p + ".max_reverse_thrust",
+            shown(11, t.max_reverse_thrust), "applies to type tunnel only");
+    Require(t.reverse_efficiency == 1.0, line_of(12), source, p + ".reverse_efficiency",
+            shown(12, t.reverse_efficiency), "applies to type tunnel only");
+  }
+}
+
 // Thruster i's position, angles, thrust coefficient and limits; `seen` collects the names.
 void ValidateThruster(const Layout& layout, int i, const Lines& lines, const std::string& source,
                       std::set<std::string>* seen) {
@@ -183,9 +219,16 @@ void ValidateThruster(const Layout& layout, int i, const Lines& lines, const std
   const double mount_deg = RadToDeg(t.mount_angle);
   Require(std::isfinite(t.mount_angle) && t.mount_angle > -kPi && t.mount_angle <= kPi, line_of(3), source,
           p + ".mount_angle_deg", shown(3, mount_deg), "must be in (-180, 180]");
+  if (t.type != ThrusterType::kAzimuth) {
+    ValidateThrusterType(layout, i, lines, source);
+  } else {
   const double swing_deg = RadToDeg(t.max_swing);
   Require(std::isfinite(t.max_swing) && t.max_swing > 0.0 && t.max_swing <= kPi / 2, line_of(4), source,
-          p + ".max_swing_deg", shown(4, swing_deg), "must be in (0, 90]");
+          p + ".max_swing_deg", shown(4, swing_deg),
+          t.max_swing > kPi / 2 && t.max_swing <= kPi
+              ? "must be in (0, 90]: a wider sector is not convex and needs combination tables, which are not "
+                "supported yet (a unit that turns freely is type azimuth-360)"
+              : "must be in (0, 90]");
   // Just short of 90 deg the sector's two edges are nearly the same half-plane: a point on the
   // wrong side of one of them violates it by ~cos^2, below what double precision certifies, while
   // the optimum moves by ~cos. Such a sector is 90 deg for every practical purpose.
@@ -193,6 +236,13 @@ void ValidateThruster(const Layout& layout, int i, const Lines& lines, const std
           p + ".max_swing_deg", shown(4, swing_deg),
           "must be 90 or at most 89.99: closer to 90 the two edges of the sector cannot be told apart in "
           "double precision (use 90)");
+  }
+  if (t.type == ThrusterType::kAzimuth) {
+    Require(t.max_reverse_thrust == 0.0, line_of(11), source, p + ".max_reverse_thrust",
+            shown(11, t.max_reverse_thrust), "applies to type tunnel only");
+    Require(t.reverse_efficiency == 1.0, line_of(12), source, p + ".reverse_efficiency",
+            shown(12, t.reverse_efficiency), "applies to type tunnel only");
+  }
   Require(std::isfinite(t.thrust_coefficient) && t.thrust_coefficient > 0.0, line_of(5), source,
           p + ".thrust_coefficient", shown(5, t.thrust_coefficient), "must be > 0");
   // max_thrust: absent (infinity) or finite and > 0; NaN fails both comparisons.
@@ -298,6 +348,15 @@ void ValidateWithLines(const Layout& layout, const Lines& lines, const std::stri
 
 }  // namespace
 
+const char* ToString(ThrusterType type) {
+  switch (type) {
+    case ThrusterType::kAzimuth: return "azimuth";
+    case ThrusterType::kTunnel: return "tunnel";
+    case ThrusterType::kAzimuth360: return "azimuth-360";
+  }
+  return "unknown";
+}
+
 const char* ToString(GridKind kind) {
   switch (kind) {
     case GridKind::kBox: return "box";
@@ -394,11 +453,42 @@ YAML::Node ParseDocument(const std::string& yaml_text, const std::string& source
 
 void ParseThruster(const Reader& r, const YAML::Node& item, int index, Layout* layout, Lines* lines) {
   const std::string p = "thrusters[" + std::to_string(index) + "]";
-  const std::set<std::string> keys = {"name", "x", "y", "mount_angle_deg", "max_swing_deg", "thrust_coefficient"};
-  std::set<std::string> allowed = keys;
-  allowed.insert({"max_thrust", "idle_thrust", "weight", "swing_weight"});
-  r.CheckKeys(item, p, allowed, keys);
+  // The type decides which keys a thruster has (docs/formats.md, thruster types).
   Thruster t;
+  if (item.IsMap() && item["type"]) {
+    const std::string type = r.String(item["type"], p + ".type");
+    if (type == "azimuth") {
+      t.type = ThrusterType::kAzimuth;
+    } else if (type == "tunnel") {
+      t.type = ThrusterType::kTunnel;
+    } else if (type == "azimuth-360") {
+      t.type = ThrusterType::kAzimuth360;
+    } else {
+      r.Fail(item["type"], p + ".type = '" + type + "'", "must be one of azimuth, tunnel, azimuth-360");
+    }
+  }
+  std::set<std::string> keys = {"name", "x", "y", "mount_angle_deg", "thrust_coefficient"};
+  if (t.type == ThrusterType::kAzimuth) keys.insert("max_swing_deg");
+  std::set<std::string> allowed = keys;
+  allowed.insert({"type", "max_thrust", "idle_thrust", "weight", "swing_weight"});
+  if (t.tunnel()) allowed.insert({"max_reverse_thrust", "reverse_efficiency"});
+  if (item.IsMap() && item["forbidden_zones"]) {
+    r.Fail(item["forbidden_zones"], p + ".forbidden_zones",
+           "not supported yet: a forbidden zone makes the allowed set non-convex, which needs the combination "
+           "tables of issue 20 (not built yet)");
+  }
+  if (item.IsMap() && t.type != ThrusterType::kAzimuth && item["max_swing_deg"]) {
+    r.Fail(item["max_swing_deg"], p + ".max_swing_deg = " + item["max_swing_deg"].Scalar(),
+           t.tunnel() ? "a tunnel does not swing (leave max_swing_deg out: its axis is the mount)"
+                      : "an azimuth-360 turns freely (leave max_swing_deg out)");
+  }
+  for (const char* key : {"max_reverse_thrust", "reverse_efficiency"}) {
+    if (item.IsMap() && !t.tunnel() && item[key]) {
+      r.Fail(item[key], p + "." + key + " = " + item[key].Scalar(),
+             std::string("applies to type tunnel only (this thruster is ") + ToString(t.type) + ")");
+    }
+  }
+  r.CheckKeys(item, p, allowed, keys);
   t.name = r.String(item["name"], p + ".name");
   const std::string q = p + " (\"" + t.name + "\")";
   t.x = r.Number(item["x"], q + ".x");
@@ -406,24 +496,35 @@ void ParseThruster(const Reader& r, const YAML::Node& item, int index, Layout* l
   const double mount_deg = r.Number(item["mount_angle_deg"], q + ".mount_angle_deg");
   // -180 and 180 are the same direction; the stored angle is in (-pi, pi].
   t.mount_angle = DegToRad(mount_deg == -180.0 ? 180.0 : mount_deg);
-  t.max_swing = DegToRad(r.Number(item["max_swing_deg"], q + ".max_swing_deg"));
+  if (t.type == ThrusterType::kAzimuth) t.max_swing = DegToRad(r.Number(item["max_swing_deg"], q + ".max_swing_deg"));
+  if (t.type == ThrusterType::kAzimuth360) t.max_swing = kPi;
   t.thrust_coefficient = r.Number(item["thrust_coefficient"], q + ".thrust_coefficient");
   if (item["max_thrust"]) t.max_thrust = r.Number(item["max_thrust"], q + ".max_thrust");
   if (item["idle_thrust"]) t.idle_thrust = r.Number(item["idle_thrust"], q + ".idle_thrust");
   if (item["weight"]) t.weight = r.Number(item["weight"], q + ".weight");
   if (item["swing_weight"]) t.swing_weight = r.Number(item["swing_weight"], q + ".swing_weight");
+  if (t.tunnel()) {
+    t.max_reverse_thrust = item["max_reverse_thrust"] ? r.Number(item["max_reverse_thrust"], q + ".max_reverse_thrust")
+                                                      : t.max_thrust;
+    if (item["reverse_efficiency"]) t.reverse_efficiency = r.Number(item["reverse_efficiency"], q + ".reverse_efficiency");
+  }
   layout->thrusters.push_back(t);
   lines->thruster.push_back({LineOf(item["name"]), LineOf(item["x"]), LineOf(item["y"]),
                              LineOf(item["mount_angle_deg"]), LineOf(item["max_swing_deg"]),
                              LineOf(item["thrust_coefficient"]), LineOf(item["max_thrust"]),
-                             LineOf(item["idle_thrust"]), LineOf(item["weight"]), LineOf(item["swing_weight"])});
+                             LineOf(item["idle_thrust"]), LineOf(item["weight"]), LineOf(item["swing_weight"]),
+                             LineOf(item["type"]), LineOf(item["max_reverse_thrust"]),
+                             LineOf(item["reverse_efficiency"])});
   lines->thruster_text.push_back({item["name"].Scalar(), item["x"].Scalar(), item["y"].Scalar(),
-                                  item["mount_angle_deg"].Scalar(), item["max_swing_deg"].Scalar(),
+                                  item["mount_angle_deg"].Scalar(), item["max_swing_deg"] ? item["max_swing_deg"].Scalar() : "",
                                   item["thrust_coefficient"].Scalar(),
                                   item["max_thrust"] ? item["max_thrust"].Scalar() : "",
                                   item["idle_thrust"] ? item["idle_thrust"].Scalar() : "",
                                   item["weight"] ? item["weight"].Scalar() : "",
-                                  item["swing_weight"] ? item["swing_weight"].Scalar() : ""});
+                                  item["swing_weight"] ? item["swing_weight"].Scalar() : "",
+                                  item["type"] ? item["type"].Scalar() : "",
+                                  item["max_reverse_thrust"] ? item["max_reverse_thrust"].Scalar() : "",
+                                  item["reverse_efficiency"] ? item["reverse_efficiency"].Scalar() : ""});
 }
 
 void ParseThrusters(const Reader& r, const YAML::Node& root, Layout* layout, Lines* lines) {

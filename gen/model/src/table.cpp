@@ -80,6 +80,18 @@ static std::string CanonicalLayoutHash(const Layout& layout, int version) {
         for (const Thruster& t : layout.thrusters) AppendF64(&bytes, t.swing_weight);
       }
     }
+    // Thruster types (issue 20) only when some thruster is not an azimuth, so that every layout of
+    // azimuths keeps its hash: a tag, then per thruster u32 type, f64 max_reverse_thrust and f64
+    // reverse_efficiency (0 and 1 for the types other than tunnel).
+    if (layout.typed()) {
+      bytes += std::string("types", 5);
+      bytes.push_back('\0');
+      for (const Thruster& t : layout.thrusters) {
+        AppendU32(&bytes, static_cast<std::uint32_t>(t.type));
+        AppendF64(&bytes, t.max_reverse_thrust);
+        AppendF64(&bytes, t.reverse_efficiency);
+      }
+    }
   }
   return Sha256Hex(bytes);
 }
@@ -186,7 +198,15 @@ void Table::SyncThrusterArrays() {
   idle_thrust.clear();
   weight.clear();
   swing_weight.clear();
+  type.clear();
+  max_reverse_thrust.clear();
+  reverse_efficiency.clear();
   for (const Thruster& t : layout.thrusters) {
+    if (layout.typed()) {
+      type.push_back(static_cast<std::int8_t>(t.type));
+      max_reverse_thrust.push_back(t.max_reverse_thrust);
+      reverse_efficiency.push_back(t.reverse_efficiency);
+    }
     mount_angle.push_back(t.mount_angle);
     max_swing.push_back(t.max_swing);
     thrust_coefficient.push_back(t.thrust_coefficient);
@@ -268,6 +288,14 @@ TableData Table::Data() const {
   d.max_thrust_length = max_thrust.size();
   d.idle_thrust = idle_thrust.data();
   d.idle_thrust_length = idle_thrust.size();
+  if (!type.empty()) {
+    d.type = type.data();
+    d.type_length = type.size();
+    d.max_reverse_thrust = max_reverse_thrust.data();
+    d.max_reverse_thrust_length = max_reverse_thrust.size();
+    d.reverse_efficiency = reverse_efficiency.data();
+    d.reverse_efficiency_length = reverse_efficiency.size();
+  }
   d.saturation = static_cast<std::int8_t>(layout.saturation);
   return d;
 }

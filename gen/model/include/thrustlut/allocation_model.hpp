@@ -26,7 +26,14 @@ class AllocationModel {
   AllocationModel(const Layout& layout, const RowMatrix& P, const RowMatrix& V2);
 
   int thrusters() const { return n_; }
-  int null_dim() const { return 2 * n_ - 3; }
+  /// m = 2n - 3 - tunnels: a tunnel's T~y is not a variable (docs/allocation.md#thruster-types).
+  int null_dim() const { return null_dim_; }
+  /// Type of thruster i.
+  ThrusterType type(int i) const { return types_[static_cast<size_t>(i)]; }
+  /// Tunnel i's largest reverse thrust (0 for the other types).
+  double max_reverse_thrust(int i) const { return max_reverse_[static_cast<size_t>(i)]; }
+  /// Components of T~ that are variables (all but the tunnels' T~y), in order.
+  const std::vector<int>& free_components() const { return free_; }
 
   const RowMatrix& A() const { return A_; }    ///< [3][2n]
   /// [2n][3] the weighted pseudoinverse Sigma (A~ Sigma)^+ (the pseudoinverse with unit weights).
@@ -34,8 +41,9 @@ class AllocationModel {
   /// [2n][2n-3] Sigma times an orthonormal basis of the null space of A~ Sigma (Sigma =
   /// diag(w^-1/2)): A~ V2 = 0 and V2^T W V2 = I; orthonormal with unit weights.
   const RowMatrix& V2() const { return V2_; }
-  /// [R][2n]: rows 2i, 2i+1 are thruster i's sector edges (R >= 2n); then the polygon chords of
-  /// every limited thruster, thruster by thruster. G T~ <= h.
+  /// [R][2n]: rows 2i, 2i+1 are thruster i's sector edges (R >= 2n) — a tunnel's segment ends
+  /// T~x <= max_thrust, -T~x <= max_reverse_thrust; zero rows for an azimuth-360 — then the polygon
+  /// chords of every limited thruster, thruster by thruster. G T~ <= h.
   const RowMatrix& G() const { return G_; }
   const Eigen::VectorXd& h() const { return h_; }  ///< [R]: 0 for sector rows, T_max cos(pi/k') for chords
   /// Thruster of row r of G.
@@ -99,6 +107,10 @@ class AllocationModel {
   void BuildConstraints();
 
   Eigen::Vector3d Support(double sign) const;
+  // The columns of A (3 x 2n) of the free components; M (free x k) with zero rows put back at the
+  // tunnels' T~y (2n x k). Both the identity without tunnels.
+  Eigen::MatrixXd Reduced(const Eigen::MatrixXd& A) const;
+  Eigen::MatrixXd Expanded(const Eigen::MatrixXd& M) const;
 
   int n_ = 0;
   RowMatrix A_, P_, V2_, G_, B_, D_;
@@ -108,7 +120,10 @@ class AllocationModel {
   ObjectiveKind objective_ = ObjectiveKind::kQuadratic;
   Eigen::Vector3d sigma_ = Eigen::Vector3d::Zero();
   std::vector<int> g_row_, g_thruster_, chords_;
-  std::vector<double> max_swing_, max_thrust_;
+  std::vector<double> max_swing_, max_thrust_, max_reverse_;
+  std::vector<ThrusterType> types_;
+  std::vector<int> free_;
+  int null_dim_ = 0;
   bool limited_ = false;
   bool weighted_ = false;
   bool biased_ = false;

@@ -15,13 +15,25 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// One azimuth thruster. Angles in radians (the YAML file gives degrees).
+/// What a thruster's allowed set is (docs/allocation.md#thruster-types). Every type of this stage
+/// has a convex allowed set; forbidden zones and sectors wider than 90 deg (non-convex) are refused.
+enum class ThrusterType : std::int8_t {
+  kAzimuth = 0,     ///< swings |theta| <= theta_bar <= pi/2 about its mount, thrust >= 0 (default)
+  kTunnel = 1,      ///< fixed axis along the mount, thrust of either sign: T~y = 0 exactly
+  kAzimuth360 = 2,  ///< any direction (no sector); with max_thrust the inscribed polygon
+};
+/// "azimuth", "tunnel", "azimuth-360".
+const char* ToString(ThrusterType type);
+
+/// One thruster. Angles in radians (the YAML file gives degrees).
 struct Thruster {
   std::string name;
   double x = 0.0;                   ///< m, forward positive
   double y = 0.0;                   ///< m, starboard positive
   double mount_angle = 0.0;         ///< delta_i0, rad, in (-pi, pi]
-  double max_swing = 0.0;           ///< theta_bar_i, rad, in (0, pi/2]
+  /// theta_bar_i, rad: in (0, pi/2] for an azimuth, 0 for a tunnel, pi for an azimuth-360.
+  double max_swing = 0.0;
+  bool tunnel() const { return type == ThrusterType::kTunnel; }
   double thrust_coefficient = 0.0;  ///< k_i in T = k n|n|, > 0
   /// Largest thrust T_max,i (force units, > 0); infinity = unlimited (key absent).
   double max_thrust = std::numeric_limits<double>::infinity();
@@ -35,6 +47,15 @@ struct Thruster {
   /// (w_i [(T~_ix - b B_ix)^2 + s_i (T~_iy - b B_iy)^2]); > 0, default 1. A larger s_i makes the unit
   /// resist turning off its mount direction (docs/allocation.md#swing-weight).
   double swing_weight = 1.0;
+  // Thruster types (docs/allocation.md#thruster-types), last so that aggregate initialisers keep
+  // their meaning.
+  ThrusterType type = ThrusterType::kAzimuth;
+  /// Tunnel: the largest reverse thrust (force units, > 0; the layout's default is max_thrust);
+  /// 0 for the other types.
+  double max_reverse_thrust = 0.0;
+  /// Tunnel: thrust per n|n| in reverse relative to forward (> 0, default 1): reverse thrust is
+  /// k e n|n| for n < 0. 1 for the other types.
+  double reverse_efficiency = 1.0;
   bool limited() const { return max_thrust < std::numeric_limits<double>::infinity(); }
 };
 
@@ -126,6 +147,21 @@ struct Layout {
     }
     return false;
   }
+  /// True when some thruster is not of type azimuth (then the types are stored and hashed).
+  bool typed() const {
+    for (const Thruster& t : thrusters) {
+      if (t.type != ThrusterType::kAzimuth) return true;
+    }
+    return false;
+  }
+  /// Number of tunnel thrusters: each removes its T~y from the variables.
+  int tunnels() const {
+    int count = 0;
+    for (const Thruster& t : thrusters) count += t.tunnel() ? 1 : 0;
+    return count;
+  }
+  /// Null-space dimension m = 2n - 3 - tunnels (docs/allocation.md#thruster-types).
+  int null_dim() const { return 2 * static_cast<int>(thrusters.size()) - 3 - tunnels(); }
   /// True when some thruster's weight or swing weight is not 1.
   bool weighted() const {
     for (const Thruster& t : thrusters) {

@@ -18,7 +18,8 @@ const char* Version();
 
 /// SHA-256 (hex) of the canonical serialisation of a layout (docs/formats.md, format v2): names,
 /// positions, angles in rad, coefficients, thrust limits and deadbands as exact little-endian
-/// doubles, then the polygon chords and the saturation policy. The layout name, description and
+/// doubles, then the polygon chords and the saturation policy (and, only when some thruster is not an
+/// azimuth, the types and the tunnels' reverse values). The layout name, description and
 /// grid are not part of it; reformatting the YAML does not change it. The domain string differs
 /// from v1's, so a v1 hash never matches a v2 layout.
 std::string LayoutSha256(const Layout& layout);
@@ -61,6 +62,10 @@ struct Table {
   /// Per-thruster arrays in the order of layout.thrusters (kept for the runtime view).
   std::vector<double> mount_angle, max_swing, thrust_coefficient, max_thrust, idle_thrust, weight,
       swing_weight;
+  /// Thruster types (ThrusterType codes), tunnels' reverse ratings and efficiencies; filled only
+  /// when some thruster is not an azimuth (layout.typed()), empty otherwise (the runtime's default).
+  std::vector<std::int8_t> type;
+  std::vector<double> max_reverse_thrust, reverse_efficiency;
   /// Biased objective: the bias allocation B [2n] (largest thrust 1); empty otherwise.
   std::vector<double> bias_pattern;
   /// Bias-shell tables: the reference level b_ref (force units) of the levels kappa in `shells`
@@ -69,7 +74,7 @@ struct Table {
   int loaded_version = 0;  ///< format version of the file it was loaded from (0: built in memory)
 
   int thrusters() const { return static_cast<int>(layout.thrusters.size()); }
-  int null_dim() const { return 2 * thrusters() - 3; }
+  int null_dim() const { return layout.null_dim(); }
   bool is_shells() const { return layout.grid.kind == GridKind::kShells; }
   /// A shell table of a biased objective without thrust limits: `shells` holds the levels kappa
   /// in [0, 2] of the (|tau| : b) ratio (kappa = |tau|_c / b_ref at b = b_ref up to 1, then
