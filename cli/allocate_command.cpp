@@ -116,8 +116,10 @@ int RunAllocate(const AllocateOptions& o) {
     std::ostringstream r;
     r << Num(tau[0]) << "," << Num(tau[1]) << "," << Num(tau[2]) << "," << ToString(status);
     for (int i = 0; i < n; ++i) {
-      r << "," << Num(cmd[i].tx) << "," << Num(cmd[i].ty) << "," << Num(cmd[i].thrust) << "," << Num(cmd[i].theta)
-        << "," << Num(cmd[i].speed);
+      // A tunnel's angle column is its mount angle (it never swings), its thrust and speed signed.
+      const double angle = view.tunnel(i) ? cmd[i].azimuth : cmd[i].theta;
+      r << "," << Num(cmd[i].tx) << "," << Num(cmd[i].ty) << "," << Num(cmd[i].thrust) << "," << Num(angle) << ","
+        << Num(cmd[i].speed);
     }
     r << "," << Num(produced[0]) << "," << Num(produced[1]) << "," << Num(produced[2]) << "\n";
     std::cout << r.str();

@@ -61,6 +61,12 @@ thrustlut::TableData ToData(const thrustlut_table& t) noexcept {
   d.grid_kind = (t.grid_kind >= 0 && t.grid_kind <= 2) ? static_cast<std::int8_t>(t.grid_kind) : std::int8_t{-1};
   d.bias_reference = t.bias_reference;
   d.bias_level = t.bias_level;
+  d.type = reinterpret_cast<const std::int8_t*>(t.type);
+  d.type_length = t.type_length;
+  d.max_reverse_thrust = t.max_reverse_thrust;
+  d.max_reverse_thrust_length = t.max_reverse_thrust_length;
+  d.reverse_efficiency = t.reverse_efficiency;
+  d.reverse_efficiency_length = t.reverse_efficiency_length;
   d.face_points = t.face_points;
   d.face_axis = t.face_axis;
   d.face_axis_length = t.face_axis_length;

@@ -132,6 +132,13 @@ std::string GenerateCppHeader(const Table& t) {
     s << "inline constexpr double kBiasReference = " << Hex(t.bias_reference) << ";\n";
     s << "inline constexpr double kBiasLevel = " << Hex(t.layout.objective.bias) << ";\n";
   }
+  const bool typed = !t.type.empty();
+  if (typed) {
+    s << "// Thruster types (0 azimuth, 1 tunnel, 2 azimuth-360); tunnels' reverse thrust (N) and efficiency.\n";
+    Array(s, "inline constexpr std::int8_t kType[kThrusters]", t.type.data(), a.n, 16, integer);
+    Array(s, "inline constexpr double kMaxReverseThrust[kThrusters]", t.max_reverse_thrust.data(), a.n, 4, hex);
+    Array(s, "inline constexpr double kReverseEfficiency[kThrusters]", t.reverse_efficiency.data(), a.n, 4, hex);
+  }
   // Every array is followed by its length in elements, taken from the array itself by the compiler.
   auto with_length = [](const std::string& name) {
     return name + ", sizeof " + name + " / sizeof " + name + "[0]";
@@ -148,6 +155,13 @@ std::string GenerateCppHeader(const Table& t) {
     s << ",\n    " << (t.is_bias_shells() ? 2 : 1) << ", kFacePoints, " << with_length("kFaceAxis") << ", kShellCount, "
       << with_length("kShells") << ", " << with_length("kScale");
     if (t.is_bias_shells()) s << ", kBiasReference, kBiasLevel";
+  }
+  if (typed) {
+    // The types come last in TableData: the grid fields before them are spelled out.
+    if (!t.is_shells()) s << ",\n    0, 0, nullptr, 0, 0, nullptr, 0, nullptr, 0";
+    if (!t.is_bias_shells()) s << ", 0.0, 0.0";
+    s << ",\n    " << with_length("kType") << ", " << with_length("kMaxReverseThrust") << ", "
+      << with_length("kReverseEfficiency");
   }
   s << "};\n\n";
   s << "}  // namespace thrustlut::tables::" << ns << "\n";
@@ -196,6 +210,14 @@ std::string GenerateCHeader(const Table& t) {
         integer);
   Array(s, "static const double " + p + "T[" + std::to_string(a.nodes * 2 * a.n) + "]", t.T.data(), a.nodes * 2 * a.n,
         2 * a.n, hex);
+  const bool typed = !t.type.empty();
+  if (typed) {
+    Array(s, "static const signed char " + p + "type[" + std::to_string(a.n) + "]", t.type.data(), a.n, 16, integer);
+    Array(s, "static const double " + p + "max_reverse_thrust[" + std::to_string(a.n) + "]",
+          t.max_reverse_thrust.data(), a.n, 4, hex);
+    Array(s, "static const double " + p + "reverse_efficiency[" + std::to_string(a.n) + "]",
+          t.reverse_efficiency.data(), a.n, 4, hex);
+  }
   if (t.is_shells()) {
     Array(s, "static const double " + p + "face_axis[" + std::to_string(t.face_axis.size()) + "]", t.face_axis.data(),
           t.face_axis.size(), 4, hex);
@@ -228,6 +250,14 @@ std::string GenerateCHeader(const Table& t) {
   for (const char* f : {"axis_x", "axis_y", "axis_n", "T", "status", "A", "P", "mount_angle", "max_swing",
                         "thrust_coefficient", "max_thrust", "idle_thrust"}) {
     assign(f);
+  }
+  // Thruster types (NULL: every thruster an azimuth).
+  for (const char* f : {"type", "max_reverse_thrust", "reverse_efficiency"}) {
+    if (typed) {
+      assign(f);
+    } else {
+      s << "  t." << f << " = 0;\n  t." << f << "_length = 0;\n";
+    }
   }
   s << "  return t;\n}\n\n";
   s << "/* Thruster positions (m; x forward, y starboard), [" << a.n << "] each. */\n";

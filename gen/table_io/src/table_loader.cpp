@@ -65,7 +65,8 @@ void ReadProvenance(const FileReader& r, const std::string& path, Table* t) {
 // nor weights, which keep their defaults.
 struct ThrusterArrays {
   std::vector<std::string> names;
-  std::vector<double> x, y, mount, swing, k, tmax, idle, weight, swing_weight;
+  std::vector<double> x, y, mount, swing, k, tmax, idle, weight, swing_weight, reverse, efficiency;
+  std::vector<std::int8_t> type;
 };
 
 ThrusterArrays ReadGeometry(const FileReader& r) {
@@ -86,6 +87,9 @@ ThrusterArrays ReadGeometry(const FileReader& r) {
   a.idle.assign(n, 0.0);
   a.weight.assign(n, 1.0);
   a.swing_weight.assign(n, 1.0);
+  a.type.assign(n, 0);
+  a.reverse.assign(n, 0.0);
+  a.efficiency.assign(n, 1.0);
   return a;
 }
 
@@ -120,6 +124,18 @@ void ReadLimitsAndWeights(const FileReader& r, ThrusterArrays* a) {
   a->idle = r.Doubles("/layout/idle_thrust", {n}, per_thruster);
   if (r.Exists("/layout/weight")) a->weight = r.Doubles("/layout/weight", {n}, per_thruster);
   if (r.Exists("/layout/swing_weight")) a->swing_weight = r.Doubles("/layout/swing_weight", {n}, per_thruster);
+  // Thruster types: all three datasets or none (every thruster an azimuth).
+  if (r.Exists("/layout/type") || r.Exists("/layout/max_reverse_thrust") || r.Exists("/layout/reverse_efficiency")) {
+    a->type = r.Integers<std::int8_t>("/layout/type", {n}, per_thruster, H5T_NATIVE_INT8);
+    a->reverse = r.Doubles("/layout/max_reverse_thrust", {n}, per_thruster);
+    a->efficiency = r.Doubles("/layout/reverse_efficiency", {n}, per_thruster);
+    for (hsize_t i = 0; i < n; ++i) {
+      if (a->type[i] < 0 || a->type[i] > 2) {
+        r.Fail("/layout/type", "element " + std::to_string(i) + " is " + std::to_string(a->type[i]) +
+                                   ", must be 0 (azimuth), 1 (tunnel) or 2 (azimuth-360)");
+      }
+    }
+  }
 }
 
 // Version 2, objective biased: the level and the bias pattern B (docs/allocation.md#biased-tables).
@@ -146,6 +162,9 @@ void AddThrusters(const ThrusterArrays& a, Layout* layout) {
     th.idle_thrust = a.idle[i];
     th.weight = a.weight[i];
     th.swing_weight = a.swing_weight[i];
+    th.type = static_cast<ThrusterType>(a.type[i]);
+    th.max_reverse_thrust = a.reverse[i];
+    th.reverse_efficiency = a.efficiency[i];
     layout->thrusters.push_back(th);
   }
 }
@@ -183,11 +202,13 @@ hsize_t ReadLayout(const FileReader& r, bool v2, Table* t) {
 // A~, P, V2, G and h; the polygon rows follow from the layout, and the stored G and h must have as
 // many (version 1 had no limits: h = 0).
 void ReadAllocation(const FileReader& r, bool v2, hsize_t n, Table* t) {
+  // m = 2n - 3 - tunnels (a tunnel's T~y is not a variable; docs/allocation.md#thruster-types).
+  const hsize_t m = static_cast<hsize_t>(t->layout.null_dim());
   const AllocationModel shape(t->layout, RowMatrix::Zero(2 * static_cast<Eigen::Index>(n), 3),
-                              RowMatrix::Zero(2 * static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(2 * n - 3)));
+                              RowMatrix::Zero(2 * static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(m)));
   for (hsize_t i = 0; i < n; ++i) t->chords.push_back(shape.chords(static_cast<int>(i)));
-  const hsize_t m = 2 * n - 3;
-  const std::string two_n = "2n = " + std::to_string(2 * n) + ", 2n-3 = " + std::to_string(m);
+  const std::string two_n = "2n = " + std::to_string(2 * n) + ", " +
+                            (m == 2 * n - 3 ? "2n-3" : "2n-3-tunnels") + " = " + std::to_string(m);
   t->A = ToMatrix(r.Doubles("/allocation/A", {3, 2 * n}, two_n), 3, 2 * n);
   t->P = ToMatrix(r.Doubles("/allocation/P", {2 * n, 3}, two_n), 2 * n, 3);
   t->V2 = ToMatrix(r.Doubles("/allocation/V2", {2 * n, m}, two_n), 2 * n, m);

@@ -196,6 +196,19 @@ void WriteLayoutGroup(const Table& t, Writer& w) {
   // unweighted table has the bytes it always had.
   if (t.layout.weighted()) w.Doubles("/layout/weight", {n}, t.weight.data(), nullptr);
   if (t.layout.swing_weighted()) w.Doubles("/layout/swing_weight", {n}, t.swing_weight.data(), nullptr);
+  // Thruster types (docs/allocation.md#thruster-types): only when some thruster is not an azimuth.
+  if (t.layout.typed()) {
+    std::vector<std::int8_t> type;
+    std::vector<double> reverse, efficiency;
+    for (const Thruster& th : t.layout.thrusters) {
+      type.push_back(static_cast<std::int8_t>(th.type));
+      reverse.push_back(th.max_reverse_thrust);
+      efficiency.push_back(th.reverse_efficiency);
+    }
+    w.Dataset("/layout/type", H5T_STD_I8LE, H5T_NATIVE_INT8, {n}, type.data(), nullptr);
+    w.Doubles("/layout/max_reverse_thrust", {n}, reverse.data(), "N");
+    w.Doubles("/layout/reverse_efficiency", {n}, efficiency.data(), nullptr);
+  }
 }
 
 void WriteObjectiveGroup(const Table& t, Writer& w) {

@@ -41,6 +41,7 @@ AccuracyReport EvaluateAccuracy(const Table& table, const AccuracyOptions& optio
   rep.samples = options.samples;
   rep.seed = options.seed;
   rep.limited = table.layout.limited();
+  rep.tunnels = table.layout.tunnels();
   AllocationModel model(table.layout, table.P, table.V2);
   // The reference is the exact optimum of the table's own objective: sum w |T~ - b B|^2 with the
   // weights and, for a biased table, the runtime's default level b (the layout's). The power
@@ -85,10 +86,14 @@ AccuracyReport EvaluateAccuracy(const Table& table, const AccuracyOptions& optio
     for (int i = 0; i < n; ++i) {
       t(2 * i) = cmd[i].tx;
       t(2 * i + 1) = cmd[i].ty;
-      if (rep.limited && table.layout.thrusters[static_cast<size_t>(i)].limited()) {
-        const double limit = table.max_thrust[static_cast<size_t>(i)];
-        rep.max_thrust_excess = std::max(rep.max_thrust_excess, (cmd[i].thrust - limit) / limit);
+      const Thruster& th = table.layout.thrusters[static_cast<size_t>(i)];
+      if (rep.limited && th.limited()) {
+        // A tunnel's thrust is signed: its reverse rating bounds it below.
+        const bool reverse = th.tunnel() && cmd[i].thrust < 0.0;
+        const double limit = reverse ? th.max_reverse_thrust : table.max_thrust[static_cast<size_t>(i)];
+        rep.max_thrust_excess = std::max(rep.max_thrust_excess, (std::fabs(cmd[i].thrust) - limit) / limit);
       }
+      if (th.tunnel()) rep.max_tunnel_across = std::max(rep.max_tunnel_across, std::fabs(cmd[i].ty));
     }
     const Eigen::Vector3d tv(tau[0], tau[1], tau[2]);
     const double norm = scales.Norm(tv);
@@ -180,6 +185,7 @@ std::string AccuracyReport::ToJson() const {
   j["suboptimality"] = {{"mean", suboptimality_mean}, {"p99", suboptimality_p99}, {"max", suboptimality_max}};
   j["max_relative_force_error"] = max_force_error;
   j["max_sector_violation_rad"] = max_sector_violation;
+  if (tunnels > 0) j["max_tunnel_across"] = max_tunnel_across;
   j["max_halfplane_violation"] = max_halfplane_violation;
   j["infeasible_samples"] = infeasible;
   j["max_produced_report_error"] = produced_report_error;
@@ -212,6 +218,9 @@ std::string AccuracyReport::ToText() const {
     << suboptimality_max << "   ((J_lut - J_opt) / J_opt, J = " << objective_text << ")\n";
   s << "  force error      max " << max_force_error << "   (|A T - tau|_F / |tau|_F, in units of the axes' scales)\n";
   s << "  sector           max |theta| - theta_bar = " << max_sector_violation << " rad   (negative: always inside)\n";
+  if (tunnels > 0) {
+    s << "  tunnels          max |T~y| = " << max_tunnel_across << (max_tunnel_across == 0.0 ? "   (exactly 0)\n" : "   (NOT 0)\n");
+  }
   s << "  half-planes      max (G T - h)_i / T_scale = " << max_halfplane_violation << "\n";
   if (infeasible > 0) s << "  infeasible       " << infeasible << " samples touched infeasible nodes\n";
   if (!by_magnitude.empty()) {

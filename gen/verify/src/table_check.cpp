@@ -145,6 +145,33 @@ double RowRelative(const Eigen::MatrixXd& delta, const Eigen::MatrixXd& referenc
 }
 }  // namespace
 
+namespace {
+// Tunnels (docs/allocation.md#thruster-types): T~y is exactly 0 in P, V2 and at every stored node,
+// and T~x lies in [-max_reverse_thrust, max_thrust] (relative to the rating on that side).
+void AddTunnelItems(const Table& t, CheckReport* rep) {
+  const int w = 2 * t.thrusters();
+  double across = 0.0;
+  double excess = -INFINITY;
+  int tunnels = 0;
+  for (int i = 0; i < t.thrusters(); ++i) {
+    const Thruster& th = t.layout.thrusters[static_cast<size_t>(i)];
+    if (!th.tunnel()) continue;
+    ++tunnels;
+    across = std::max({across, t.P.row(2 * i + 1).cwiseAbs().maxCoeff(), t.V2.row(2 * i + 1).cwiseAbs().maxCoeff()});
+    for (long k = 0; k < t.nodes(); ++k) {
+      const double tx = t.T[static_cast<size_t>(k * w + 2 * i)];
+      across = std::max(across, std::fabs(t.T[static_cast<size_t>(k * w + 2 * i + 1)]));
+      excess = std::max(excess, tx >= 0.0 ? (tx - th.max_thrust) / th.max_thrust
+                                          : (-tx - th.max_reverse_thrust) / th.max_reverse_thrust);
+    }
+  }
+  rep->items.push_back(Item("tunnels: T~y exactly 0 in P, V2 and every stored node (max |T~y|)", across, 0.0,
+                            std::to_string(tunnels) + " tunnels"));
+  rep->items.push_back(Item("tunnels: stored T~x within [-max_reverse_thrust, max_thrust] (relative excess)", excess,
+                            qp::Tolerance::kPrimal));
+}
+}  // namespace
+
 CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
   CheckReport rep;
   const AllocationModel fresh(t.layout);  // A~, P = pinv(A~), G, h recomputed from the stored layout
@@ -204,7 +231,8 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
     const Eigen::Map<const Eigen::VectorXd> thrust(t.T.data() + k * w, w);
     worst_force = std::max(worst_force, scales.Force(t.A * thrust - target));
     for (int i = 0; i < t.thrusters(); ++i) {
-      if (!t.layout.thrusters[static_cast<size_t>(i)].limited()) continue;
+      const Thruster& th = t.layout.thrusters[static_cast<size_t>(i)];
+      if (!th.limited() || th.tunnel()) continue;  // a tunnel's two ratings: AddTunnelItems
       const double limit = t.max_thrust[static_cast<size_t>(i)];
       worst_excess = std::max(worst_excess, (thrust.segment<2>(2 * i).norm() - limit) / limit);
     }
@@ -277,8 +305,9 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
                        worst_stationarity, power_objective ? power::Tolerance::kStationarity : qp::Tolerance::kStationarity);
   kkt.pass = kkt.pass && failed == 0;
   rep.items.push_back(kkt);
+  if (t.layout.tunnels() > 0) AddTunnelItems(t, &rep);
   if (t.layout.limited()) {
-    rep.items.push_back(Item("no stored thrust above max_thrust ((|T~_i| - T_max) / T_max)", worst_excess,
+    rep.items.push_back(Item("no stored thrust above max_thrust ((|T~_i| - T_max) / T_max)", std::max(worst_excess, -1.0),
                              qp::Tolerance::kPrimal));
     CheckItem maximal = Item("saturated nodes: target = policy, factor + 1e-9 proved unattainable",
                              static_cast<double>(not_maximal), 0.0, std::to_string(saturated) + " saturated nodes");

@@ -59,10 +59,11 @@ constexpr const char* ToString(AllocStatus s) noexcept {
 struct ThrusterCommand {
   double tx = 0.0;       ///< mounting-frame force component along the mount direction, N
   double ty = 0.0;       ///< mounting-frame force component across it, N
-  double thrust = 0.0;   ///< T = |T~|, N
-  double theta = 0.0;    ///< swing angle relative to the mount, rad, in [-theta_bar, theta_bar] (lut)
+  double thrust = 0.0;   ///< T = |T~|, N; a tunnel's is T~x with its sign (negative: reverse)
+  double theta = 0.0;    ///< swing angle relative to the mount, rad, in [-theta_bar, theta_bar] (lut); 0 for a tunnel
   double azimuth = 0.0;  ///< absolute direction delta_0 + theta wrapped to (-pi, pi], rad
-  double speed = 0.0;    ///< shaft speed n = sqrt(T / k), rev/s (k's unit decides)
+  double speed = 0.0;    ///< shaft speed n = sqrt(T / k), rev/s (k's unit decides); a tunnel's is signed,
+                         ///< with T = k e n|n| in reverse (e its reverse_efficiency)
   bool held = false;     ///< true when the angle was held (idle thruster or invalid input)
   bool idle = false;     ///< true when the thrust was below idle_thrust and commanded 0
 };
@@ -168,7 +169,7 @@ class Allocator {
   constexpr double last_angle(int i) const noexcept { return last_angle_[i]; }
   /// Sets the held angles, e.g. to the measured ones at start-up. `angles` has thrusters() entries.
   void SetAngles(const double* angles) noexcept {
-    for (int i = 0; i < thrusters(); ++i) last_angle_[i] = angles[i];
+    for (int i = 0; i < thrusters(); ++i) last_angle_[i] = view_.tunnel(i) ? 0.0 : angles[i];
   }
 
   /// Table allocation: fills commands[0 .. thrusters()-1]. tau = {X, Y, N}. If `produced` is not
@@ -595,8 +596,24 @@ class Allocator {
       cmd.theta = last_angle_[i];
       cmd.azimuth = WrapPi(d.mount_angle[i] + cmd.theta);
       cmd.speed = std::sqrt(thrust[i] / d.thrust_coefficient[i]);
+      if (view_.has_tunnel() && view_.tunnel(i)) TunnelCommand(d, i, &cmd);
     }
     return zeroed;
+  }
+
+  // A tunnel (docs/allocation.md#thruster-command): its axis is the mount, so the angle is the
+  // mount's, never a swing; the thrust is T~x with its sign (T~y is exactly 0 in a tunnel table),
+  // and the shaft speed follows the sign, with reverse thrust k e n|n| (e = reverse_efficiency).
+  void TunnelCommand(const TableData& d, int i, ThrusterCommand* cmd) noexcept {
+    const double tx = cmd->tx;
+    const double k = tx < 0.0 ? d.thrust_coefficient[i] * d.reverse_efficiency[i] : d.thrust_coefficient[i];
+    last_angle_[i] = 0.0;
+    cmd->ty = 0.0;  // +-0 in the blend of exact zeros: +0
+    cmd->theta = 0.0;
+    cmd->azimuth = d.mount_angle[i];
+    cmd->thrust = tx;
+    const double n = std::sqrt(std::fabs(tx) / k);
+    cmd->speed = tx < 0.0 ? -n : n;
   }
 
   static constexpr double kPi = 3.14159265358979323846;

@@ -73,6 +73,15 @@ typedef struct thrustlut_table {
    * with `shells` the levels kappa of (|tau| : b), 0 .. 1 .. 2. Other kinds: not used (set 0). */
   double bias_reference;     /* b_ref > 0, force units */
   double bias_level;         /* >= 0, the level an allocator starts with (thrustlut_set_bias) */
+  /* Thruster types: [n] 0 azimuth, 1 tunnel, 2 azimuth-360, or NULL (every thruster an azimuth;
+   * then both arrays below NULL and every length 0). Tunnels: the largest reverse thrust (> 0) and
+   * the reverse efficiency (> 0: reverse thrust is k e n|n|); other types 0 and 1. */
+  const signed char* type;
+  size_t type_length;
+  const double* max_reverse_thrust;
+  size_t max_reverse_thrust_length;
+  const double* reverse_efficiency;
+  size_t reverse_efficiency_length;
 } thrustlut_table;
 
 typedef enum thrustlut_status {
@@ -86,10 +95,10 @@ typedef enum thrustlut_status {
 
 typedef struct thrustlut_command {
   double tx, ty;  /* mounting-frame force */
-  double thrust;  /* |T~| */
-  double theta;   /* swing angle relative to the mount, rad */
+  double thrust;  /* |T~|; a tunnel's is T~x with its sign (negative: reverse) */
+  double theta;   /* swing angle relative to the mount, rad (0 for a tunnel) */
   double azimuth; /* absolute direction, rad, (-pi, pi] */
-  double speed;   /* shaft speed sqrt(T/k) */
+  double speed;   /* shaft speed sqrt(T/k); a tunnel's is signed (reverse: T = k e n|n|) */
   int held;       /* 1 when the angle was held (idle thruster or invalid input) */
   int idle;       /* 1 when the thrust was below idle_thrust and commanded 0 */
 } thrustlut_command;

@@ -20,7 +20,8 @@
 //   P        [2n][3]                            (pseudoinverse of A~, for AllocatePinv)
 //   per thruster [n]: mount_angle (rad), max_swing (rad), thrust_coefficient (T = k n|n|),
 //                     max_thrust (force units, +inf = unlimited; nullptr: all unlimited),
-//                     idle_thrust (force units; nullptr: all 0)
+//                     idle_thrust (force units; nullptr: all 0), type (nullptr: all azimuth) with
+//                     max_reverse_thrust and reverse_efficiency (tunnels)
 //
 // Standard library only, C++17, no heap, no exceptions, no I/O, no globals.
 #pragma once
@@ -109,6 +110,16 @@ struct TableData {
   // exactly 0 < ... < 1 < ... < exactly 2.
   double bias_reference = 0.0;  ///< b_ref > 0, force units: nodes at kappa <= 1 have b = b_ref
   double bias_level = 0.0;      ///< >= 0, force units: the run-time level an Allocator starts with
+  // Thruster types (docs/allocation.md#thruster-types), last so that a table without them keeps
+  // its initialiser.
+  /// [n] thruster types (docs/formats.md): 0 azimuth, 1 tunnel (fixed axis, signed thrust, T~y = 0),
+  /// 2 azimuth-360; nullptr: every thruster an azimuth. With it, the two arrays below are required.
+  const std::int8_t* type = nullptr;
+  std::size_t type_length = 0;
+  const double* max_reverse_thrust = nullptr;  ///< [n] tunnels: largest reverse thrust > 0; others 0
+  std::size_t max_reverse_thrust_length = 0;
+  const double* reverse_efficiency = nullptr;  ///< [n] tunnels: reverse thrust per n|n| relative to forward, > 0
+  std::size_t reverse_efficiency_length = 0;
 };
 
 /// Why a TableData cannot be used.
@@ -120,7 +131,7 @@ enum class TableError : std::uint8_t {
   kAxisNotIncreasing,  ///< axis values not finite and strictly increasing, or max - min not finite
   kAxisExcludesZero,   ///< the grid box does not contain tau = 0 inside (min < 0 < max)
   kNotFinite,          ///< NaN or infinity in c, P, V2 or thruster data
-  kMaxSwing,           ///< max swing outside (0, pi/2]
+  kMaxSwing,           ///< max swing outside (0, pi/2] (azimuth), not 0 (tunnel) or not pi (azimuth-360)
   kThrustCoefficient,  ///< thrust coefficient not > 0
   kStatusCode,         ///< a node status code is unknown
   kMaxThrust,          ///< max thrust not > 0 (or NaN)
@@ -136,6 +147,8 @@ enum class TableError : std::uint8_t {
   kBiasLevels,         ///< bias shells: levels not exactly 0, ..., 1, ..., 2 strictly increasing
   kBiasReference,      ///< bias shells: reference or default level not finite, or not > 0 / >= 0
   kBiasLimited,        ///< bias shells: a thruster has a finite max_thrust
+  kThrusterType,       ///< unknown thruster type code, or a tunnel without a finite max_thrust
+  kReverseThrust,      ///< a tunnel's reverse thrust or efficiency not finite and > 0 (others: 0 and 1)
 };
 
 /// Human-readable rule for a TableError. Never throws, does not allocate.
@@ -148,7 +161,7 @@ constexpr const char* ToString(TableError e) noexcept {
     case TableError::kAxisNotIncreasing: return "axis must be finite and strictly increasing, with a finite span max - min";
     case TableError::kAxisExcludesZero: return "axis range must contain 0 inside (min < 0 < max)";
     case TableError::kNotFinite: return "value is not finite";
-    case TableError::kMaxSwing: return "max swing must be in (0, pi/2]";
+    case TableError::kMaxSwing: return "max swing must be in (0, pi/2] (an azimuth), 0 (a tunnel) or pi (an azimuth-360)";
     case TableError::kThrustCoefficient: return "thrust coefficient must be > 0";
     case TableError::kStatusCode: return "unknown node status code";
     case TableError::kMaxThrust: return "max thrust must be > 0 (+inf for unlimited)";
@@ -164,6 +177,8 @@ constexpr const char* ToString(TableError e) noexcept {
     case TableError::kBiasLevels: return "bias shells: levels must run strictly increasing from exactly 0 through 1 to 2";
     case TableError::kBiasReference: return "bias shells: reference level must be finite and > 0, default level >= 0";
     case TableError::kBiasLimited: return "bias shells: no thruster may have a finite max_thrust";
+    case TableError::kThrusterType: return "thruster type must be 0 (azimuth), 1 (tunnel, with a finite max thrust) or 2 (azimuth-360)";
+    case TableError::kReverseThrust: return "a tunnel's reverse thrust and efficiency must be finite and > 0 (0 and 1 for other types)";
   }
   return "unknown error";
 }
@@ -237,6 +252,8 @@ class TableView {
     }
     view.limited_ = false;
     view.has_idle_ = false;
+    view.has_tunnel_ = false;
+    for (int i = 0; data.type != nullptr && i < data.thrusters; ++i) view.has_tunnel_ = view.has_tunnel_ || data.type[i] == 1;
     for (int i = 0; i < data.thrusters; ++i) {
       view.limited_ = view.limited_ || (data.max_thrust != nullptr && data.max_thrust[i] < kInfinity);
       view.has_idle_ = view.has_idle_ || (data.idle_thrust != nullptr && data.idle_thrust[i] > 0.0);
@@ -301,6 +318,11 @@ class TableView {
     if (d.thrust_coefficient_length != n) return fail(TableError::kBufferSize, "layout/thrust_coefficient");
     if (d.max_thrust_length != (d.max_thrust == nullptr ? 0 : n)) return fail(TableError::kBufferSize, "layout/max_thrust");
     if (d.idle_thrust_length != (d.idle_thrust == nullptr ? 0 : n)) return fail(TableError::kBufferSize, "layout/idle_thrust");
+    if (d.type != nullptr && d.max_reverse_thrust == nullptr) return fail(TableError::kNullPointer, "layout/max_reverse_thrust");
+    if (d.type != nullptr && d.reverse_efficiency == nullptr) return fail(TableError::kNullPointer, "layout/reverse_efficiency");
+    if (d.type_length != (d.type == nullptr ? 0 : n)) return fail(TableError::kBufferSize, "layout/type");
+    if (d.max_reverse_thrust_length != (d.type == nullptr ? 0 : n)) return fail(TableError::kBufferSize, "layout/max_reverse_thrust");
+    if (d.reverse_efficiency_length != (d.type == nullptr ? 0 : n)) return fail(TableError::kBufferSize, "layout/reverse_efficiency");
 
     // Every length is now known to match: the elements can be read.
     if (shell_kind) {
@@ -349,7 +371,20 @@ class TableView {
     if (const long k = FirstNonFinite(d.mount_angle, d.thrusters); k >= 0) return fail(TableError::kNotFinite, "layout/mount_angle", k);
     constexpr double kHalfPi = 1.57079632679489661923;
     for (int i = 0; i < d.thrusters; ++i) {
-      if (!(d.max_swing[i] > 0.0 && d.max_swing[i] <= kHalfPi)) return fail(TableError::kMaxSwing, "layout/max_swing", i);
+      const std::int8_t type = d.type != nullptr ? d.type[i] : 0;
+      if (type < 0 || type > 2) return fail(TableError::kThrusterType, "layout/type", i);
+      const bool swing_ok = type == 0 ? d.max_swing[i] > 0.0 && d.max_swing[i] <= kHalfPi
+                                      : d.max_swing[i] == (type == 1 ? 0.0 : 2.0 * kHalfPi);
+      if (!swing_ok) return fail(TableError::kMaxSwing, "layout/max_swing", i);
+      if (type == 1 && !(d.max_thrust != nullptr && d.max_thrust[i] > 0.0 && d.max_thrust[i] < kInfinity)) {
+        return fail(TableError::kThrusterType, "layout/max_thrust", i);
+      }
+      if (d.type != nullptr) {
+        const double rev = d.max_reverse_thrust[i];
+        const double eff = d.reverse_efficiency[i];
+        const bool rev_ok = type == 1 ? rev > 0.0 && rev < kInfinity && eff > 0.0 && eff < kInfinity : rev == 0.0 && eff == 1.0;
+        if (!rev_ok) return fail(TableError::kReverseThrust, "layout/max_reverse_thrust", i);
+      }
       if (!(d.thrust_coefficient[i] > 0.0 && std::isfinite(d.thrust_coefficient[i]))) {
         return fail(TableError::kThrustCoefficient, "layout/thrust_coefficient", i);
       }
@@ -409,6 +444,10 @@ class TableView {
   /// True when some thruster has a finite max_thrust: tau outside the box is saturated by the
   /// table's policy instead of scaled.
   constexpr bool limited() const noexcept { return limited_; }
+  /// True when some thruster is a tunnel (its command is converted differently).
+  constexpr bool has_tunnel() const noexcept { return has_tunnel_; }
+  /// Thruster i is a tunnel: fixed axis along its mount, signed thrust, T~y = 0.
+  constexpr bool tunnel(int i) const noexcept { return data_.type != nullptr && data_.type[i] == 1; }
   /// True when some thruster has an idle_thrust deadband.
   constexpr bool has_idle() const noexcept { return has_idle_; }
   constexpr Saturation saturation() const noexcept { return static_cast<Saturation>(data_.saturation); }
@@ -541,6 +580,7 @@ class TableView {
   bool has_nonoptimal_ = false;
   bool limited_ = false;
   bool has_idle_ = false;
+  bool has_tunnel_ = false;
   bool zero_at_origin_ = false;
 };
 

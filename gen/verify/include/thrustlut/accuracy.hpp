@@ -38,6 +38,8 @@ struct AccuracyReport {
   double suboptimality_max = 0.0;
   double max_force_error = 0.0;      ///< max |A T_lut - tau|_F / |tau|_F (Scales::Norm: per-axis scaled)
   double max_sector_violation = 0.0;     ///< max over thrusters of |theta_cmd| - theta_bar, rad
+  int tunnels = 0;                       ///< tunnel thrusters in the layout
+  double max_tunnel_across = 0.0;        ///< max over samples and tunnels of |T~y| (must be exactly 0)
   double max_halfplane_violation = 0.0;  ///< max (G T~_lut - h)_i / Scales::thrust: the raw force's feasibility
   long infeasible = 0;               ///< samples whose cell touched an infeasible node
   // Layouts with thrust limits:
