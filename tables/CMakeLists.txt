@@ -17,3 +17,7 @@ thrustlut_add_table(quad_azimuth_limited_shells LAYOUT layouts/quad-azimuth-limi
 # level set at run time) and the limited paper fixture at a fixed level.
 thrustlut_add_table(kajiwara2009_biased LAYOUT layouts/kajiwara2009-biased.yaml)
 thrustlut_add_table(kajiwara2009_limited_biased LAYOUT layouts/kajiwara2009-limited-biased.yaml)
+# Thruster types (issue 20, convex stage): Fossen's MSS offshore supply vessel as published (bow
+# tunnels, +-60 deg stern azimuths) and with 360-degree stern azimuths; kN and metres.
+thrustlut_add_table(mss_osv LAYOUT layouts/mss-osv.yaml)
+thrustlut_add_table(mss_osv_360 LAYOUT layouts/mss-osv-360.yaml)

@@ -40,6 +40,15 @@ target_compile_definitions(biased_test PRIVATE
   KAJIWARA_BIASED_H5="$<TARGET_PROPERTY:kajiwara2009_biased,THRUSTLUT_TABLE_H5>"
   KAJIWARA_LIMITED_BIASED_H5="$<TARGET_PROPERTY:kajiwara2009_limited_biased,THRUSTLUT_TABLE_H5>")
 
+# Thruster types, the convex stage of issue 20: tunnels and 360-degree azimuths on the MSS OSV.
+thrustlut_add_gtest(types_test SOURCES types_test.cpp
+                    LIBS thrustlut_runtime thrustlut_runtime_c thrustlut_table_io thrustlut_verify thrustlut_solve
+                         mss_osv mss_osv_360)
+target_compile_definitions(types_test PRIVATE
+  THRUSTLUT_LAYOUTS="${PROJECT_SOURCE_DIR}/tables/layouts"
+  MSS_OSV_H5="$<TARGET_PROPERTY:mss_osv,THRUSTLUT_TABLE_H5>"
+  MSS_OSV_360_H5="$<TARGET_PROPERTY:mss_osv_360,THRUSTLUT_TABLE_H5>")
+
 # Crash safety of `generate` (issue 11 §4): SIGKILL and SIGINT at the test points of
 # THRUSTLUT_TEST_STOP_AT, concurrent runs, stale temporaries, a file size limit (RLIMIT_FSIZE).
 add_test(NAME GenCrashSafety

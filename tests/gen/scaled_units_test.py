@@ -7,7 +7,7 @@ the three on a small grid and runs `thrustlut check` and `check --accuracy --jso
   small: positions x 1, forces x 1e-3 (a layout in MN instead of kN);
   large: positions x 100, forces x 1e5 (moments therefore x 1e7).
 
-A force scales x, y, max_thrust, idle_thrust, thrust_coefficient (T = k n^2 with n unchanged), the
+A force scales x, y, max_thrust, max_reverse_thrust, idle_thrust, thrust_coefficient (T = k n^2 with n unchanged), the
 objective's bias level and the grid's X and Y; N scales with force x length. Angles, weights,
 patterns (normalised when used) and point counts do not change.
 
@@ -47,7 +47,7 @@ def scaled_layout(doc, length, force):
     for t in doc["thrusters"]:
         t["x"] = t.get("x", 0.0) * length
         t["y"] = t.get("y", 0.0) * length
-        for key in ("max_thrust", "idle_thrust", "thrust_coefficient"):
+        for key in ("max_thrust", "idle_thrust", "thrust_coefficient", "max_reverse_thrust"):
             if key in t:
                 t[key] = t[key] * force
     grid = doc.setdefault("grid", {})
