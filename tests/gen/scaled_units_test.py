@@ -149,7 +149,9 @@ def main():
             if c.returncode != 0 or any(p == "FAIL" for p, _ in v):
                 bad = [line.strip() for line in c.stdout.splitlines() if line.strip().startswith("FAIL")]
                 failures.append(f"{name} ({label}): check exited {c.returncode}: {'; '.join(bad) or c.stdout[-300:]}")
-            a = run([exe, "check", table, "--accuracy", "--json", "--samples", str(SAMPLES)])
+            # stdout only: a layout's warnings (stderr; mss-osv's lopsided box, say) are not JSON.
+            a = subprocess.run([exe, "check", table, "--accuracy", "--json", "--samples", str(SAMPLES)],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
             try:
                 acc = json.loads(a.stdout)
             except json.JSONDecodeError:
