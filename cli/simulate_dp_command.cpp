@@ -216,6 +216,13 @@ void RunDpCli(const DpCli& o) {
   }
   const bool case5 = std::find(cases.begin(), cases.end(), 5) != cases.end();
   const std::unique_ptr<Source> src = ResolveTable(o, case5);
+  if (src->plant.layout.typed()) {
+    // The DP plant models every unit as an azimuth (shaft and swing dynamics); tunnels (signed
+    // thrust, reverse efficiency) and 360-degree units have no plant model yet.
+    throw InputError(src->description + ": layout '" + src->plant.layout.name +
+                     "' has thrusters of type tunnel or azimuth-360, which simulate dp does not model yet "
+                     "(use thrustlut allocate for their commands)");
+  }
   if (!std::isnan(o.bias) || !std::isnan(o.bias_fade)) {
     AllocatorOptions lut;
     if (!std::isnan(o.bias)) lut.bias = o.bias;
