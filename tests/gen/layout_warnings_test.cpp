@@ -63,6 +63,15 @@ TEST(GenLayoutWarnings, CommittedLayoutsHaveNone) {
     if (name.size() < 5 || name.substr(name.size() - 5) != ".yaml") continue;
     ++layouts;
     const std::vector<LayoutWarning> w = FindLayoutWarnings(LoadLayout(dir + "/" + name));
+    if (name == "mss-osv.yaml") {
+      // The MSS OSV as published: its stern azimuths push forward only (+-60 deg, thrust >= 0) and
+      // the tunnels push sideways, so its attainable X is [~0, 1075] kN. The lopsided-box warning
+      // is true of it, and the only one expected.
+      ASSERT_EQ(w.size(), 1u) << (w.empty() ? "" : w.front().Text());
+      EXPECT_EQ(w[0].kind, LayoutWarningKind::kLopsidedBox) << w[0].Text();
+      EXPECT_EQ(w[0].field, "attainable X") << w[0].Text();
+      continue;
+    }
     EXPECT_TRUE(w.empty()) << name << ": " << (w.empty() ? "" : w.front().Text());
   }
   closedir(d);
