@@ -585,6 +585,7 @@ long CollectSlices(const Table& t, int jobs, const BuildOptions& options, const 
 std::string ThinnestSectorHint(const Layout& layout) {
   const Thruster* thinnest = nullptr;
   for (const Thruster& th : layout.thrusters) {
+    if (th.type != ThrusterType::kAzimuth) continue;  // a tunnel has no sector, a 360 unit a full turn
     if (thinnest == nullptr || th.max_swing < thinnest->max_swing) thinnest = &th;
   }
   if (thinnest == nullptr) return "";
