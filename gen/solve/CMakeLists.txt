@@ -1,6 +1,6 @@
 # thrustlut::solve — exact active-set QP, Ipopt / NLopt node solvers, polish, table building.
 add_library(thrustlut_solve STATIC src/qp.cpp src/objective.cpp src/power.cpp src/node_solver.cpp
-            src/table_builder.cpp)
+            src/table_builder.cpp src/capacity.cpp)
 add_library(thrustlut::solve ALIAS thrustlut_solve)
 target_include_directories(thrustlut_solve PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(thrustlut_solve

@@ -58,7 +58,7 @@ thrustlut::TableData ToData(const thrustlut_table& t) noexcept {
   d.idle_thrust_length = t.idle_thrust_length;
   // An out-of-range code must fail validation, not wrap into a valid one.
   d.saturation = (t.saturation == 0 || t.saturation == 1) ? static_cast<std::int8_t>(t.saturation) : std::int8_t{-1};
-  d.grid_kind = (t.grid_kind >= 0 && t.grid_kind <= 2) ? static_cast<std::int8_t>(t.grid_kind) : std::int8_t{-1};
+  d.grid_kind = (t.grid_kind >= 0 && t.grid_kind <= 3) ? static_cast<std::int8_t>(t.grid_kind) : std::int8_t{-1};
   d.bias_reference = t.bias_reference;
   d.bias_level = t.bias_level;
   d.face_points = t.face_points;
@@ -69,6 +69,8 @@ thrustlut::TableData ToData(const thrustlut_table& t) noexcept {
   d.shells_length = t.shells_length;
   d.scale = t.scale;
   d.scale_length = t.scale_length;
+  d.capacity = t.capacity;
+  d.capacity_length = t.capacity_length;
   return d;
 }
 

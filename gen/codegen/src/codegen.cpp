@@ -127,6 +127,12 @@ std::string GenerateCppHeader(const Table& t) {
     Array(s, "inline constexpr double kShells[kShellCount]", t.shells.data(), t.shells.size(), 4, hex);
     Array(s, "inline constexpr double kScale[3]", t.scale_axes, 3, 3, hex);
   }
+  if (t.is_capacity_shells()) {
+    s << "// Capacity shells (grid kind 3): the levels above are fractions rho of each direction's capacity;\n"
+         "// the capacity c > 0 (cube norm) of every face node [6][M][M].\n";
+    Array(s, "inline constexpr double kCapacity[6 * kFacePoints * kFacePoints]", t.capacity.data(), t.capacity.size(),
+          4, hex);
+  }
   if (t.is_bias_shells()) {
     s << "// Bias shells: the levels above are kappa of (|tau| : b); reference and default bias level (N).\n";
     s << "inline constexpr double kBiasReference = " << Hex(t.bias_reference) << ";\n";
@@ -145,9 +151,10 @@ std::string GenerateCppHeader(const Table& t) {
   }
   s << "    static_cast<std::int8_t>(kSaturation)";
   if (t.is_shells()) {
-    s << ",\n    " << (t.is_bias_shells() ? 2 : 1) << ", kFacePoints, " << with_length("kFaceAxis") << ", kShellCount, "
+    s << ",\n    " << (t.is_bias_shells() ? 2 : (t.is_capacity_shells() ? 3 : 1)) << ", kFacePoints, " << with_length("kFaceAxis") << ", kShellCount, "
       << with_length("kShells") << ", " << with_length("kScale");
     if (t.is_bias_shells()) s << ", kBiasReference, kBiasLevel";
+    if (t.is_capacity_shells()) s << ", 0.0, 0.0, " << with_length("kCapacity");
   }
   s << "};\n\n";
   s << "}  // namespace thrustlut::tables::" << ns << "\n";
@@ -203,6 +210,10 @@ std::string GenerateCHeader(const Table& t) {
           t.shells.size(), 4, hex);
     Array(s, "static const double " + p + "scale[3]", t.scale_axes, 3, 3, hex);
   }
+  if (t.is_capacity_shells()) {
+    Array(s, "static const double " + p + "capacity[" + std::to_string(t.capacity.size()) + "]", t.capacity.data(),
+          t.capacity.size(), 4, hex);
+  }
   s << "\nstatic inline thrustlut_table " << p << "table(void) {\n"
     << "  thrustlut_table t;\n"
     << "  t.thrusters = " << t.thrusters() << ";\n"
@@ -210,7 +221,7 @@ std::string GenerateCHeader(const Table& t) {
     << "  t.size_y = " << t.axis_y.size() << ";\n"
     << "  t.size_n = " << t.axis_n.size() << ";\n"
     << "  t.saturation = " << static_cast<int>(t.layout.saturation) << ";\n"
-    << "  t.grid_kind = " << (t.is_bias_shells() ? 2 : (t.is_shells() ? 1 : 0)) << ";\n"
+    << "  t.grid_kind = " << (t.is_bias_shells() ? 2 : (t.is_capacity_shells() ? 3 : (t.is_shells() ? 1 : 0))) << ";\n"
     << "  t.face_points = " << t.face_axis.size() << ";\n"
     << "  t.shell_count = " << t.shells.size() << ";\n";
   // Each array's length in elements, computed by the compiler from the array itself.
@@ -225,6 +236,11 @@ std::string GenerateCHeader(const Table& t) {
   }
   s << "  t.bias_reference = " << Hex(t.bias_reference) << ";\n"
     << "  t.bias_level = " << Hex(t.is_bias_shells() ? t.layout.objective.bias : 0.0) << ";\n";
+  if (t.is_capacity_shells()) {
+    assign("capacity");
+  } else {
+    s << "  t.capacity = 0;\n  t.capacity_length = 0;\n";
+  }
   for (const char* f : {"axis_x", "axis_y", "axis_n", "T", "status", "A", "P", "mount_angle", "max_swing",
                         "thrust_coefficient", "max_thrust", "idle_thrust"}) {
     assign(f);
@@ -244,7 +260,10 @@ std::uint64_t EstimateHeaderBytes(const Table& header) {
   const std::uint64_t per_node = 2 * n * 26 + 4 + 5;  // T, the status ("2, "), indent and newline
   const std::uint64_t axes = static_cast<std::uint64_t>(header.axis_x.size() + header.axis_y.size() +
                                                         header.axis_n.size() + header.face_axis.size() +
-                                                        header.shells.size());
+                                                        header.shells.size() +
+                                                        (header.is_capacity_shells() ? 6 * header.face_axis.size() *
+                                                                                           header.face_axis.size()
+                                                                                     : 0));
   const std::uint64_t fixed = 8192 + 26 * (8 * n * n + 40 * n + axes);  // A, P, V2, G, per-thruster, axes
   return nodes * per_node + fixed;
 }

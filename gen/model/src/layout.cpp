@@ -122,6 +122,7 @@ struct Lines {
   int polygon_chords = 0;
   int objective = 0;        // the objective key
   int grid_kind = 0;        // grid.kind
+  int grid_radial = 0;      // grid.radial
   int objective_bias = 0;   // objective.bias
   std::string objective_bias_text;
   int grid_axis[3] = {};                   // line of each axis mapping
@@ -249,6 +250,25 @@ void ValidateBiasedObjective(const Layout& layout, const Lines& lines, const std
           "must be box for objective biased with thrust limits (the table holds the layout's bias level)");
 }
 
+// grid.radial capacity-fraction: the levels are fractions of each direction's capacity, which is
+// finite only when every thruster is limited; the zero allocation is the level rho = 0, which a
+// biased objective does not have (docs/allocation.md#capacity-shells).
+void ValidateRadial(const Layout& layout, const Lines& lines, const std::string& source) {
+  if (layout.grid.radial != Radial::kCapacityFraction) return;
+  Require(layout.grid.kind == GridKind::kShells, lines.grid_radial, source, "grid.radial", ToString(layout.grid.radial),
+          "applies to grid.kind shells only");
+  std::string unlimited;
+  for (const Thruster& t : layout.thrusters) {
+    if (!t.limited() && unlimited.empty()) unlimited = t.name;
+  }
+  Require(unlimited.empty(), lines.grid_radial, source, "grid.radial", ToString(layout.grid.radial),
+          "needs max_thrust on every thruster (thruster \"" + unlimited +
+              "\" is unlimited, so its directions have no finite capacity)");
+  Require(layout.objective.kind != ObjectiveKind::kBiased, lines.grid_radial, source, "grid.radial",
+          ToString(layout.grid.radial),
+          "does not apply to objective biased (its allocation at tau = 0 is the bias allocation, not 0)");
+}
+
 void ValidateGridAxes(const Layout& layout, const Lines& lines, const std::string& source) {
   const GridAxis* axes[3] = {&layout.grid.X, &layout.grid.Y, &layout.grid.N};
   const char* names[3] = {"X", "Y", "N"};
@@ -294,6 +314,7 @@ void ValidateWithLines(const Layout& layout, const Lines& lines, const std::stri
           "must be in [" + std::to_string(kMinPolygonChords) + ", " + std::to_string(kMaxPolygonChords) +
               "] (chords of the inscribed thrust polygon per full turn)");
   ValidateGridAxes(layout, lines, source);
+  ValidateRadial(layout, lines, source);
 }
 
 }  // namespace
@@ -302,6 +323,14 @@ const char* ToString(GridKind kind) {
   switch (kind) {
     case GridKind::kBox: return "box";
     case GridKind::kShells: return "shells";
+  }
+  return "unknown";
+}
+
+const char* ToString(Radial radial) {
+  switch (radial) {
+    case Radial::kCubeNorm: return "cube-norm";
+    case Radial::kCapacityFraction: return "capacity-fraction";
   }
   return "unknown";
 }
@@ -517,9 +546,9 @@ void ParseGridKind(const Reader& r, const YAML::Node& grid, Layout* layout, Line
   }
 }
 
-// grid.face_points, grid.shells, grid.face_spacing: shell grids only.
-void ParseShellKeys(const Reader& r, const YAML::Node& grid, Layout* layout) {
-  for (const char* key : {"face_points", "shells", "face_spacing"}) {
+// grid.face_points, grid.shells, grid.face_spacing, grid.radial: shell grids only.
+void ParseShellKeys(const Reader& r, const YAML::Node& grid, Layout* layout, Lines* lines) {
+  for (const char* key : {"face_points", "shells", "face_spacing", "radial"}) {
     if (grid[key] && layout->grid.kind != GridKind::kShells) {
       r.Fail(grid[key], std::string("grid.") + key, "applies to grid.kind shells only");
     }
@@ -542,6 +571,14 @@ void ParseShellKeys(const Reader& r, const YAML::Node& grid, Layout* layout) {
       r.Fail(grid["face_spacing"], "grid.face_spacing = '" + spacing + "'", "must be one of equiangular, uniform");
     }
     layout->grid.equiangular = spacing == "equiangular";
+  }
+  if (grid["radial"]) {
+    lines->grid_radial = LineOf(grid["radial"]);
+    const std::string radial = r.String(grid["radial"], "grid.radial");
+    if (radial != "cube-norm" && radial != "capacity-fraction") {
+      r.Fail(grid["radial"], "grid.radial = '" + radial + "'", "must be one of cube-norm, capacity-fraction");
+    }
+    layout->grid.radial = radial == "capacity-fraction" ? Radial::kCapacityFraction : Radial::kCubeNorm;
   }
 }
 
@@ -580,11 +617,21 @@ void ParseGrid(const Reader& r, const YAML::Node& root, Layout* layout, Lines* l
   for (const Thruster& t : layout->thrusters) all_limited = all_limited && t.limited();
   // With every thruster limited the box defaults to the attainable set's bounding box.
   for (GridAxis* ax : {&layout->grid.X, &layout->grid.Y, &layout->grid.N}) ax->automatic = all_limited;
-  if (!root["grid"]) return;
+  if (!root["grid"]) {
+    // No grid named: a fully limited layout gets capacity-fraction shells (docs/formats.md), a
+    // biased one the box it needs, any other the default box.
+    if (all_limited && layout->objective.kind != ObjectiveKind::kBiased) {
+      layout->grid.kind = GridKind::kShells;
+      layout->grid.radial = Radial::kCapacityFraction;
+      layout->grid.face_points = kDefaultCapacityFacePoints;
+      layout->grid.shells = kDefaultCapacityShells;
+    }
+    return;
+  }
   const YAML::Node grid = root["grid"];
-  r.CheckKeys(grid, "grid", {"X", "Y", "N", "kind", "face_points", "shells", "face_spacing"}, {});
+  r.CheckKeys(grid, "grid", {"X", "Y", "N", "kind", "face_points", "shells", "face_spacing", "radial"}, {});
   ParseGridKind(r, grid, layout, lines);
-  ParseShellKeys(r, grid, layout);
+  ParseShellKeys(r, grid, layout, lines);
   for (int a = 0; a < 3; ++a) ParseGridAxis(r, grid, a, layout, lines);
 }
 

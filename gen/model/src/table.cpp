@@ -170,6 +170,8 @@ Eigen::Vector3d Table::TauAt(long k) const {
     const Eigen::Vector3d p = FaceDirection(static_cast<int>(face), static_cast<int>(i), static_cast<int>(j));
     double s = shells[static_cast<size_t>(shell)];
     if (is_bias_shells() && s > 1.0) s = 1.0;  // kappa > 1: |tau|_c = 1, the bias falls instead
+    // Capacity shells: rho_k times the direction's capacity (its cube norm on the boundary).
+    if (is_capacity_shells()) s *= capacity[static_cast<size_t>(k / K)];
     return {s * scale_axes[0] * p(0), s * scale_axes[1] * p(1), s * scale_axes[2] * p(2)};
   }
   const long ny = static_cast<long>(axis_y.size());
@@ -229,7 +231,11 @@ TableData Table::Data() const {
   TableData d;
   d.thrusters = thrusters();
   if (is_shells()) {
-    d.grid_kind = is_bias_shells() ? 2 : 1;
+    d.grid_kind = is_bias_shells() ? 2 : (is_capacity_shells() ? 3 : 1);
+    if (is_capacity_shells()) {
+      d.capacity = capacity.data();
+      d.capacity_length = capacity.size();
+    }
     d.bias_reference = bias_reference;
     d.bias_level = is_bias_shells() ? layout.objective.bias : 0.0;
     d.face_points = static_cast<int>(face_axis.size());

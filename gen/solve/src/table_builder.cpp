@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "thrustlut/atomic_file.hpp"
+#include "thrustlut/capacity.hpp"
 #include "thrustlut/objective.hpp"
 
 namespace thrustlut {
@@ -161,6 +162,10 @@ void SolveFace(const std::vector<AllocationModel>& models, const Table& t, int f
   for (const AllocationModel& model : models) {
     solvers.push_back(std::make_unique<NodeSolver>(model, options.solver, t.layout.saturation));
   }
+  // Capacity shells: the outer level lies on the attainable set's boundary, where the feasible set
+  // has (almost) no interior for an interior-point method: the exact dual active-set method solves it.
+  std::unique_ptr<NodeSolver> boundary;
+  if (t.is_capacity_shells()) boundary = std::make_unique<NodeSolver>(models.front(), SolverKind::kActiveSet, t.layout.saturation);
   const int m = static_cast<int>(t.face_axis.size());
   const int K = static_cast<int>(t.shells.size());
   std::vector<qp::ActiveSet> row(static_cast<size_t>(m) * K);
@@ -173,7 +178,7 @@ void SolveFace(const std::vector<AllocationModel>& models, const Table& t, int f
         const long index = t.ShellIndex(face, i, j, k);
         const Eigen::Vector3d tau = t.TauAt(index);
         const size_t level = std::min(static_cast<size_t>(k), models.size() - 1);
-        NodeSolver& solver = *solvers[level];
+        NodeSolver& solver = boundary && k == K - 1 ? *boundary : *solvers[level];
         const AllocationModel& model = models[level];
         NodeSolution s;
         if (options.continuation && have_previous) {
@@ -262,6 +267,7 @@ void SetShellGrid(const Layout& layout, const AllocationModel& model, Table* t) 
   } else {
     top = 1.0;  // unbounded attainable set: the shells cover the box given in the layout
   }
+  if (layout.grid.radial == Radial::kCapacityFraction) top = 1.0;  // rho_K = 1: the boundary itself
   const int K = layout.grid.shells;
   for (int k = 1; k <= K; ++k) {
     const double g = 1.0 - static_cast<double>(K - k) / K;
@@ -644,7 +650,8 @@ double EstimateBuildSeconds(const Table& header, const BuildOptions& options) {
 Table StreamTable(const Layout& layout_in, const BuildOptions& options, const TableStream& stream, BuildStats* stats) {
   const auto start = std::chrono::steady_clock::now();
   const AllocationModel model(layout_in);
-  const Table t = MakeHeader(layout_in, model, options);
+  Table t = MakeHeader(layout_in, model, options);
+  if (t.is_capacity_shells()) ComputeCapacities(model, &t);  // before the workers fork: they read it
   const std::vector<AllocationModel> level_models = BiasLevelModels(t, model);
   const int jobs = ResolveJobs(t, options);
   if (stream.begin) stream.begin(t);

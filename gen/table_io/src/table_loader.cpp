@@ -165,10 +165,17 @@ hsize_t ReadLayout(const FileReader& r, bool v2, Table* t) {
   AddThrusters(a, &t->layout);
   // The grid kind takes part in the layout's rules (a biased table without limits is a shell table).
   const std::string kind = v2 ? r.StringAttribute("kind", "/grid") : "box";
-  if (kind == "shells") {
+  if (kind == "shells" || kind == "capacity-shells") {
     t->layout.grid.kind = GridKind::kShells;
   } else if (kind != "box") {
-    r.Fail("/grid attribute 'kind'", "is '" + kind + "', must be box or shells");
+    r.Fail("/grid attribute 'kind'", "is '" + kind + "', must be box, shells or capacity-shells");
+  }
+  if (kind == "capacity-shells") {
+    const std::string radial = r.StringAttribute("radial", "/grid");
+    if (radial != "capacity-fraction") {
+      r.Fail("/grid attribute 'radial'", "is '" + radial + "', must be capacity-fraction for kind capacity-shells");
+    }
+    t->layout.grid.radial = Radial::kCapacityFraction;
   }
   try {
     ValidateLayout(t->layout);
@@ -281,6 +288,18 @@ void ReadShellLevels(const FileReader& r, Table* t) {
   }
 }
 
+// Capacity shells: levels rho up to exactly 1, and a capacity c > 0 per face node [6][M][M].
+void ReadCapacities(const FileReader& r, Table* t) {
+  if (t->shells.back() != 1.0) r.Fail("/grid/shells", "capacity-fraction levels must end at exactly 1 (the boundary)");
+  const size_t m = t->face_axis.size();
+  t->capacity = r.Doubles("/grid/capacity", {6, m, m}, "6 faces, M x M face points from /grid/face");
+  for (size_t q = 0; q < t->capacity.size(); ++q) {
+    if (!(t->capacity[q] > 1e-300 && t->capacity[q] < 1e300)) {
+      r.Fail("/grid/capacity", "element " + std::to_string(q) + " must be finite and > 0 (a direction's capacity)");
+    }
+  }
+}
+
 // Shell tables: face points, shell levels, the scale S per axis and the face spacing.
 void ReadShellGrid(const FileReader& r, Table* t) {
   ReadFaceAxis(r, t);
@@ -293,6 +312,7 @@ void ReadShellGrid(const FileReader& r, Table* t) {
       r.Fail("/grid/scale", "element " + std::to_string(a) + " is not max(|min|, max) of its /grid axis");
     }
   }
+  if (t->is_capacity_shells()) ReadCapacities(r, t);
   t->layout.grid.face_points = static_cast<int>(t->face_axis.size());
   t->layout.grid.shells = static_cast<int>(t->shells.size());
   t->layout.grid.equiangular = r.StringAttribute("face_spacing", "/grid") == "equiangular";

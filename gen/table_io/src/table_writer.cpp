@@ -228,9 +228,12 @@ Dims WriteGridGroup(const Table& t, Writer& w) {
   w.Group("/grid");
   {
     Handle g(H5Gopen2(w.file(), "/grid", H5P_DEFAULT), H5Gclose);
-    w.StringAttribute(g.get(), "kind", ToString(t.layout.grid.kind));
+    // Capacity shells are a kind of their own in the file: a loader that does not know them refuses
+    // the kind ("must be box or shells") instead of reading their levels as cube norms.
+    w.StringAttribute(g.get(), "kind", t.is_capacity_shells() ? "capacity-shells" : ToString(t.layout.grid.kind));
     if (t.is_shells()) w.StringAttribute(g.get(), "face_spacing", t.layout.grid.equiangular ? "equiangular" : "uniform");
     if (t.is_bias_shells()) w.StringAttribute(g.get(), "radial", "bias-ratio");
+    if (t.is_capacity_shells()) w.StringAttribute(g.get(), "radial", "capacity-fraction");
   }
   // Box: the node values; shells: the layout's {min, max} per axis (the scale is max(|min|, max)).
   w.Doubles("/grid/X", {t.axis_x.size()}, t.axis_x.data(), "N");
@@ -240,6 +243,9 @@ Dims WriteGridGroup(const Table& t, Writer& w) {
   w.Doubles("/grid/face", {t.face_axis.size()}, t.face_axis.data(), nullptr);
   w.Doubles("/grid/shells", {t.shells.size()}, t.shells.data(), nullptr);
   w.Doubles("/grid/scale", {3}, t.scale_axes, "N, N, N m");
+  if (t.is_capacity_shells()) {
+    w.Doubles("/grid/capacity", {6, t.face_axis.size(), t.face_axis.size()}, t.capacity.data(), nullptr);
+  }
   return {6, t.face_axis.size(), t.face_axis.size(), t.shells.size()};
 }
 

@@ -110,6 +110,8 @@ AccuracyReport EvaluateAccuracy(const Table& table, const AccuracyOptions& optio
     if (st == AllocStatus::kSaturated || opt.status == NodeStatus::kSaturated) {
       const double target_norm = std::max(scales.Norm(opt.target), 1e-300);
       sat_error.push_back(scales.Norm(made - opt.target) / target_norm);
+      const qp::Problem shrunk(model, (1.0 - kBeyondCapacityMargin) * made);
+      if (qp::SolveDual(shrunk).outcome != qp::Outcome::kOptimal) ++rep.saturated_beyond_capacity;
       if (table.layout.saturation == SaturationPolicy::kDirection && made.norm() > 0.0 && norm > 0.0) {
         const double cosine =
             std::clamp(scales.Scaled(made).dot(scales.Scaled(tv)) / (scales.Norm(made) * norm), -1.0, 1.0);
@@ -132,6 +134,7 @@ AccuracyReport EvaluateAccuracy(const Table& table, const AccuracyOptions& optio
   const Summary sa = Summarise(sat_angle);
   rep.saturated_angle_mean = sa.mean;
   rep.saturated_angle_max = sa.max;
+  rep.saturated_angle_p99 = sa.p99;
 
   // Per magnitude: the same comparison at tau = magnitude x (uniform in the box).
   for (size_t q = 0; q < options.magnitudes.size(); ++q) {
@@ -198,7 +201,8 @@ std::string AccuracyReport::ToJson() const {
                        {"max_thrust_excess", max_thrust_excess},
                        {"force_error", {{"mean", saturated_force_error_mean}, {"p99", saturated_force_error_p99},
                                         {"max", saturated_force_error_max}}},
-                       {"angle_rad", {{"mean", saturated_angle_mean}, {"max", saturated_angle_max}}}};
+                       {"angle_rad", {{"mean", saturated_angle_mean}, {"p99", saturated_angle_p99}, {"max", saturated_angle_max}}},
+                       {"beyond_capacity_samples", saturated_beyond_capacity}};
   }
   return j.dump(2);
 }
@@ -232,9 +236,11 @@ std::string AccuracyReport::ToText() const {
       << (max_thrust_excess <= 0.0 ? "   (<= 0: never above)\n" : "   (ABOVE the limit)\n");
     s << "  saturated force  |produced - exact policy|_F / |exact|_F: mean " << saturated_force_error_mean << ", p99 "
       << saturated_force_error_p99 << ", max " << saturated_force_error_max << "\n";
+    s << "  beyond capacity  " << saturated_beyond_capacity
+      << " saturated samples produce an unattainable force (exact dual method, shrunk by 1e-9)\n";
     if (saturated_angle_max > 0.0 || saturated_angle_mean > 0.0) {
-      s << "  saturated angle  produced vs demanded direction: mean " << saturated_angle_mean << " rad, max "
-        << saturated_angle_max << " rad\n";
+      s << "  saturated angle  produced vs demanded direction: mean " << saturated_angle_mean << " rad, p99 "
+        << saturated_angle_p99 << " rad, max " << saturated_angle_max << " rad\n";
     } else {
       s << "  saturated angle  not measured (yaw-first keeps N, not the direction)\n";
     }

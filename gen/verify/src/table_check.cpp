@@ -143,6 +143,33 @@ double RowRelative(const Eigen::MatrixXd& delta, const Eigen::MatrixXd& referenc
   }
   return worst;
 }
+// Capacity shells (docs/allocation.md#capacity-shells): every direction's outer node is its own
+// attainable target (certified with the other nodes), and a capacity kMaximalityMargin larger is
+// proved unattainable by the exact dual method, as for a saturated node's factor.
+CheckItem CapacityItem(const Table& t, const AllocationModel& model) {
+  const long K = static_cast<long>(t.shells.size());
+  const long faces = static_cast<long>(t.capacity.size());
+  long not_maximal = 0;
+  long first = -1;
+  for (long q = 0; q < faces; ++q) {
+    const long k = q * K + (K - 1);
+    const Eigen::Vector3d tau = t.TauAt(k);
+    const Eigen::Vector3d target = Eigen::Vector3d::Map(t.target.data() + 3 * k);
+    const bool own = target == tau && t.status[static_cast<size_t>(k)] == static_cast<std::int8_t>(NodeStatus::kOptimal);
+    const qp::Problem beyond(model, (1.0 + kMaximalityMargin) * tau);
+    const bool proved = qp::SolveDual(beyond).outcome == qp::Outcome::kInfeasible;
+    if (!own || !proved) {
+      ++not_maximal;
+      if (first < 0) first = q;
+    }
+  }
+  std::ostringstream d;
+  d << faces << " face directions";
+  if (first >= 0) d << "; face node " << first << " fails";
+  return Item("capacity shells: outer nodes attainable, capacity x (1 + 1e-9) proved unattainable",
+              static_cast<double>(not_maximal), 0.0, d.str());
+}
+
 }  // namespace
 
 CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
@@ -284,6 +311,7 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
                              static_cast<double>(not_maximal), 0.0, std::to_string(saturated) + " saturated nodes");
     rep.items.push_back(maximal);
   }
+  if (t.is_capacity_shells()) rep.items.push_back(CapacityItem(t, models.front()));
 
   // Re-solve a seeded sample from scratch.
   std::vector<std::unique_ptr<NodeSolver>> solvers;

@@ -21,6 +21,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "thrustlut/capacity_shells.hpp"
 #include "thrustlut/table_view.hpp"
 
 namespace thrustlut {
@@ -296,6 +297,7 @@ class Allocator {
 
   template <int N>
   AllocStatus ForcesFixed(const double tau[3], double* t) const noexcept {
+    if (view_.capacity_shells()) return static_cast<AllocStatus>(capacity_shells::Forces<N>(view_, tau, t));
     if (view_.shells()) return ShellForcesFixed<N>(tau, t);
     return BoxForcesFixed<N>(tau, t);
   }

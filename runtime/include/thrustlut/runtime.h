@@ -73,6 +73,11 @@ typedef struct thrustlut_table {
    * with `shells` the levels kappa of (|tau| : b), 0 .. 1 .. 2. Other kinds: not used (set 0). */
   double bias_reference;     /* b_ref > 0, force units */
   double bias_level;         /* >= 0, the level an allocator starts with (thrustlut_set_bias) */
+  /* Capacity shells (grid_kind 3, every thruster limited): the shell geometry of kind 1 with
+   * `shells` the fractions 0 < rho_1 < ... < rho_K = 1 of each direction's capacity, and the
+   * capacity c > 0 of every face node. Other kinds: NULL, 0. */
+  const double* capacity;    /* [6][face_points][face_points] */
+  size_t capacity_length;
 } thrustlut_table;
 
 typedef enum thrustlut_status {

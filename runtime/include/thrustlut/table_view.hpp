@@ -13,6 +13,11 @@
 //          (f, i, j, k) has tau = s_k * S (.) p(f, face_axis[i], face_axis[j]), nodes [6][M][M][K].
 //          Face f = 2a + (0 for +, 1 for -) has coordinate a at +-1 and (u, v) the other two axes in
 //          increasing order (X face: (Y, N); Y face: (X, N); N face: (X, Y)).
+//   bias shells (grid_kind 2): the shell geometry with levels of the (|tau| : b) ratio.
+//   capacity shells (grid_kind 3): the shell geometry with levels rho_k of the fraction of each
+//          direction's capacity c(p) (capacity [6][M][M]): node (f, i, j, k) has
+//          tau = rho_k * c(f, i, j) * S (.) p, and rho_K = 1 is the attainable set's boundary
+//          (docs/allocation.md#capacity-shells).
 // Memory layout (all arrays row-major, the last index fastest):
 //   T        [nodes][2n]                        (T~_1x, T~_1y, ..., T~_nx, T~_ny per node)
 //   status   [nodes]                            (NodeStatus codes; nullptr means all optimal)
@@ -109,6 +114,10 @@ struct TableData {
   // exactly 0 < ... < 1 < ... < exactly 2.
   double bias_reference = 0.0;  ///< b_ref > 0, force units: nodes at kappa <= 1 have b = b_ref
   double bias_level = 0.0;      ///< >= 0, force units: the run-time level an Allocator starts with
+  // Capacity shells (grid_kind 3; every thruster limited): `shells` holds the fractions
+  // 0 < rho_1 < ... < rho_K = 1 of each direction's capacity.
+  const double* capacity = nullptr;  ///< [6][M][M] capacity c > 0 per face node (cube norm)
+  std::size_t capacity_length = 0;
 };
 
 /// Why a TableData cannot be used.
@@ -136,6 +145,8 @@ enum class TableError : std::uint8_t {
   kBiasLevels,         ///< bias shells: levels not exactly 0, ..., 1, ..., 2 strictly increasing
   kBiasReference,      ///< bias shells: reference or default level not finite, or not > 0 / >= 0
   kBiasLimited,        ///< bias shells: a thruster has a finite max_thrust
+  kCapacity,           ///< capacity shells: a capacity not finite and > 0, a level rule, an
+                       ///< unlimited thruster or a node that is not optimal
 };
 
 /// Human-readable rule for a TableError. Never throws, does not allocate.
@@ -155,7 +166,7 @@ constexpr const char* ToString(TableError e) noexcept {
     case TableError::kIdleThrust: return "idle thrust must be finite and >= 0";
     case TableError::kSaturationPolicy: return "saturation policy must be 0 (direction) or 1 (yaw-first)";
     case TableError::kSaturatedUnlimited: return "saturated node in a table without thrust limits";
-    case TableError::kGridKind: return "grid kind must be 0 (box), 1 (shells) or 2 (bias shells)";
+    case TableError::kGridKind: return "grid kind must be 0 (box), 1 (shells), 2 (bias shells) or 3 (capacity shells)";
     case TableError::kFacePoints: return "shells: face points must be at least 2";
     case TableError::kFaceAxis: return "shells: face axis must be finite and strictly increasing from -1 to 1";
     case TableError::kShellLevels: return "shells: levels must be finite, > 0 and strictly increasing (at least one)";
@@ -164,6 +175,8 @@ constexpr const char* ToString(TableError e) noexcept {
     case TableError::kBiasLevels: return "bias shells: levels must run strictly increasing from exactly 0 through 1 to 2";
     case TableError::kBiasReference: return "bias shells: reference level must be finite and > 0, default level >= 0";
     case TableError::kBiasLimited: return "bias shells: no thruster may have a finite max_thrust";
+    case TableError::kCapacity:
+      return "capacity shells: capacities finite and > 0, levels up to exactly 1, every thruster limited, every node optimal";
   }
   return "unknown error";
 }
@@ -193,8 +206,9 @@ class TableView {
     if (!result.ok()) return view;
     view.data_ = data;
     view.valid_ = true;
-    view.shells_ = data.grid_kind == 1 || data.grid_kind == 2;
+    view.shells_ = data.grid_kind >= 1;
     view.bias_shells_ = data.grid_kind == 2;
+    view.capacity_shells_ = data.grid_kind == 3;
     if (view.shells_) {
       view.axes_[0] = MakeAxis(data.face_axis, data.face_points);
       // Corner k = (bi, bj, bk) in bits 2, 1, 0 of a face cell (i, j) between shells k and k + 1.
@@ -255,8 +269,8 @@ class TableView {
       return c;
     };
     if (d.thrusters < 2 || d.thrusters > kMaxThrusters) return fail(TableError::kThrusterCount, "layout");
-    if (d.grid_kind < 0 || d.grid_kind > 2) return fail(TableError::kGridKind, "grid/kind");
-    const bool shell_kind = d.grid_kind == 1 || d.grid_kind == 2;
+    if (d.grid_kind < 0 || d.grid_kind > 3) return fail(TableError::kGridKind, "grid/kind");
+    const bool shell_kind = d.grid_kind >= 1;
     const std::size_t n = static_cast<std::size_t>(d.thrusters);
     const double* axes[3] = {d.axis_x, d.axis_y, d.axis_n};
     const std::size_t axis_lengths[3] = {d.axis_x_length, d.axis_y_length, d.axis_n_length};
@@ -273,6 +287,16 @@ class TableView {
       if (d.face_axis_length != static_cast<std::size_t>(d.face_points)) return fail(TableError::kBufferSize, "grid/face");
       if (d.shells_length != static_cast<std::size_t>(d.shell_count)) return fail(TableError::kBufferSize, "grid/shells");
       if (d.scale_length != 3) return fail(TableError::kBufferSize, "grid/scale");
+      if (d.grid_kind == 3) {
+        // 6 M M fits a long whenever the node count 6 M M K does (checked below); check it here
+        // on its own, before the buffer is compared with it.
+        std::size_t faces = 0;
+        if (d.capacity == nullptr) return fail(TableError::kNullPointer, "grid/capacity");
+        if (!CheckedProduct(6 * static_cast<std::size_t>(d.face_points), static_cast<std::size_t>(d.face_points), &faces) ||
+            d.capacity_length != faces) {
+          return fail(TableError::kBufferSize, "grid/capacity");
+        }
+      }
     } else {
       for (int a = 0; a < 3; ++a) {
         if (axes[a] == nullptr) return fail(TableError::kNullPointer, names[a]);
@@ -328,6 +352,14 @@ class TableView {
           if (!(up && std::isfinite(d.shells[k]))) return fail(TableError::kShellLevels, "grid/shells", k);
         }
       }
+      if (d.grid_kind == 3) {
+        if (d.shells[d.shell_count - 1] != 1.0) return fail(TableError::kCapacity, "grid/shells", d.shell_count - 1);
+        const long faces = static_cast<long>(d.capacity_length);
+        for (long q = 0; q < faces; ++q) {
+          // Bounded away from 0 and infinity so that the allocator's harmonic blend (w / c) is finite.
+          if (!(d.capacity[q] > 1e-300 && d.capacity[q] < 1e300)) return fail(TableError::kCapacity, "grid/capacity", q);
+        }
+      }
       for (int a = 0; a < 3; ++a) {
         if (!(d.scale[a] > 0.0 && std::isfinite(d.scale[a]))) return fail(TableError::kScale, "grid/scale", a);
       }
@@ -362,6 +394,14 @@ class TableView {
     bool limited = false;
     for (int i = 0; i < d.thrusters; ++i) limited = limited || (d.max_thrust != nullptr && d.max_thrust[i] < kInfinity);
     if (limited && d.grid_kind == 2) return fail(TableError::kBiasLimited, "layout/max_thrust");
+    if (d.grid_kind == 3) {
+      for (int i = 0; i < d.thrusters; ++i) {
+        if (d.max_thrust == nullptr || !(d.max_thrust[i] < kInfinity)) return fail(TableError::kCapacity, "layout/max_thrust", i);
+      }
+      for (long k = 0; d.status != nullptr && k < nodes; ++k) {
+        if (d.status[k] != 0) return fail(TableError::kCapacity, "table/status", k);
+      }
+    }
     if (d.status != nullptr) {
       for (long k = 0; k < nodes; ++k) {
         if (d.status[k] < 0 || d.status[k] > 2) return fail(TableError::kStatusCode, "table/status", k);
@@ -386,8 +426,10 @@ class TableView {
     }
     return static_cast<long>(count);
   }
-  /// True for a shell table (grid kind 1 or 2).
+  /// True for a shell table (grid kind 1, 2 or 3).
   constexpr bool shells() const noexcept { return shells_; }
+  /// True for a capacity-shell table (grid kind 3): levels are fractions of each direction's capacity.
+  constexpr bool capacity_shells() const noexcept { return capacity_shells_; }
   /// True for a bias-shell table (grid kind 2): the bias level is a run-time setting.
   constexpr bool bias_shells() const noexcept { return bias_shells_; }
   /// Bias shells: 1 / b_ref.
@@ -536,6 +578,7 @@ class TableView {
   double inv_bias_reference_ = 0.0;
   bool shells_ = false;
   bool bias_shells_ = false;
+  bool capacity_shells_ = false;
   long corner_offset_[8] = {};
   bool valid_ = false;
   bool has_nonoptimal_ = false;

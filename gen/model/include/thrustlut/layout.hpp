@@ -66,6 +66,21 @@ enum class GridKind : std::int8_t {
 /// "box", "shells".
 const char* ToString(GridKind kind);
 
+/// What a shell table's radial coordinate measures (YAML grid.radial, docs/formats.md).
+enum class Radial : std::int8_t {
+  kCubeNorm = 0,          ///< levels of the cube norm max_a |tau_a| / S_a (the shells of old)
+  /// Levels of the fraction rho of each direction's capacity c(p) (the direction policy's factor
+  /// of the far point along p); the outer level rho = 1 is the attainable set's boundary.
+  kCapacityFraction = 1,
+};
+/// "cube-norm", "capacity-fraction".
+const char* ToString(Radial radial);
+
+/// The grid a limited layout gets when its file names no grid (every thruster limited, objective
+/// not biased): capacity-fraction shells of this size (6 M^2 K nodes; docs/results.md#capacity-shells).
+inline constexpr int kDefaultCapacityFacePoints = 25;
+inline constexpr int kDefaultCapacityShells = 2;
+
 struct Grid {
   GridAxis X, Y, N;
   GridKind kind = GridKind::kBox;
@@ -76,6 +91,8 @@ struct Grid {
   int shells = 8;
   /// Shells: face coordinates u = tan(pi g / 4), g uniform in [-1, 1] (equiangular), or u uniform.
   bool equiangular = true;
+  /// Shells: what the levels measure (capacity-fraction needs every thruster limited).
+  Radial radial = Radial::kCubeNorm;
   /// Shells: the scale S_a = max(|min_a|, |max_a|) of each axis.
   double Scale(int a) const;
   /// Shells: the face coordinate values, -1 .. 1.

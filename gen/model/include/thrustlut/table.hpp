@@ -50,6 +50,9 @@ struct Table {
   /// Shells (layout.grid.kind): face coordinates [M], shell levels [K], axis scales S [3].
   std::vector<double> face_axis, shells;
   double scale_axes[3] = {1.0, 1.0, 1.0};
+  /// Capacity shells (grid.radial capacity-fraction): c(p) per face node [6][M][M], the direction
+  /// policy's largest attainable cube norm along p; `shells` then holds the fractions rho_k (last 1).
+  std::vector<double> capacity;
   std::vector<double> T;              ///< [nodes][2n] mounting-frame forces (the payload)
   std::vector<double> c;              ///< [nx][ny][nn][m] null-space coefficients V2^T T~ (not stored in v2)
   std::vector<std::int8_t> status;    ///< [nx][ny][nn] NodeStatus
@@ -76,6 +79,13 @@ struct Table {
   /// 2 - b / b_ref at |tau|_c = 1).
   bool is_bias_shells() const {
     return is_shells() && layout.objective.kind == ObjectiveKind::kBiased && !layout.limited();
+  }
+  /// Shells whose levels are fractions of each direction's capacity (grid kind 3 at run time).
+  bool is_capacity_shells() const { return is_shells() && layout.grid.radial == Radial::kCapacityFraction; }
+  /// Capacity shells: flat index of face node (face, i, j) in `capacity`.
+  long FaceIndex(int face, int i, int j) const {
+    const long m = static_cast<long>(face_axis.size());
+    return (static_cast<long>(face) * m + i) * m + j;
   }
   long nodes() const {
     return is_shells() ? 6L * static_cast<long>(face_axis.size() * face_axis.size() * shells.size())

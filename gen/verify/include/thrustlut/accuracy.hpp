@@ -26,6 +26,10 @@ struct MagnitudeRow {
   double max_force_error = 0.0;
 };
 
+/// Relative shrink before a saturated sample's produced force is tested for attainability: the
+/// produced force is A~ T~ of commands feasible to round-off (~1e-16), so 1e-9 leaves a wide margin.
+inline constexpr double kBeyondCapacityMargin = 1e-9;
+
 struct AccuracyReport {
   long samples = 0;
   std::uint64_t seed = 0;
@@ -52,6 +56,10 @@ struct AccuracyReport {
   /// Saturated samples, direction policy: angle between produced and demanded force, rad (max).
   double saturated_angle_max = 0.0;
   double saturated_angle_mean = 0.0;
+  double saturated_angle_p99 = 0.0;
+  /// Saturated samples whose produced force, shrunk by kBeyondCapacityMargin, the exact dual
+  /// method proves unattainable: a force beyond capacity (0 when the table stays on the attainable side).
+  long saturated_beyond_capacity = 0;
   /// max |produced - A~ T~ of the commands| / max(1, |tau|): the reported force is what is produced.
   double produced_report_error = 0.0;
   /// Sub-optimality per magnitude of tau (AccuracyOptions::magnitudes), so that no average over the
