@@ -130,6 +130,13 @@ Layout LoadLayoutWithOverrides(const GenerateOptions& o) {
   }
   if (!o.grid_kind.empty()) {
     layout.grid.kind = o.grid_kind == "shells" ? GridKind::kShells : GridKind::kBox;
+    // An explicit kind means box or cube-norm shells; a layout that named no grid gets their defaults.
+    if (layout.grid.defaulted) {
+      const Grid defaults;
+      layout.grid.face_points = defaults.face_points;
+      layout.grid.shells = defaults.shells;
+    }
+    layout.grid.radial = Radial::kCubeNorm;
     ValidateLayout(layout);
   }
   if (o.face_points > 0) {

@@ -13,6 +13,9 @@ thrustlut_add_table(hexa_drillship_limited LAYOUT layouts/hexa-drillship-limited
 thrustlut_add_table(kajiwara2009_shells LAYOUT layouts/kajiwara2009-shells.yaml)
 thrustlut_add_table(quad_azimuth_shells LAYOUT layouts/quad-azimuth-shells.yaml)
 thrustlut_add_table(quad_azimuth_limited_shells LAYOUT layouts/quad-azimuth-limited-shells.yaml)
+# Capacity shells (docs/allocation.md#capacity-shells): the limited paper layout naming no grid, so
+# with the default grid of fully limited layouts.
+thrustlut_add_table(kajiwara2009_limited_capacity LAYOUT layouts/kajiwara2009-limited-capacity.yaml)
 # Biased objective (docs/allocation.md#biased-tables): the paper layout as a bias-shell table (bias
 # level set at run time) and the limited paper fixture at a fixed level.
 thrustlut_add_table(kajiwara2009_biased LAYOUT layouts/kajiwara2009-biased.yaml)

@@ -195,6 +195,15 @@ inline std::vector<BadLayout> BadLayouts() {
        {"bad.yaml:9:", "max_thrust = 'lots'", "must be a number"});
   edit("IdleThrustNegative", 8, "    max_swing_deg: 75\n    idle_thrust: -1",
        {"bad.yaml:9:", "idle_thrust = -1:", "must be finite and >= 0"});
+  // Capacity shells (issue 19): grid.radial.
+  edit("GridRadialUnknown", 28, "grid:\n  kind: shells\n  radial: outwards",
+       {"bad.yaml:30:", "grid.radial = 'outwards'", "must be one of cube-norm, capacity-fraction"});
+  edit("GridRadialOnBox", 28, "grid:\n  radial: capacity-fraction", {"bad.yaml:29:", "grid.radial", "applies to grid.kind shells only"});
+  {
+    const std::string base(kPaperYaml);
+    whole("GridRadialUnlimited", base.substr(0, base.find("grid:")) + "grid:\n  kind: shells\n  radial: capacity-fraction\n",
+          {"bad.yaml:30:", "grid.radial = capacity-fraction", "needs max_thrust on every thruster", "is unlimited"});
+  }
   edit("UnknownPolicy", 28, "saturation: {policy: sideways}\ngrid:",
        {"bad.yaml:28:", "saturation.policy = 'sideways'", "must be one of direction, yaw-first"});
   edit("PolygonChordsTooFew", 28, "polygon_chords: 4\ngrid:", {"bad.yaml:28:", "polygon_chords = 4:", "must be in [8, 1024]"});

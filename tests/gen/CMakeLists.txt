@@ -40,6 +40,15 @@ target_compile_definitions(biased_test PRIVATE
   KAJIWARA_BIASED_H5="$<TARGET_PROPERTY:kajiwara2009_biased,THRUSTLUT_TABLE_H5>"
   KAJIWARA_LIMITED_BIASED_H5="$<TARGET_PROPERTY:kajiwara2009_limited_biased,THRUSTLUT_TABLE_H5>")
 
+# Capacity shells (issue 19): the default grid of every committed limited layout, header = HDF5,
+# the view's refusals.
+thrustlut_add_gtest(capacity_shells_test SOURCES capacity_shells_test.cpp
+                    LIBS thrustlut_runtime thrustlut_table_io thrustlut_verify thrustlut_solve
+                         kajiwara2009_limited_capacity)
+target_compile_definitions(capacity_shells_test PRIVATE
+  KAJIWARA_LIMITED_CAPACITY_H5="$<TARGET_PROPERTY:kajiwara2009_limited_capacity,THRUSTLUT_TABLE_H5>")
+set_tests_properties(${capacity_shells_test_TESTS} PROPERTIES TIMEOUT 900)
+
 # Crash safety of `generate` (issue 11 §4): SIGKILL and SIGINT at the test points of
 # THRUSTLUT_TEST_STOP_AT, concurrent runs, stale temporaries, a file size limit (RLIMIT_FSIZE).
 add_test(NAME GenCrashSafety

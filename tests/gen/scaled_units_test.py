@@ -50,7 +50,7 @@ def scaled_layout(doc, length, force):
         for key in ("max_thrust", "idle_thrust", "thrust_coefficient"):
             if key in t:
                 t[key] = t[key] * force
-    grid = doc.setdefault("grid", {})
+    grid = doc.get("grid", {})
     for axis, unit in (("X", force), ("Y", force), ("N", force * length)):
         a = grid.get(axis)
         if a is None:
@@ -65,6 +65,10 @@ def scaled_layout(doc, length, force):
 
 
 def small_grid(doc):
+    if "grid" not in doc and all("max_thrust" in t for t in doc["thrusters"]):
+        # A fully limited layout naming no grid gets capacity shells (docs/formats.md): the same kind, small.
+        doc["grid"] = {"kind": "shells", "radial": "capacity-fraction", "face_points": FACE_POINTS, "shells": SHELLS}
+        return doc
     grid = doc.setdefault("grid", {})
     if grid.get("kind") == "shells":
         grid["face_points"] = FACE_POINTS

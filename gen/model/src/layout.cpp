@@ -245,14 +245,14 @@ void ValidateBiasedObjective(const Layout& layout, const Lines& lines, const std
           ToString(layout.grid.kind),
           "must be shells for objective biased without thrust limits (the bias-shell table serves every demand "
           "and every run-time bias level: grid: {kind: shells, face_points: M, shells: K})");
-  Require(!layout.limited() || layout.grid.kind == GridKind::kBox, lines.grid_kind, source, "grid.kind",
-          ToString(layout.grid.kind),
-          "must be box for objective biased with thrust limits (the table holds the layout's bias level)");
+  Require(!layout.limited() || layout.grid.kind == GridKind::kBox || layout.grid.radial == Radial::kCapacityFraction,
+          lines.grid_kind, source, "grid.kind", ToString(layout.grid.kind),
+          "must be box, or shells with radial capacity-fraction, for objective biased with thrust limits (the table "
+          "holds the layout's bias level)");
 }
 
 // grid.radial capacity-fraction: the levels are fractions of each direction's capacity, which is
-// finite only when every thruster is limited; the zero allocation is the level rho = 0, which a
-// biased objective does not have (docs/allocation.md#capacity-shells).
+// finite only when every thruster is limited (docs/allocation.md#capacity-shells).
 void ValidateRadial(const Layout& layout, const Lines& lines, const std::string& source) {
   if (layout.grid.radial != Radial::kCapacityFraction) return;
   Require(layout.grid.kind == GridKind::kShells, lines.grid_radial, source, "grid.radial", ToString(layout.grid.radial),
@@ -264,9 +264,6 @@ void ValidateRadial(const Layout& layout, const Lines& lines, const std::string&
   Require(unlimited.empty(), lines.grid_radial, source, "grid.radial", ToString(layout.grid.radial),
           "needs max_thrust on every thruster (thruster \"" + unlimited +
               "\" is unlimited, so its directions have no finite capacity)");
-  Require(layout.objective.kind != ObjectiveKind::kBiased, lines.grid_radial, source, "grid.radial",
-          ToString(layout.grid.radial),
-          "does not apply to objective biased (its allocation at tau = 0 is the bias allocation, not 0)");
 }
 
 void ValidateGridAxes(const Layout& layout, const Lines& lines, const std::string& source) {
@@ -618,11 +615,12 @@ void ParseGrid(const Reader& r, const YAML::Node& root, Layout* layout, Lines* l
   // With every thruster limited the box defaults to the attainable set's bounding box.
   for (GridAxis* ax : {&layout->grid.X, &layout->grid.Y, &layout->grid.N}) ax->automatic = all_limited;
   if (!root["grid"]) {
-    // No grid named: a fully limited layout gets capacity-fraction shells (docs/formats.md), a
-    // biased one the box it needs, any other the default box.
-    if (all_limited && layout->objective.kind != ObjectiveKind::kBiased) {
+    // No grid named: a fully limited layout gets capacity-fraction shells (docs/formats.md), any
+    // other the default box.
+    if (all_limited) {
       layout->grid.kind = GridKind::kShells;
       layout->grid.radial = Radial::kCapacityFraction;
+      layout->grid.defaulted = true;
       layout->grid.face_points = kDefaultCapacityFacePoints;
       layout->grid.shells = kDefaultCapacityShells;
     }

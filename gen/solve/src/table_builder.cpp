@@ -267,8 +267,12 @@ void SetShellGrid(const Layout& layout, const AllocationModel& model, Table* t) 
   } else {
     top = 1.0;  // unbounded attainable set: the shells cover the box given in the layout
   }
-  if (layout.grid.radial == Radial::kCapacityFraction) top = 1.0;  // rho_K = 1: the boundary itself
   const int K = layout.grid.shells;
+  if (layout.grid.radial == Radial::kCapacityFraction) {
+    top = 1.0;  // rho_K = 1: the boundary itself
+    // A biased objective's allocation at tau = 0 is its bias allocation, not 0: stored as level 0.
+    if (layout.objective.kind == ObjectiveKind::kBiased) t->shells.push_back(0.0);
+  }
   for (int k = 1; k <= K; ++k) {
     const double g = 1.0 - static_cast<double>(K - k) / K;
     t->shells.push_back(k == K ? top : top * (1.0 - (1.0 - g) * (1.0 - g)));
@@ -651,8 +655,10 @@ Table StreamTable(const Layout& layout_in, const BuildOptions& options, const Ta
   const auto start = std::chrono::steady_clock::now();
   const AllocationModel model(layout_in);
   Table t = MakeHeader(layout_in, model, options);
-  if (t.is_capacity_shells()) ComputeCapacities(model, &t);  // before the workers fork: they read it
   const std::vector<AllocationModel> level_models = BiasLevelModels(t, model);
+  // Before the workers fork (they read it), with the model the nodes are solved with (a biased
+  // objective shifts the rows: the boundary node must be attainable in its own problem).
+  if (t.is_capacity_shells()) ComputeCapacities(level_models.front(), &t);
   const int jobs = ResolveJobs(t, options);
   if (stream.begin) stream.begin(t);
 

@@ -281,11 +281,17 @@ void ReadShellLevels(const FileReader& r, Table* t) {
     ReadBiasRatioShells(r, t);
     return;
   }
+  // Capacity shells of a biased objective store rho = 0 (the bias allocation at tau = 0) as level 0.
+  const bool zero_level = t->is_capacity_shells() && t->layout.objective.kind == ObjectiveKind::kBiased;
   for (size_t q = 0; q < t->shells.size(); ++q) {
-    if (!(t->shells[q] > (q == 0 ? 0.0 : t->shells[q - 1]))) {
-      r.Fail("/grid/shells", "levels must be > 0 and strictly increasing (element " + std::to_string(q) + ")");
+    const bool ok = q == 0 && zero_level ? t->shells[0] == 0.0 : t->shells[q] > (q == 0 ? 0.0 : t->shells[q - 1]);
+    if (!ok) {
+      r.Fail("/grid/shells", zero_level ? "capacity-fraction levels of a biased table must be exactly 0, then > 0 and "
+                                          "strictly increasing (element " + std::to_string(q) + ")"
+                                        : "levels must be > 0 and strictly increasing (element " + std::to_string(q) + ")");
     }
   }
+  if (zero_level && t->shells.size() < 2) r.Fail("/grid/shells", "a biased capacity-shell table needs a level after 0");
 }
 
 // Capacity shells: levels rho up to exactly 1, and a capacity c > 0 per face node [6][M][M].

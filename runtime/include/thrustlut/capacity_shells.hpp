@@ -100,9 +100,9 @@ void Blend(const TableView& view, const Cell& cell, double* t) noexcept {
   double fs = 1.0;
   if (cell.rho >= 1.0) {
     hi = K - 1;
-  } else if (cell.rho <= d.shells[0]) {
+  } else if (d.shells[0] > 0.0 && cell.rho <= d.shells[0]) {
     fs = cell.rho / d.shells[0];
-  } else {
+  } else {  // (a stored level rho = 0 is always below: rho >= 0 = shells[0])
     int lo = 0;
     hi = K - 1;  // shells[lo] < rho <= shells[hi]
     while (hi - lo > 1) {
@@ -112,6 +112,7 @@ void Blend(const TableView& view, const Cell& cell, double* t) noexcept {
     fs = (cell.rho - d.shells[lo]) / (d.shells[hi] - d.shells[lo]);
     fs = fs > 1.0 ? 1.0 : (fs < 0.0 ? 0.0 : fs);
   }
+  // Below the first level: the zero allocation when rho = 0 is not stored (lower absent).
   const bool lower = hi > 0 && fs < 1.0;
   const double gs = 1.0 - fs;
   const long corner[4] = {0, 1, m, m + 1};
@@ -141,7 +142,10 @@ int Forces(const TableView& view, const double tau[3], double* t) noexcept {
   }
   if (s == 0.0 || !(s <= std::numeric_limits<double>::max())) {
     // Zero, or a finite tau whose cube norm tau_a / S_a overflows double: no direction to look up.
-    for (long j = 0; j < kM; ++j) t[j] = 0.0;
+    // At tau = 0 a stored level rho = 0 (a biased objective) holds the same node in every direction.
+    const TableData& d = view.data();
+    const bool stored = s == 0.0 && d.shells[0] == 0.0;
+    for (long j = 0; j < kM; ++j) t[j] = stored ? d.T[j] : 0.0;
     return s == 0.0 ? kOk : kInvalid;
   }
   Cell cell;

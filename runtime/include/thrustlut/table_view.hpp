@@ -219,7 +219,7 @@ class TableView {
         view.corner_offset_[k] = (k >> 2) * stride_i + ((k >> 1) & 1) * stride_j + (k & 1) * stride_k;
       }
       for (int a = 0; a < 3; ++a) view.inv_scale_[a] = 1.0 / data.scale[a];
-      view.inv_first_shell_ = view.bias_shells_ ? 0.0 : 1.0 / data.shells[0];
+      view.inv_first_shell_ = view.bias_shells_ || view.capacity_shells_ ? 0.0 : 1.0 / data.shells[0];
       view.inv_bias_reference_ = view.bias_shells_ ? 1.0 / data.bias_reference : 0.0;
     } else {
       const double* axes[3] = {data.axis_x, data.axis_y, data.axis_n};
@@ -347,8 +347,10 @@ class TableView {
         }
         if (!(d.bias_level >= 0.0 && d.bias_level < 1e300)) return fail(TableError::kBiasReference, "objective/bias");
       } else {
+        // Capacity shells may store rho = 0 as level 0 (a biased objective's allocation at tau = 0).
+        const bool zero_level = d.grid_kind == 3 && d.shell_count >= 2 && d.shells[0] == 0.0;
         for (int k = 0; k < d.shell_count; ++k) {
-          const bool up = k == 0 ? d.shells[0] > 0.0 : d.shells[k] > d.shells[k - 1];
+          const bool up = k == 0 ? (d.shells[0] > 0.0 || zero_level) : d.shells[k] > d.shells[k - 1];
           if (!(up && std::isfinite(d.shells[k]))) return fail(TableError::kShellLevels, "grid/shells", k);
         }
       }

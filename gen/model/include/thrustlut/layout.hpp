@@ -78,8 +78,8 @@ const char* ToString(Radial radial);
 
 /// The grid a limited layout gets when its file names no grid (every thruster limited, objective
 /// not biased): capacity-fraction shells of this size (6 M^2 K nodes; docs/results.md#capacity-shells).
-inline constexpr int kDefaultCapacityFacePoints = 25;
-inline constexpr int kDefaultCapacityShells = 2;
+inline constexpr int kDefaultCapacityFacePoints = 15;
+inline constexpr int kDefaultCapacityShells = 4;
 
 struct Grid {
   GridAxis X, Y, N;
@@ -93,6 +93,8 @@ struct Grid {
   bool equiangular = true;
   /// Shells: what the levels measure (capacity-fraction needs every thruster limited).
   Radial radial = Radial::kCubeNorm;
+  /// True when the layout file named no grid and a fully limited layout got the default capacity shells.
+  bool defaulted = false;
   /// Shells: the scale S_a = max(|min_a|, |max_a|) of each axis.
   double Scale(int a) const;
   /// Shells: the face coordinate values, -1 .. 1.
