@@ -200,8 +200,8 @@ inline std::vector<BadLayout> BadLayouts() {
        {"bad.yaml:30:", "grid.radial = 'outwards'", "must be one of cube-norm, capacity-fraction"});
   edit("GridRadialOnBox", 28, "grid:\n  radial: capacity-fraction", {"bad.yaml:29:", "grid.radial", "applies to grid.kind shells only"});
   {
-    const std::string base(kPaperYaml);
-    whole("GridRadialUnlimited", base.substr(0, base.find("grid:")) + "grid:\n  kind: shells\n  radial: capacity-fraction\n",
+    const std::string base(kQuadYaml);
+    whole("GridRadialUnlimited", base.substr(0, base.find("\ngrid:") + 1) + "grid:\n  kind: shells\n  radial: capacity-fraction\n",
           {"bad.yaml:30:", "grid.radial = capacity-fraction", "needs max_thrust on every thruster", "is unlimited"});
   }
   edit("UnknownPolicy", 28, "saturation: {policy: sideways}\ngrid:",
