@@ -11,6 +11,8 @@
 #include "kajiwara2009.hpp"
 #include "kajiwara2009_biased.h"
 #include "kajiwara2009_biased.hpp"
+#include "kajiwara2009_limited_capacity.h"
+#include "kajiwara2009_limited_capacity.hpp"
 #include "quad_azimuth_limited_shells.h"
 #include "quad_azimuth_limited_shells.hpp"
 #include "thrustlut/allocator.hpp"
@@ -102,6 +104,37 @@ TEST(NoHeap, ShellTablesDoNotAllocateEither) {
   EXPECT_TRUE(check.ok());
   ASSERT_EQ(rc, 0);
   EXPECT_EQ(counted, 0) << "shell-table calls allocated " << counted << " times";
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+TEST(NoHeap, CapacityShellTablesDoNotAllocateEither) {
+  // Capacity shells (grid kind 3): inside, beyond (up to 100x) and special inputs, in C++ and C.
+  double sink = 0.0;
+  test::AllocationCounter::Begin();
+  TableCheck check;
+  const TableView view = TableView::Create(tables::kajiwara2009_limited_capacity::kTable, &check);
+  Allocator allocator(view);
+  ThrusterCommand cmd[kMaxThrusters];
+  double produced[3];
+  const thrustlut_table table = thrustlut_kajiwara2009_limited_capacity_table();
+  thrustlut_allocator alloc;
+  const int rc = thrustlut_allocator_init(&alloc, &table, -1.0, nullptr);
+  thrustlut_command ccmd[THRUSTLUT_MAX_THRUSTERS];
+  long saturated = 0;
+  for (long k = 0; k < kCalls; ++k) {
+    double tau[3];
+    Tau(k, tau);
+    saturated += allocator.Allocate(tau, cmd, produced) == AllocStatus::kSaturated ? 1 : 0;
+    sink += cmd[1].thrust + produced[0];
+    thrustlut_allocate(&alloc, tau, ccmd, produced);
+    sink += ccmd[2].speed;
+  }
+  const long counted = test::AllocationCounter::End();
+  EXPECT_TRUE(check.ok()) << check.field << ": " << ToString(check.error);
+  EXPECT_TRUE(view.capacity_shells());
+  ASSERT_EQ(rc, 0);
+  EXPECT_GT(saturated, 0);
+  EXPECT_EQ(counted, 0) << "capacity-shell calls allocated " << counted << " times";
   EXPECT_TRUE(std::isfinite(sink));
 }
 
