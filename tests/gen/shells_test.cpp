@@ -323,7 +323,7 @@ TEST(ShellsRuntime, ViewRefusesMalformedShellGeometry) {
   d.scale = scale;
   EXPECT_EQ(TableView::Validate(d).error, TableError::kScale);
   d = good;
-  d.grid_kind = 3;  // 0 box, 1 shells, 2 bias shells
+  d.grid_kind = 4;  // 0 box, 1 shells, 2 bias shells, 3 capacity shells
   EXPECT_EQ(TableView::Validate(d).error, TableError::kGridKind);
   d = good;
   d.face_points += 1;  // more face points than the face axis buffer holds
