@@ -58,6 +58,14 @@ target_compile_definitions(types_test PRIVATE
   THRUSTLUT_LAYOUTS="${PROJECT_SOURCE_DIR}/tables/layouts"
   MSS_OSV_H5="$<TARGET_PROPERTY:mss_osv,THRUSTLUT_TABLE_H5>"
   MSS_OSV_360_H5="$<TARGET_PROPERTY:mss_osv_360,THRUSTLUT_TABLE_H5>")
+# Capacity shells (issue 19): the default grid of every committed limited layout, header = HDF5,
+# the view's refusals.
+thrustlut_add_gtest(capacity_shells_test SOURCES capacity_shells_test.cpp
+                    LIBS thrustlut_runtime thrustlut_table_io thrustlut_verify thrustlut_solve
+                         kajiwara2009_limited_capacity)
+target_compile_definitions(capacity_shells_test PRIVATE
+  KAJIWARA_LIMITED_CAPACITY_H5="$<TARGET_PROPERTY:kajiwara2009_limited_capacity,THRUSTLUT_TABLE_H5>")
+set_tests_properties(${capacity_shells_test_TESTS} PROPERTIES TIMEOUT 900)
 
 # Crash safety of `generate` (issue 11 §4): SIGKILL and SIGINT at the test points of
 # THRUSTLUT_TEST_STOP_AT, concurrent runs, stale temporaries, a file size limit (RLIMIT_FSIZE).

@@ -82,6 +82,11 @@ typedef struct thrustlut_table {
   size_t max_reverse_thrust_length;
   const double* reverse_efficiency;
   size_t reverse_efficiency_length;
+  /* Capacity shells (grid_kind 3, every thruster limited): the shell geometry of kind 1 with
+   * `shells` the fractions 0 < rho_1 < ... < rho_K = 1 of each direction's capacity, and the
+   * capacity c > 0 of every face node. Other kinds: NULL, 0. */
+  const double* capacity;    /* [6][face_points][face_points] */
+  size_t capacity_length;
 } thrustlut_table;
 
 typedef enum thrustlut_status {
