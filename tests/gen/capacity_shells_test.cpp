@@ -58,8 +58,12 @@ std::string WithoutGrid(const std::string& text) {
 std::vector<std::string> LimitedLayouts() {
   std::vector<std::string> out;
   for (const auto& e : std::filesystem::directory_iterator(std::string(THRUSTLUT_SOURCE_DIR) + "/tables/layouts")) {
-    const std::string name = e.path().filename().string();
-    if (name.find("-limited") != std::string::npos && e.path().extension() == ".yaml") out.push_back(e.path().string());
+    // Every committed layout whose every thruster has a max_thrust (the ones the default applies to).
+    if (e.path().extension() != ".yaml") continue;
+    const Layout layout = LoadLayout(e.path().string());
+    bool all_limited = true;
+    for (const Thruster& t : layout.thrusters) all_limited = all_limited && t.limited();
+    if (all_limited) out.push_back(e.path().string());
   }
   std::sort(out.begin(), out.end());
   return out;
@@ -69,6 +73,7 @@ TEST(CapacityShells, DefaultGridMeetsTheGoalOnEveryLimitedLayout) {
   const std::vector<std::string> paths = LimitedLayouts();
   ASSERT_GE(paths.size(), 5u);
   std::set<std::string> done;  // layouts with the same thrusters and policy give the same table
+  int refused = 0;
   for (const std::string& path : paths) {
     // The requirement is stated for the direction policy: yaw-first layouts are run with it too.
     for (const bool own_policy : {false, true}) {
@@ -81,7 +86,22 @@ TEST(CapacityShells, DefaultGridMeetsTheGoalOnEveryLimitedLayout) {
       ASSERT_EQ(layout.grid.radial, Radial::kCapacityFraction);
       BuildOptions options;
       options.jobs = 2;
-      const Table table = BuildTable(layout, options, nullptr);
+      Table table;
+      try {
+        table = BuildTable(layout, options, nullptr);
+      } catch (const InputError& e) {
+        // A layout that cannot push in some direction (the published MSS OSV's stern azimuths
+        // push forward only) has no capacity there: the default refuses, naming the file, the
+        // direction and the way out.
+        const std::string what = e.what();
+        EXPECT_NE(what.find(path.substr(path.rfind('/') + 1) + ": grid.radial capacity-fraction: direction p = ("),
+                  std::string::npos)
+            << what;
+        EXPECT_NE(what.find("has no attainable multiple"), std::string::npos) << what;
+        EXPECT_NE(what.find("use a box grid"), std::string::npos) << what;
+        ++refused;
+        continue;
+      }
       EXPECT_LE(table.nodes(), kNodeBudget);
       const CheckReport check = CheckTable(table, 50, kSeed);
       EXPECT_TRUE(check.pass()) << check.ToText();
@@ -106,6 +126,7 @@ TEST(CapacityShells, DefaultGridMeetsTheGoalOnEveryLimitedLayout) {
                   r.saturated_force_error_max, r.saturated_angle_p99, r.saturated_angle_max);
     }
   }
+  EXPECT_LE(refused, 2) << "only layouts that cannot push in every direction may be refused";
 }
 
 // The committed capacity table: the HDF5 file and the generated header give bit-identical

@@ -157,19 +157,28 @@ std::string GenerateCppHeader(const Table& t) {
     s << "    " << with_length(f) << ",\n";
   }
   s << "    static_cast<std::int8_t>(kSaturation)";
+  // TableData's order after the saturation: the grid fields, the bias level, the thruster types,
+  // the capacities. A field left at its default is spelled out only when a later one is given.
+  const bool capacity = t.is_capacity_shells();
+  const bool later = typed || capacity;
   if (t.is_shells()) {
-    s << ",\n    " << (t.is_bias_shells() ? 2 : (t.is_capacity_shells() ? 3 : 1)) << ", kFacePoints, " << with_length("kFaceAxis") << ", kShellCount, "
-      << with_length("kShells") << ", " << with_length("kScale");
-    if (t.is_bias_shells()) s << ", kBiasReference, kBiasLevel";
-    if (t.is_capacity_shells()) s << ", 0.0, 0.0, " << with_length("kCapacity");
+    s << ",\n    " << (t.is_bias_shells() ? 2 : (capacity ? 3 : 1)) << ", kFacePoints, " << with_length("kFaceAxis")
+      << ", kShellCount, " << with_length("kShells") << ", " << with_length("kScale");
+    if (t.is_bias_shells()) {
+      s << ", kBiasReference, kBiasLevel";
+    } else if (later) {
+      s << ", 0.0, 0.0";
+    }
+  } else if (later) {
+    s << ",\n    0, 0, nullptr, 0, 0, nullptr, 0, nullptr, 0, 0.0, 0.0";
   }
   if (typed) {
-    // The types come last in TableData: the grid fields before them are spelled out.
-    if (!t.is_shells()) s << ",\n    0, 0, nullptr, 0, 0, nullptr, 0, nullptr, 0";
-    if (!t.is_bias_shells()) s << ", 0.0, 0.0";
     s << ",\n    " << with_length("kType") << ", " << with_length("kMaxReverseThrust") << ", "
       << with_length("kReverseEfficiency");
+  } else if (capacity) {
+    s << ",\n    nullptr, 0, nullptr, 0, nullptr, 0";
   }
+  if (capacity) s << ",\n    " << with_length("kCapacity");
   s << "};\n\n";
   s << "}  // namespace thrustlut::tables::" << ns << "\n";
   return s.str();

@@ -730,7 +730,8 @@ void ParseGrid(const Reader& r, const YAML::Node& root, Layout* layout, Lines* l
       layout->grid.radial = Radial::kCapacityFraction;
       layout->grid.defaulted = true;
       layout->grid.face_points = kDefaultCapacityFacePoints;
-      layout->grid.shells = kDefaultCapacityShells;
+      // A biased table stores the level rho = 0 besides: one level less keeps it within the budget.
+      layout->grid.shells = kDefaultCapacityShells - (layout->objective.kind == ObjectiveKind::kBiased ? 1 : 0);
     }
     return;
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <vector>
 
 #include "thrustlut/saturation.hpp"
 #include "thrustlut/table_builder.hpp"
@@ -17,9 +18,11 @@ constexpr double kContinuationSeconds = 20e-6;
 constexpr double kIpoptSeconds = 3.5e-3;
 constexpr double kNloptSeconds = 10e-6;
 
-// Nodes sampled (fixed seed) to measure the saturated share and the cost of one saturated node: the
-// share is then right to about +-0.12 at 2 sigma, and 64 saturated nodes cost about 0.1 s.
-constexpr int kSampleNodes = 64;
+// Nodes sampled (fixed seed) to measure the saturated share and the cost of one saturated node: 16
+// runs of 4 neighbours; the share is then right to about +-0.12 at 2 sigma, and the sample costs
+// about 0.1 s.
+constexpr int kSampleRuns = 16;
+constexpr int kSampleRun = 4;
 
 }  // namespace
 
@@ -29,21 +32,46 @@ SaturationSample SampleSaturation(const Table& header) {
   if (!model.limited() || header.nodes() <= 0) return out;
   FactorLp lp(model);
   std::uint64_t state = 0x9E3779B97F4A7C15ull;  // fixed seed: the same sample on every run
-  const int n = static_cast<int>(std::min<long>(kSampleNodes, header.nodes()));
-  double saturated_seconds = 0.0;
-  for (int s = 0; s < n; ++s) {
+  const long nodes = header.nodes();
+  std::vector<double> timed;  // saturated nodes after the first of their run
+  // Runs of consecutive nodes, as a worker meets them along a slice: the first of each run starts
+  // the LP cold and is counted but not timed, the others start from their neighbour's basis.
+  for (int run = 0; run < kSampleRuns; ++run) {
     state = state * 6364136223846793005ull + 1442695040888963407ull;  // Knuth's MMIX LCG
-    const long k = static_cast<long>((state >> 11) % static_cast<std::uint64_t>(header.nodes()));
-    const auto start = std::chrono::steady_clock::now();
-    const SaturationResult r = Saturate(model, header.TauAt(k), header.layout.saturation, &lp);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    ++out.sampled;
-    if (!r.attainable) {
+    const long first = static_cast<long>((state >> 11) % static_cast<std::uint64_t>(nodes));
+    for (int j = 0; j < kSampleRun && first + j < nodes; ++j) {
+      const auto start = std::chrono::steady_clock::now();
+      const SaturationResult r = Saturate(model, header.TauAt(first + j), header.layout.saturation, &lp);
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      ++out.sampled;
+      if (r.attainable) continue;
       ++out.saturated;
-      saturated_seconds += seconds;
+      if (j > 0) timed.push_back(seconds);
     }
   }
-  if (out.saturated > 0) out.saturated_node_seconds = saturated_seconds / out.saturated;
+  if (!timed.empty()) {
+    // The median: a page fault or a preempted sample does not move it.
+    std::nth_element(timed.begin(), timed.begin() + timed.size() / 2, timed.end());
+    out.saturated_node_seconds = timed[timed.size() / 2];
+  }
+  if (header.is_capacity_shells()) {
+    // Its nodes lie within capacity; the cost is the capacity of every face direction (one
+    // saturation each, in the parent, before the workers) and the outer level's exact solves.
+    double seconds = 0.0;
+    for (int s = 0; s < kSampleRuns; ++s) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      const int m = static_cast<int>(header.face_axis.size());
+      const std::uint64_t k = (state >> 11) % static_cast<std::uint64_t>(6 * m * m);
+      const Eigen::Vector3d p = header.FaceDirection(static_cast<int>(k / (m * m)), static_cast<int>(k / m % m),
+                                                     static_cast<int>(k % m));
+      const Eigen::Vector3d far = 1e3 * p.cwiseProduct(Eigen::Vector3d(header.scale_axes[0], header.scale_axes[1],
+                                                                         header.scale_axes[2]));
+      const auto start = std::chrono::steady_clock::now();
+      Saturate(model, far, SaturationPolicy::kDirection, &lp);
+      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+    out.capacity_direction_seconds = seconds / kSampleRuns;
+  }
   return out;
 }
 
@@ -55,7 +83,15 @@ double EstimateBuildSeconds(const Table& header, const BuildOptions& options, co
   // A saturated node's guesses at tau fail first, then Saturate, then its target's solve: the
   // sample measured Saturate, about the whole.
   const double node = (1.0 - share) * per_node + share * std::max(per_node, sample.saturated_node_seconds);
-  return node * static_cast<double>(header.nodes()) / std::max(1, ResolveJobs(header, options));
+  const int jobs = std::max(1, ResolveJobs(header, options));
+  double capacity = 0.0;
+  if (header.is_capacity_shells()) {
+    // Each direction: its saturation and about one exact QP to prove its outer node attainable
+    // (parent, sequential); each outer node again one exact solve (workers).
+    const double directions = 6.0 * static_cast<double>(header.face_axis.size() * header.face_axis.size());
+    capacity = directions * sample.capacity_direction_seconds * (2.0 + 1.0 / jobs);
+  }
+  return capacity + node * static_cast<double>(header.nodes()) / jobs;
 }
 
 }  // namespace thrustlut

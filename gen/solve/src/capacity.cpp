@@ -36,6 +36,7 @@ void ComputeCapacities(const AllocationModel& model, Table* t) {
   const double far = 2.0 * top;
   t->capacity.assign(static_cast<size_t>(6) * m * m, 0.0);
   std::map<std::array<double, 3>, double> seen;  // shared edges and corners: solved once
+  FactorLp lp(model);  // neighbouring directions: each LP starts from the last one's basis
   for (int f = 0; f < 6; ++f) {
     for (int i = 0; i < m; ++i) {
       for (int j = 0; j < m; ++j) {
@@ -48,7 +49,7 @@ void ComputeCapacities(const AllocationModel& model, Table* t) {
         } else {
           const Eigen::Vector3d tau_far(far * t->scale_axes[0] * p(0), far * t->scale_axes[1] * p(1),
                                         far * t->scale_axes[2] * p(2));
-          const SaturationResult sat = Saturate(model, tau_far, SaturationPolicy::kDirection);
+          const SaturationResult sat = Saturate(model, tau_far, SaturationPolicy::kDirection, &lp);
           c = sat.scale * far;
           if (!sat.reachable || !(c > 0.0)) {
             std::ostringstream s;

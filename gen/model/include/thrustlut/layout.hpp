@@ -98,9 +98,9 @@ enum class Radial : std::int8_t {
 const char* ToString(Radial radial);
 
 /// The grid a limited layout gets when its file names no grid (every thruster limited, objective
-/// not biased): capacity-fraction shells of this size (6 M^2 K nodes; docs/results.md#capacity-shells).
-inline constexpr int kDefaultCapacityFacePoints = 15;
-inline constexpr int kDefaultCapacityShells = 4;
+/// not biased): capacity-fraction shells of this size (6 M^2 K nodes, 8,664; docs/results.md#capacity-shells).
+inline constexpr int kDefaultCapacityFacePoints = 19;
+inline constexpr int kDefaultCapacityShells = 4;  ///< biased: 3, plus its stored level rho = 0
 
 struct Grid {
   GridAxis X, Y, N;

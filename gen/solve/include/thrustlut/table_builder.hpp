@@ -88,7 +88,8 @@ MemoryEstimate EstimateBuildMemory(const Table& header, int jobs, bool keep_tabl
 struct SaturationSample {
   int sampled = 0;                     ///< nodes tried (0 without thrust limits)
   int saturated = 0;                   ///< of which beyond the attainable set
-  double saturated_node_seconds = 0.0; ///< mean time of one saturated node's Saturate, s
+  double saturated_node_seconds = 0.0; ///< median time of one saturated node's Saturate, s
+  double capacity_direction_seconds = 0.0; ///< capacity shells: one face direction's saturation, s
 };
 SaturationSample SampleSaturation(const Table& header);
 
