@@ -64,13 +64,6 @@ NodeSolution Certified(const qp::Result& res, NodePath path, int iterations) {
   return out;
 }
 
-std::string TauText(const Eigen::Vector3d& tau) {
-  std::ostringstream s;
-  s.precision(17);
-  s << "(X, Y, N) = (" << tau(0) << ", " << tau(1) << ", " << tau(2) << ")";
-  return s.str();
-}
-
 }  // namespace
 
 const char* ToString(SolverKind kind) {

@@ -12,14 +12,14 @@
 #include "thrustlut/scales.hpp"
 
 namespace thrustlut {
-namespace {
-
 std::string TauText(const Eigen::Vector3d& tau) {
   std::ostringstream s;
   s.precision(17);
   s << "(X, Y, N) = (" << tau(0) << ", " << tau(1) << ", " << tau(2) << ")";
   return s.str();
 }
+
+namespace {
 
 // Clp's primal and dual feasibility tolerances on the scaled rows (default 1e-7): the factor is
 // then right to about this much, and the certified QP's back-off absorbs the rest.

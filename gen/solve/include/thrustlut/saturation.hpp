@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 
 #include <memory>
+#include <string>
 
 #include "thrustlut/qp.hpp"
 
@@ -66,6 +67,9 @@ SaturationResult Saturate(const AllocationModel& model, const Eigen::Vector3d& t
 /// The same policy by exact bisection alone (each of about 45 steps a certified optimum or a proof
 /// of infeasibility): the reference the LP path is tested and benchmarked against.
 SaturationResult SaturateByBisection(const AllocationModel& model, const Eigen::Vector3d& tau, SaturationPolicy policy);
+
+/// "(X, Y, N) = (x, y, n)" with 17 digits: how error messages name a demand.
+std::string TauText(const Eigen::Vector3d& tau);
 
 /// Width of the final bisection bracket on the saturation factor (which lies in [0, 1]).
 inline constexpr double kSaturationBracket = 1e-13;
