@@ -21,6 +21,9 @@
 #include "kajiwara2009.hpp"
 #include "kajiwara2009_limited.hpp"
 #include "kajiwara2009_shells.hpp"
+#include "mss_osv_refit.hpp"
+#include "thrustlut/combination_allocator.hpp"
+#include "thrustlut/pieces.hpp"
 #include "thrustlut/allocator.hpp"
 #include "thrustlut/node_solver.hpp"
 #include "thrustlut/saturation.hpp"
@@ -243,6 +246,104 @@ void BM_lut_paper_limited_latency(benchmark::State& s) { RuntimeLatency(s, Paper
 void BM_activeset_paper_limited_latency(benchmark::State& s) { ActiveSetBench(s, PaperLimited(), 20000); }
 void BM_activeset_hexa_limited_latency(benchmark::State& s) { ActiveSetBench(s, HexaLimited(), 20000); }
 
+// The refit MSS OSV (forbidden zones, docs/allocation.md#combinations), kN: a Lissajous path of
+// 0.6 x the attainable box per axis (mostly inside capacity, some of it saturated).
+struct OsvPath {
+  OsvPath() {
+    namespace t = thrustlut::tables::mss_osv_refit;
+    const thrustlut::TableData& d = t::kTables[0];
+    const double box[3] = {std::max(-d.axis_x[0], d.axis_x[1]), std::max(-d.axis_y[0], d.axis_y[1]),
+                           std::max(-d.axis_n[0], d.axis_n[1])};
+    const Trajectory unit(0.6);
+    for (int k = 0; k < 4096; ++k) {
+      const double* u = unit.at(k);
+      tau.push_back({u[0] * box[0], u[1] * box[1], u[2] * box[2]});
+    }
+  }
+  const double* at(long k) const { return tau[static_cast<size_t>(k & 4095)].data(); }
+  std::vector<std::array<double, 3>> tau;
+};
+
+// The set: one lookup per retained combination (4), the choice with hysteresis, one conversion.
+void BM_lut_osv(benchmark::State& state) {
+  thrustlut::CombinationAllocator a(thrustlut::tables::mss_osv_refit::kSet);
+  const OsvPath path;
+  thrustlut::ThrusterCommand cmd[thrustlut::kMaxThrusters];
+  long k = 0;
+  for (auto _ : state) {
+    a.Allocate(path.at(k++), cmd);
+    benchmark::DoNotOptimize(cmd);
+    benchmark::ClobberMemory();
+  }
+}
+// One convex table of the same layout (the set's first combination) alone: the factor's base.
+void BM_lut_osv_convex(benchmark::State& state) {
+  const thrustlut::TableView view = thrustlut::TableView::Create(thrustlut::tables::mss_osv_refit::kTables[0]);
+  thrustlut::Allocator a(view);
+  const OsvPath path;
+  thrustlut::ThrusterCommand cmd[thrustlut::kMaxThrusters];
+  long k = 0;
+  for (auto _ : state) {
+    a.Allocate(path.at(k++), cmd);
+    benchmark::DoNotOptimize(cmd);
+    benchmark::ClobberMemory();
+  }
+}
+void BM_pinv_osv(benchmark::State& state) {
+  thrustlut::CombinationAllocator a(thrustlut::tables::mss_osv_refit::kSet);
+  const OsvPath path;
+  thrustlut::ThrusterCommand cmd[thrustlut::kMaxThrusters];
+  long k = 0;
+  for (auto _ : state) {
+    a.AllocatePinv(path.at(k++), cmd);
+    benchmark::DoNotOptimize(cmd);
+    benchmark::ClobberMemory();
+  }
+}
+// The exact online enumeration: the exact active-set method on every combination (warm-started from
+// its previous active set), the best exact answer (or the smallest miss), and the conversion.
+void BM_activeset_osv(benchmark::State& state) {
+  thrustlut::Layout layout = thrustlut::LoadLayout(THRUSTLUT_SOURCE_DIR "/tables/layouts/mss-osv-refit.yaml");
+  std::vector<std::unique_ptr<thrustlut::AllocationModel>> models;
+  std::vector<std::unique_ptr<thrustlut::NodeSolver>> solvers;
+  for (const std::vector<int>& c : thrustlut::EnumerateCombinations(layout)) {
+    models.push_back(std::make_unique<thrustlut::AllocationModel>(thrustlut::CombinationLayout(layout, c)));
+    solvers.push_back(std::make_unique<thrustlut::NodeSolver>(*models.back(), thrustlut::SolverKind::kActiveSet,
+                                                              layout.saturation));
+  }
+  thrustlut::CombinationAllocator a(thrustlut::tables::mss_osv_refit::kSet);
+  const thrustlut::TableView& v = a.table_allocator(0).view();
+  const double inv[3] = {v.inv_scale(0), v.inv_scale(1), v.inv_scale(2)};
+  std::vector<thrustlut::qp::ActiveSet> active(solvers.size());
+  const OsvPath path;
+  thrustlut::ThrusterCommand cmd[thrustlut::kMaxThrusters];
+  long k = 0;
+  for (auto _ : state) {
+    const double* tau = path.at(k++);
+    const Eigen::Vector3d tv(tau[0], tau[1], tau[2]);
+    int best = -1;
+    int best_rank = 0;
+    double best_score = 0.0;
+    Eigen::VectorXd best_t;
+    for (size_t c = 0; c < solvers.size(); ++c) {
+      const thrustlut::NodeSolution s = solvers[c]->SolveWarm(tv, &active[c], 1);
+      active[c] = s.active;
+      const Eigen::VectorXd t = models[c]->Thrust(s.target, Eigen::VectorXd(s.c));
+      const bool exact = s.status == thrustlut::NodeStatus::kOptimal;
+      const double score = exact ? thrustlut::SetObjective(t.data(), 4, nullptr, nullptr)
+                                 : thrustlut::SetMiss(models[c]->A().data(), t.data(), 4, tau, inv);
+      if (best < 0 || thrustlut::BetterAnswer(exact ? 0 : 1, score, best_rank, best_score)) {
+        best = static_cast<int>(c);
+        best_rank = exact ? 0 : 1;
+        best_score = score;
+        best_t = t;
+      }
+    }
+    a.ConvertOwn(best_t.data(), cmd);  // (frame rotation omitted: the cost is the same)
+    benchmark::DoNotOptimize(cmd);
+  }
+}
+
 // One 60 s DP run (case 2) per iteration; counter realtime_factor = simulated / wall seconds.
 void DpBench(benchmark::State& state, const char* allocator) {
   thrustlut::sim::DpPlant plant;
@@ -319,6 +420,7 @@ BENCHMARK(BM_lut_paper_limited_latency)->Iterations(1)->Unit(benchmark::kMillise
 BENCHMARK(BM_shells_paper_latency)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_activeset_paper_limited_latency)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_activeset_hexa_limited_latency)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_activeset_osv)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_saturate_lp_hexa)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_saturate_bisection_hexa)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_dp_case2_lut)->Unit(benchmark::kMillisecond);
@@ -340,7 +442,8 @@ int main(int argc, char** argv) {
                           std::pair{"BM_lut_hexa", BM_lut_hexa}, std::pair{"BM_pinv_hexa", BM_pinv_hexa},
                           std::pair{"BM_lut_paper_limited", BM_lut_paper_limited},
                           std::pair{"BM_lut_hexa_limited", BM_lut_hexa_limited},
-                          std::pair{"BM_shells_paper", BM_shells_paper}}) {
+                          std::pair{"BM_shells_paper", BM_shells_paper}, std::pair{"BM_lut_osv", BM_lut_osv},
+                          std::pair{"BM_lut_osv_convex", BM_lut_osv_convex}, std::pair{"BM_pinv_osv", BM_pinv_osv}}) {
     auto* b = benchmark::RegisterBenchmark(name, fn);
     if (g_quick) b->Iterations(1000);
   }

@@ -10,6 +10,8 @@
 #include "commands.hpp"
 #include "csv_row.hpp"
 #include "thrustlut/allocator.hpp"
+#include "thrustlut/combination_allocator.hpp"
+#include "thrustlut/pieces.hpp"
 #include "thrustlut/node_solver.hpp"
 #include "thrustlut/table_io.hpp"
 
@@ -22,6 +24,8 @@ struct AllocateOptions {
   std::string method = "lut";
   double bias = -1.0;       // < 0: the table's level
   double bias_fade = -1.0;  // < 0: not given
+  double hysteresis = CombinationOptions{}.hysteresis;  // combination sets
+  bool no_hysteresis = false;
 };
 
 std::string Num(double v) {
@@ -30,7 +34,169 @@ std::string Num(double v) {
   return buf;
 }
 
+// The CSV header of n thrusters: X,Y,N,status, per thruster T{i}x,T{i}y,thrust{i},angle{i},speed{i},
+// then X_out,Y_out,N_out (and `extra`).
+std::string Header(int n, const std::string& extra) {
+  std::ostringstream out;
+  out << "X,Y,N,status";
+  for (int i = 1; i <= n; ++i) {
+    const std::string s = std::to_string(i);
+    out << ",T" << s << "x,T" << s << "y,thrust" << s << ",angle" << s << ",speed" << s;
+  }
+  out << ",X_out,Y_out,N_out" << extra << "\n";
+  return out.str();
+}
+
+// Reads the CSV rows of stdin ("X,Y,N" header first) and hands each parsed tau to `row`; returns
+// the exit code (1 when a row was malformed).
+template <typename Row>
+int ForEachRow(Row&& row) {
+  std::string line;
+  long line_number = 0;
+  bool header_seen = false;
+  int malformed = 0;
+  while (std::getline(std::cin, line)) {
+    ++line_number;
+    const std::string text = TrimBlanks(line);
+    if (text.empty()) continue;
+    if (!header_seen) {
+      std::string compact;
+      for (char ch : text) {
+        if (ch != ' ' && ch != '\t') compact.push_back(ch);
+      }
+      if (compact != "X,Y,N") {
+        throw InputError("stdin:" + std::to_string(line_number) + ": header = '" + text + "': must be X,Y,N");
+      }
+      header_seen = true;
+      continue;
+    }
+    double tau[3];
+    std::string why;
+    if (!ParseTauRow(text, tau, &why)) {
+      std::cerr << "thrustlut allocate: stdin:" << line_number << ": " << why << " (row skipped)\n";
+      ++malformed;
+      continue;
+    }
+    row(tau);
+  }
+  if (!header_seen) throw InputError("stdin: empty input: expected a header line X,Y,N");
+  std::cout.flush();
+  if (malformed > 0) {
+    std::cerr << "thrustlut allocate: " << malformed << " malformed row" << (malformed == 1 ? "" : "s") << " skipped\n";
+    return 1;
+  }
+  return 0;
+}
+
+void PrintRow(const double tau[3], AllocStatus status, const ThrusterCommand* cmd, int n, const Layout& layout,
+              const double produced[3], const std::string& extra) {
+  std::ostringstream r;
+  r << Num(tau[0]) << "," << Num(tau[1]) << "," << Num(tau[2]) << "," << ToString(status);
+  for (int i = 0; i < n; ++i) {
+    // A tunnel's angle column is its mount angle (it never swings), its thrust and speed signed.
+    const double angle = layout.thrusters[static_cast<size_t>(i)].tunnel() ? cmd[i].azimuth : cmd[i].theta;
+    r << "," << Num(cmd[i].tx) << "," << Num(cmd[i].ty) << "," << Num(cmd[i].thrust) << "," << Num(angle) << ","
+      << Num(cmd[i].speed);
+  }
+  r << "," << Num(produced[0]) << "," << Num(produced[1]) << "," << Num(produced[2]) << extra << "\n";
+  std::cout << r.str();
+}
+
+// A combination set: the rows are a time series, so the hysteresis carries from row to row. The
+// column `combination` is the table the row was served from (-1: none; qp: the retained table of the
+// enumerated optimum's combination, -1 when it was pruned).
+int RunAllocateSet(const AllocateOptions& o) {
+  if (o.bias >= 0.0 || o.bias_fade >= 0.0) {
+    throw InputError(std::string(o.bias >= 0.0 ? "--bias" : "--bias-fade") + ": " + o.table +
+                     " is a combination set (objective quadratic): it has no bias level");
+  }
+  const TableSet set = LoadTableSet(o.table, TableLoadOptions(o.load));
+  const std::unique_ptr<TableSetRuntime> runtime = set.Runtime();
+  CombinationOptions options;
+  options.hysteresis = o.no_hysteresis ? 0.0 : o.hysteresis;
+  TableSetCheck check;
+  CombinationAllocator allocator(runtime->data, options, &check);
+  if (!allocator.ready()) throw InputError(o.table + ": " + ToString(check.error));
+  const int n = set.thrusters();
+  // qp: the exact optimum enumerated over every combination (pruned ones too), online.
+  std::vector<std::vector<int>> all;
+  std::vector<std::unique_ptr<AllocationModel>> models;
+  std::vector<std::unique_ptr<NodeSolver>> solvers;
+  if (o.method == "qp") {
+    all = EnumerateCombinations(set.layout);
+    for (const std::vector<int>& c : all) {
+      models.push_back(std::make_unique<AllocationModel>(CombinationLayout(set.layout, c)));
+      solvers.push_back(std::make_unique<NodeSolver>(*models.back(), SolverKind::kActiveSet, set.layout.saturation));
+    }
+  }
+  std::vector<double> w, sw;
+  for (const Thruster& t : set.layout.thrusters) {
+    w.push_back(t.weight);
+    sw.push_back(t.swing_weight);
+  }
+  std::cout << Header(n, ",combination");
+  ThrusterCommand cmd[kMaxThrusters];
+  return ForEachRow([&](const double tau[3]) {
+    AllocStatus status = AllocStatus::kInvalid;
+    double produced[3] = {0.0, 0.0, 0.0};
+    int combination = -1;
+    const bool finite = std::isfinite(tau[0]) && std::isfinite(tau[1]) && std::isfinite(tau[2]);
+    if (o.method == "lut" || !finite) {
+      status = allocator.Allocate(tau, cmd, produced);
+      combination = status == AllocStatus::kInvalid ? -1 : allocator.combination();
+    } else if (o.method == "pinv") {
+      status = allocator.AllocatePinv(tau, cmd);
+      allocator.Produced(cmd, produced);
+    } else {
+      int best = -1;
+      int best_rank = 0;
+      double best_score = 0.0;
+      Eigen::VectorXd best_t;
+      const double inv[3] = {allocator.table_allocator(0).view().inv_scale(0), allocator.table_allocator(0).view().inv_scale(1),
+                             allocator.table_allocator(0).view().inv_scale(2)};
+      for (size_t k = 0; k < solvers.size(); ++k) {
+        const NodeSolution s = solvers[k]->Solve(Eigen::Vector3d(tau[0], tau[1], tau[2]));
+        if (s.status == NodeStatus::kInfeasible) continue;
+        const Eigen::VectorXd t = models[k]->Thrust(s.target, Eigen::VectorXd(s.c));
+        const bool exact = s.status == NodeStatus::kOptimal;
+        const RowMatrix& A = models[k]->A();
+        const double score = exact ? SetObjective(t.data(), n, w.data(), sw.data()) : SetMiss(A.data(), t.data(), n, tau, inv);
+        if (best < 0 || BetterAnswer(exact ? 0 : 1, score, best_rank, best_score)) {
+          best = static_cast<int>(k);
+          best_rank = exact ? 0 : 1;
+          best_score = score;
+          best_t = t;
+        }
+      }
+      if (best >= 0) {
+        // Into the thrusters' own frames, then the commands.
+        const Layout piece_layout = CombinationLayout(set.layout, all[static_cast<size_t>(best)]);
+        double own[2 * kMaxThrusters];
+        for (int i = 0; i < n; ++i) {
+          const double d = piece_layout.thrusters[static_cast<size_t>(i)].mount_angle - set.layout.thrusters[static_cast<size_t>(i)].mount_angle;
+          own[2 * i] = std::cos(d) * best_t(2 * i) - std::sin(d) * best_t(2 * i + 1);
+          own[2 * i + 1] = std::sin(d) * best_t(2 * i) + std::cos(d) * best_t(2 * i + 1);
+        }
+        const bool zeroed = allocator.ConvertOwn(own, cmd);
+        status = best_rank == 0 ? (zeroed ? AllocStatus::kDeadband : AllocStatus::kOk) : AllocStatus::kSaturated;
+        allocator.Produced(cmd, produced);
+        for (size_t k = 0; k < set.combinations.size(); ++k) {
+          if (set.combinations[k] == all[static_cast<size_t>(best)]) combination = static_cast<int>(k);
+        }
+      }
+    }
+    PrintRow(tau, status, cmd, n, set.layout, produced, "," + std::to_string(combination));
+  });
+}
+
 int RunAllocate(const AllocateOptions& o) {
+  int version = 0;
+  try {
+    version = TableFileVersion(o.table, TableLoadOptions(o.load));
+  } catch (const InputError&) {
+    // Not a thrustlut file: LoadTable below says why.
+  }
+  if (version == kTableSetFormatVersion) return RunAllocateSet(o);
   const Table table = LoadTable(o.table, TableLoadOptions(o.load));
   TableCheck check;
   const TableView view = TableView::Create(table.Data(), &check);
@@ -57,42 +223,9 @@ int RunAllocate(const AllocateOptions& o) {
     solver = std::make_unique<NodeSolver>(*model, SolverKind::kIpopt, table.layout.saturation);
   }
   const int n = table.thrusters();
-
-  std::string line;
-  long line_number = 0;
-  bool header_seen = false;
-  int malformed = 0;
-  std::ostringstream out;
-  out << "X,Y,N,status";
-  for (int i = 1; i <= n; ++i) {
-    const std::string s = std::to_string(i);
-    out << ",T" << s << "x,T" << s << "y,thrust" << s << ",angle" << s << ",speed" << s;
-  }
-  out << ",X_out,Y_out,N_out\n";
-  std::cout << out.str();
+  std::cout << Header(n, "");
   ThrusterCommand cmd[kMaxThrusters];
-  while (std::getline(std::cin, line)) {
-    ++line_number;
-    const std::string row = TrimBlanks(line);
-    if (row.empty()) continue;
-    if (!header_seen) {
-      std::string compact;
-      for (char ch : row) {
-        if (ch != ' ' && ch != '\t') compact.push_back(ch);
-      }
-      if (compact != "X,Y,N") {
-        throw InputError("stdin:" + std::to_string(line_number) + ": header = '" + row + "': must be X,Y,N");
-      }
-      header_seen = true;
-      continue;
-    }
-    double tau[3];
-    std::string why;
-    if (!ParseTauRow(row, tau, &why)) {
-      std::cerr << "thrustlut allocate: stdin:" << line_number << ": " << why << " (row skipped)\n";
-      ++malformed;
-      continue;
-    }
+  return ForEachRow([&](const double tau[3]) {
     AllocStatus status;
     double produced[3] = {0.0, 0.0, 0.0};
     if (o.method == "lut") {
@@ -113,24 +246,8 @@ int RunAllocate(const AllocateOptions& o) {
                                                     : AllocStatus::kInfeasible;
     }
     if (o.method != "lut") allocator.Produced(cmd, produced);
-    std::ostringstream r;
-    r << Num(tau[0]) << "," << Num(tau[1]) << "," << Num(tau[2]) << "," << ToString(status);
-    for (int i = 0; i < n; ++i) {
-      // A tunnel's angle column is its mount angle (it never swings), its thrust and speed signed.
-      const double angle = view.tunnel(i) ? cmd[i].azimuth : cmd[i].theta;
-      r << "," << Num(cmd[i].tx) << "," << Num(cmd[i].ty) << "," << Num(cmd[i].thrust) << "," << Num(angle) << ","
-        << Num(cmd[i].speed);
-    }
-    r << "," << Num(produced[0]) << "," << Num(produced[1]) << "," << Num(produced[2]) << "\n";
-    std::cout << r.str();
-  }
-  if (!header_seen) throw InputError("stdin: empty input: expected a header line X,Y,N");
-  std::cout.flush();
-  if (malformed > 0) {
-    std::cerr << "thrustlut allocate: " << malformed << " malformed row" << (malformed == 1 ? "" : "s") << " skipped\n";
-    return 1;
-  }
-  return 0;
+    PrintRow(tau, status, cmd, n, table.layout, produced, "");
+  });
 }
 
 }  // namespace
@@ -150,6 +267,12 @@ void AddAllocateCommand(CLI::App& app, Status* status) {
   sub->add_option("--bias-fade", o->bias_fade,
                   "Bias-shell table: the bias falls linearly to 0 at this cube norm max|tau_a|/S_a (default 0: no fade)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--hysteresis", o->hysteresis,
+                  "Combination set: keep the current combination while its objective is within 1/(1-h) of the best "
+                  "(rows are a time series)")
+      ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
+  sub->add_flag("--no-hysteresis", o->no_hysteresis, "Combination set: the stateless best for every row (h = 0)");
   sub->callback([o, status] { status->exit_code = RunAllocate(*o); });
 }
 

@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "thrustlut/layout.hpp"
 #include "thrustlut/accuracy.hpp"
+#include "thrustlut/set_check.hpp"
 #include "thrustlut/table_check.hpp"
 #include "thrustlut/table_io.hpp"
 
@@ -34,6 +35,7 @@ struct CheckOptions {
   double max_suboptimality = 0.02;      // mean sub-optimality
   double max_suboptimality_p99 = 0.2;   // its 99th percentile
   double max_force_error = 1e-9;    // gate on the largest relative force error where exact
+  double hysteresis = 0.05;         // combination sets: the allocator's margin
 };
 
 // The sector may be exceeded by round-off only; the runtime clamps, so anything more is a bug.
@@ -142,8 +144,49 @@ int GateAccuracy(const CheckOptions& o, const AccuracyReport& r) {
   return failures.empty() ? 0 : 1;
 }
 
+// A combination set (format 3): each table's check, the set's geometry, and with --accuracy the
+// sub-optimality per magnitude against the enumerated exact optimum.
+int RunCheckSet(const CheckOptions& o, const LoadOptions& load) {
+  const TableSet set = LoadTableSet(o.table, load);
+  ReportUnitSlips("thrustlut check", o.table + " (stored layout " + set.layout.name + ")", "", set.layout, o.strict,
+                  "not checked");
+  if (!o.layout.empty()) {
+    const Layout file = LoadLayout(o.layout);
+    const bool match = LayoutSha256(file) == set.layout_sha256;
+    std::cout << (match ? "thrustlut check: " + o.table + " belongs to " + o.layout
+                        : "  FAIL  " + o.table + " does not belong to " + o.layout + ": set layout sha256 " +
+                              set.layout_sha256 + ", " + o.layout + " hashes to " + LayoutSha256(file))
+              << "\n";
+    return match ? 0 : 1;
+  }
+  SetCheckOptions so;
+  so.seed = o.seed;
+  so.hysteresis = o.hysteresis;
+  if (o.samples > 0 && !o.accuracy) so.table_samples = o.samples;
+  SetCheckReport r = CheckTableSet(set, so);
+  if (o.accuracy) {
+    MeasureSetOptimality(set, {1.0, 0.3, 0.1, 0.01}, o.samples > 0 ? o.samples : 1000, o.seed, o.hysteresis, &r);
+  }
+  if (o.json) {
+    std::cout << r.ToJson() << "\n";
+  } else {
+    std::cout << "thrustlut check: " << o.table << " (combination set, format " << kTableSetFormatVersion << ", layout "
+              << set.layout.name << ", sha256 " << set.layout_sha256 << ", " << set.generator << "): "
+              << set.tables.size() << " tables of " << set.enumerated << " combinations\n"
+              << r.ToText();
+  }
+  return r.pass() ? 0 : 1;
+}
+
 int RunCheck(const CheckOptions& o) {
   const LoadOptions load = TableLoadOptions(o.load);  // a bad value is a usage error (exit 2)
+  int version = 0;
+  try {
+    version = TableFileVersion(o.table, load);
+  } catch (const InputError&) {
+    // Not a thrustlut file: LoadTable below says so (with the JSON verdict).
+  }
+  if (version == kTableSetFormatVersion) return RunCheckSet(o, load);
   Table table;
   try {
     table = LoadTable(o.table, load);
@@ -199,6 +242,10 @@ void AddCheckCommand(CLI::App& app, Status* status) {
       ->check(CLI::Range(1L, 100000000L));
   sub->add_option("--seed", o->seed, "Seed of the sample")->capture_default_str();
   sub->add_flag("--json", o->json, "Print the report as JSON");
+  sub->add_option("--hysteresis", o->hysteresis,
+                  "Combination sets: the allocator's hysteresis margin h in [0, 0.5] for the sampled series")
+      ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
   sub->add_flag("--strict", o->strict,
                 "Unit slips in the stored layout (as generate --strict) are errors: exit 2 before checking "
                 "(default: warnings on stderr)");

@@ -20,7 +20,9 @@
 #include "commands.hpp"
 #include "thrustlut/codegen.hpp"
 #include "thrustlut/atomic_file.hpp"
+#include "thrustlut/pieces.hpp"
 #include "thrustlut/table_builder.hpp"
+#include "thrustlut/table_set_builder.hpp"
 #include "thrustlut/table_check.hpp"
 #include "thrustlut/table_io.hpp"
 
@@ -461,11 +463,89 @@ void PrintSummary(const GenerateOptions& o, const Layout& layout, const std::str
 
 // ---------------------------------------------------------------- the command
 
+// ---------------------------------------------------------------- combination sets
+
+std::string Deg(double rad) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(1) << RadToDeg(rad);
+  return s.str();
+}
+
+// Per pieced thruster: its pieces (body-frame sectors) and how often the best answer used each.
+void PrintPieces(const Layout& layout, const SetBuildStats& st, std::ostringstream& s) {
+  for (size_t i = 0; i < layout.thrusters.size(); ++i) {
+    const Thruster& t = layout.thrusters[i];
+    if (!t.pieced()) continue;
+    const std::vector<Piece> pieces = Pieces(t);
+    s << "  pieces            " << t.name << ":";
+    for (size_t p = 0; p < pieces.size(); ++p) {
+      const double share = st.compared_nodes > 0 ? 100.0 * st.piece_nodes[i][p] / st.compared_nodes : 0.0;
+      s << (p ? ";" : "") << " " << p << " [" << Deg(pieces[p].centre - pieces[p].half_width) << ", "
+        << Deg(pieces[p].centre + pieces[p].half_width) << "] deg " << std::fixed << std::setprecision(1) << share << " %";
+    }
+    s << " of " << st.compared_nodes << " nodes\n";
+  }
+}
+
+// A layout with non-convex allowed sets: every combination's table, pruned, into one set file
+// (docs/allocation.md#combinations). The set is held in memory (each table is small: the default
+// capacity grid has 8,664 nodes).
+void RunGenerateSet(const GenerateOptions& o, const Layout& layout, const std::vector<std::string>& outputs) {
+  if (!o.c_header.empty()) {
+    throw InputError("--c-header: " + layout.source + " has non-convex allowed sets (forbidden zones or a sector wider "
+                     "than 90 deg): its combination set has a C++ header (--cpp) only; the C API serves single tables");
+  }
+  const std::string& output = outputs.front();
+  auto progress = std::make_shared<Progress>(o.quiet);
+  const BuildOptions options = MakeBuildOptions(o, progress);
+  PrepareForWriting(o, outputs);
+  if (!o.quiet) {
+    std::cout << "thrustlut generate: " << layout.name << ": non-convex allowed sets: " << CombinationCount(layout)
+              << " combinations of convex pieces, one table each, then pruned\n" << std::flush;
+  }
+  SetBuildStats st;
+  const TableSet set = BuildTableSet(layout, options, &st);
+  std::unique_ptr<AtomicOutput> cpp;
+  if (!o.cpp.empty()) {
+    cpp = std::make_unique<AtomicOutput>(o.cpp);
+    cpp->Write(GenerateCppSetHeader(set));
+    cpp->Sync();
+  }
+  WriteTableSet(set, output);
+  if (cpp) cpp->Commit();
+  if (o.quiet) return;
+  std::ostringstream s;
+  s << "thrustlut generate: " << layout.name << " (" << layout.thrusters.size() << " thrusters, from " << layout.source
+    << ")\n";
+  PrintGrid(layout, set.tables.front(), s);
+  s << "  combinations      " << st.retained << " retained of " << st.enumerated
+    << " enumerated (pruned: never the best answer at a node of any table)\n";
+  PrintPieces(layout, st, s);
+  s << "  nodes             " << st.total.nodes << " in " << st.enumerated << " tables (continuation "
+    << st.total.by_continuation << ", " << o.solver << " " << st.total.by_solver << ", exact fallback "
+    << st.total.by_fallback << ", saturated " << st.total.saturated << ")\n";
+  s << "  infeasible        " << st.total.infeasible << "\n";
+  s << std::defaultfloat << std::setprecision(3) << "  worst violation   " << st.total.worst_violation << " (max over stored nodes)\n";
+  s << "  worst KKT resid.  " << st.total.worst_kkt_residual << "\n";
+  s << "  wall time         " << std::fixed << std::setprecision(2) << st.total.wall_seconds << " s\n";
+  s << "  layout sha256     " << set.layout_sha256 << "\n";
+  s << "  wrote             " << output << " (combination set, format 3)";
+  if (!o.cpp.empty()) s << ", " << o.cpp;
+  s << "\n";
+  std::cout << s.str();
+}
+
 // load -> (StreamTable: resolve the grid -> estimate -> solve -> write) -> commit -> report.
 void RunGenerate(const GenerateOptions& o) {
   const Layout layout = LoadLayoutWithOverrides(o);
   // Before any output is touched: with --strict a slip exits 2 and writes nothing.
   ReportUnitSlips("thrustlut generate", o.layout, o.layout, layout, o.strict, "nothing written");
+  if (layout.pieced()) {
+    const std::vector<std::string> outputs = OutputPaths(o, layout);
+    RequireWritableOutputs(o, outputs.front());
+    RunGenerateSet(o, layout, outputs);
+    return;
+  }
   const std::vector<std::string> outputs = OutputPaths(o, layout);
   const std::string& output = outputs.front();
   RequireWritableOutputs(o, output);

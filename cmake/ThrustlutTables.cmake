@@ -17,7 +17,7 @@
 include_guard(GLOBAL)
 
 function(thrustlut_add_table NAME)
-  cmake_parse_arguments(PARSE_ARGV 1 ARG "" "LAYOUT;GRID_POINTS;SOLVER" "")
+  cmake_parse_arguments(PARSE_ARGV 1 ARG "SET" "LAYOUT;GRID_POINTS;SOLVER" "")
   if(NOT ARG_LAYOUT)
     message(FATAL_ERROR "thrustlut_add_table(${NAME}): LAYOUT <file.yaml> is required")
   endif()
@@ -44,13 +44,22 @@ function(thrustlut_add_table NAME)
     list(APPEND extra --solver ${ARG_SOLVER})
   endif()
   file(MAKE_DIRECTORY "${dir}")
+  # SET: a layout with non-convex allowed sets gives a combination set (HDF5 and C++ header only:
+  # the C API serves single tables; docs/formats.md#combination-sets).
+  if(ARG_SET)
+    set(outputs "${h5}" "${hpp}")
+    set(c_header "")
+  else()
+    set(outputs "${h5}" "${hpp}" "${h}")
+    set(c_header --c-header "${h}")
+  endif()
   add_custom_command(
-    OUTPUT "${h5}" "${hpp}" "${h}"
-    COMMAND ${THRUSTLUT_GENERATOR} generate "${layout}" -o "${h5}" --cpp "${hpp}" --c-header "${h}" --name ${NAME} --quiet ${extra}
+    OUTPUT ${outputs}
+    COMMAND ${THRUSTLUT_GENERATOR} generate "${layout}" -o "${h5}" --cpp "${hpp}" ${c_header} --name ${NAME} --quiet ${extra}
     DEPENDS "${layout}" ${THRUSTLUT_GENERATOR}
     COMMENT "thrustlut: generating table ${NAME} from ${ARG_LAYOUT}"
     VERBATIM)
-  add_custom_target(${NAME}_thrustlut_generate DEPENDS "${h5}" "${hpp}" "${h}")
+  add_custom_target(${NAME}_thrustlut_generate DEPENDS ${outputs})
   add_library(${NAME} INTERFACE)
   add_dependencies(${NAME} ${NAME}_thrustlut_generate)
   target_include_directories(${NAME} INTERFACE "${dir}")

@@ -24,3 +24,6 @@ thrustlut_add_table(kajiwara2009_limited_biased LAYOUT layouts/kajiwara2009-limi
 # tunnels, +-60 deg stern azimuths) and with 360-degree stern azimuths; kN and metres.
 thrustlut_add_table(mss_osv LAYOUT layouts/mss-osv.yaml)
 thrustlut_add_table(mss_osv_360 LAYOUT layouts/mss-osv-360.yaml)
+# Non-convex allowed sets (issue 20): the MSS OSV refitted with 360-degree stern azimuths and
+# forbidden zones facing each other, a combination set of 4 tables (docs/allocation.md#combinations).
+thrustlut_add_table(mss_osv_refit LAYOUT layouts/mss-osv-refit.yaml SET)

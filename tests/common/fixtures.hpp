@@ -244,15 +244,15 @@ inline std::vector<BadLayout> BadLayouts() {
   edit("Mount200", 13, "    mount_angle_deg: 200",
        {"bad.yaml:13:", "thrusters[1] (\"aft-starboard\").mount_angle_deg = 200:", "must be in (-180, 180]"});
   edit("SwingZero", 8, "    max_swing_deg: 0",
-       {"bad.yaml:8:", "thrusters[0] (\"aft-port\").max_swing_deg = 0:", "must be in (0, 90]"});
+       {"bad.yaml:8:", "thrusters[0] (\"aft-port\").max_swing_deg = 0:", "must be in (0, 180]"});
   edit("SwingNegative", 14, "    max_swing_deg: -10",
-       {"bad.yaml:14:", "thrusters[1] (\"aft-starboard\").max_swing_deg = -10:", "must be in (0, 90]"});
+       {"bad.yaml:14:", "thrusters[1] (\"aft-starboard\").max_swing_deg = -10:", "must be in (0, 180]"});
   // A full sector width given instead of the swing each way: the message must quote 120, not a
   // degree-radian round trip of it.
-  edit("Swing120", 20, "    max_swing_deg: 120",
-       {"bad.yaml:20:", "thrusters[2] (\"bow-port\").max_swing_deg = 120:", "must be in (0, 90]"});
-  edit("Swing90Point5", 26, "    max_swing_deg: 90.5",
-       {"bad.yaml:26:", "thrusters[3] (\"bow-starboard\").max_swing_deg = 90.5:", "must be in (0, 90]"});
+  edit("Swing200", 20, "    max_swing_deg: 200",
+       {"bad.yaml:20:", "thrusters[2] (\"bow-port\").max_swing_deg = 200:", "must be in (0, 180]"});
+  edit("Swing180Point5", 26, "    max_swing_deg: 180.5",
+       {"bad.yaml:26:", "thrusters[3] (\"bow-starboard\").max_swing_deg = 180.5:", "must be in (0, 180]"});
   edit("CoefficientZero", 9, "    thrust_coefficient: 0",
        {"bad.yaml:9:", "thrusters[0] (\"aft-port\").thrust_coefficient = 0:", "must be > 0"});
   edit("CoefficientNegative", 27, "    thrust_coefficient: -0.1",

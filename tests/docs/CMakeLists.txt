@@ -4,7 +4,8 @@
 add_test(NAME docs_h5py_snippet
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/doc_snippet_test.py
                  ${PROJECT_SOURCE_DIR}/docs/formats.md $<TARGET_PROPERTY:kajiwara2009,THRUSTLUT_TABLE_H5>
-                 $<TARGET_PROPERTY:kajiwara2009_shells,THRUSTLUT_TABLE_H5>)
+                 $<TARGET_PROPERTY:kajiwara2009_shells,THRUSTLUT_TABLE_H5>
+                 $<TARGET_PROPERTY:mss_osv_refit,THRUSTLUT_TABLE_H5>)
 
 # The GNU Octave snippet of docs/formats.md (issue 11 §5); skipped without octave-cli and h5copy.
 add_test(NAME docs_octave_snippet
@@ -21,3 +22,7 @@ add_test(NAME docs_cli_reference
 # Markdown link and #anchor resolves.
 add_test(NAME docs_links
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs_links_test.py ${PROJECT_SOURCE_DIR})
+
+# scripts/plot-allowed-sets (the report's drawing of allowed sets, zones, tunnels seen from above).
+add_test(NAME docs_plot_allowed_sets
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_allowed_sets_test.py)

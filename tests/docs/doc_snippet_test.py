@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Runs the h5py snippet of docs/formats.md on a generated table, so the documentation cannot rot.
 
-usage: doc_snippet_test.py DOCS/formats.md TABLE.h5 [SHELL_TABLE.h5]
+usage: doc_snippet_test.py DOCS/formats.md TABLE.h5 [SHELL_TABLE.h5 [COMBINATION_SET.h5]]
 The snippet must print the node's thrusts and pass its layout-hash assertion on the real table, and
 must fail that assertion on a copy whose layout was altered. With a shell table, the shell snippet
 must evaluate it at seeded tau with a force error below 1e-12.
@@ -30,7 +30,7 @@ def run(code, table, tmp):
     return subprocess.run([sys.executable, script, table], capture_output=True, text=True)
 
 
-def main(doc, table, shells=None):
+def main(doc, table, shells=None, set_file=None):
     text = open(doc, encoding="utf-8").read()
     read = snippet(text, "h5py-snippet")
     check = snippet(text, "h5py-hash-snippet")
@@ -60,6 +60,13 @@ def main(doc, table, shells=None):
             print("FAIL: the hash snippet accepted an altered layout")
             print(bad.stdout, bad.stderr)
             return 1
+        if set_file:
+            code = snippet(text, "h5py-set-snippet")
+            ok = run(code, set_file, tmp)
+            print(ok.stdout, ok.stderr)
+            if ok.returncode != 0 or ok.stdout.count("table ") < 2 or "directions" not in ok.stdout:
+                print("FAIL: the set snippet does not read the combination set")
+                return 1
         if shells:
             code = snippet(text, "h5py-shells-snippet")
             ok = run(code, shells, tmp)
@@ -73,4 +80,5 @@ def main(doc, table, shells=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1], sys.argv[2], sys.argv[3] if len(sys.argv) > 3 else None))
+    sys.exit(main(sys.argv[1], sys.argv[2], sys.argv[3] if len(sys.argv) > 3 else None,
+                  sys.argv[4] if len(sys.argv) > 4 else None))

@@ -58,6 +58,15 @@ target_compile_definitions(types_test PRIVATE
   THRUSTLUT_LAYOUTS="${PROJECT_SOURCE_DIR}/tables/layouts"
   MSS_OSV_H5="$<TARGET_PROPERTY:mss_osv,THRUSTLUT_TABLE_H5>"
   MSS_OSV_360_H5="$<TARGET_PROPERTY:mss_osv_360,THRUSTLUT_TABLE_H5>")
+# Non-convex allowed sets (issue 20): pieces, the combination set's file, its runtime and the
+# refit MSS OSV's acceptance, in kN and scaled by 1e-3 and 1e5.
+thrustlut_add_gtest(combination_test SOURCES combination_test.cpp
+                    LIBS thrustlut_runtime thrustlut_table_io thrustlut_verify thrustlut_solve mss_osv_refit
+                         hdf5::hdf5)
+target_compile_definitions(combination_test PRIVATE
+  THRUSTLUT_LAYOUTS="${PROJECT_SOURCE_DIR}/tables/layouts"
+  MSS_OSV_REFIT_H5="$<TARGET_PROPERTY:mss_osv_refit,THRUSTLUT_TABLE_H5>")
+set_tests_properties(${combination_test_TESTS} PROPERTIES TIMEOUT 900)
 # Capacity shells (issue 19): the default grid of every committed limited layout, header = HDF5,
 # the view's refusals.
 thrustlut_add_gtest(capacity_shells_test SOURCES capacity_shells_test.cpp

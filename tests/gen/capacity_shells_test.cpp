@@ -61,6 +61,9 @@ std::vector<std::string> LimitedLayouts() {
     // Every committed layout whose every thruster has a max_thrust (the ones the default applies to).
     if (e.path().extension() != ".yaml") continue;
     const Layout layout = LoadLayout(e.path().string());
+    // A layout with forbidden zones is a combination set, each of its tables on this default grid:
+    // combination_test checks them (every table's capacity item included).
+    if (layout.pieced()) continue;
     bool all_limited = true;
     for (const Thruster& t : layout.thrusters) all_limited = all_limited && t.limited();
     if (all_limited) out.push_back(e.path().string());

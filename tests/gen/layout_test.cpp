@@ -81,7 +81,7 @@ TEST(GenLayout, ValidateLayoutChecksBuiltLayouts) {
   Layout l = test::ParseFixture(test::kQuad);
   l.source = "table.h5";
   EXPECT_NO_THROW(ValidateLayout(l));
-  l.thrusters[1].max_swing = 2.0;  // rad, > pi/2
+  l.thrusters[1].max_swing = 4.0;  // rad, > pi
   try {
     ValidateLayout(l);
     FAIL() << "max_swing 2 rad accepted";
@@ -89,7 +89,7 @@ TEST(GenLayout, ValidateLayoutChecksBuiltLayouts) {
     const std::string what = e.what();
     EXPECT_NE(what.find("table.h5"), std::string::npos) << what;
     EXPECT_NE(what.find("thrusters[1] (\"aft-starboard\").max_swing_deg"), std::string::npos) << what;
-    EXPECT_NE(what.find("(0, 90]"), std::string::npos) << what;
+    EXPECT_NE(what.find("(0, 180]"), std::string::npos) << what;
   }
   l = test::ParseFixture(test::kQuad);
   l.thrusters[2].x = std::nan("");

@@ -97,6 +97,19 @@ def verdicts(text):
 
 def figures(acc):
     """The accuracy figures that must not depend on units, flattened to name -> value."""
+    if "tables" in acc:
+        # A combination set (forbidden zones): sub-optimality per magnitude against the enumerated
+        # optimum, with and without hysteresis, and the combination switches along the series.
+        f = {}
+        for row in acc["by_magnitude"]:
+            m = row["magnitude"]
+            # (The switch counts are not compared: a demand within round-off of a switching
+            # boundary may fall on either side in another unit system.)
+            for k in ("samples", "saturated"):
+                f[f"m={m}.{k}"] = row[k]
+            for k in ("suboptimality_mean", "suboptimality_p99", "suboptimality_max", "hysteresis_max"):
+                f[f"m={m}.{k}"] = row[k]
+        return f
     f = {
         "suboptimality.mean": acc["suboptimality"]["mean"],
         "suboptimality.p99": acc["suboptimality"]["p99"],

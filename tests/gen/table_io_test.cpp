@@ -483,8 +483,8 @@ std::vector<Breakage> Breakages() {
                [](const std::string& p) { H5File(p).SetStringAttribute("format", "some-other-table"); },
                {"attribute 'format'", "some-other-table", "must be 'thrustlut-table'"}});
   v.push_back({"WrongFormatVersion",
-               [](const std::string& p) { H5File(p).SetIntAttribute("format_version", 3); },
-               {"attribute 'format_version'", "is 3", "versions 1 and 2"}});
+               [](const std::string& p) { H5File(p).SetIntAttribute("format_version", 4); },
+               {"attribute 'format_version'", "is 4", "versions 1 and 2"}});
   v.push_back({"MissingFormatVersion",
                [](const std::string& p) { H5File(p).DeleteAttribute("format_version"); },
                {"attribute 'format_version'", "missing"}});
@@ -580,10 +580,10 @@ std::vector<Breakage> Breakages() {
                [](const std::string& p) {
                  H5File f(p);
                  std::vector<double> s = f.Read<double>("/layout/max_swing", H5T_NATIVE_DOUBLE);
-                 s[2] = 2.0;
+                 s[2] = 4.0;
                  f.Write("/layout/max_swing", H5T_NATIVE_DOUBLE, s);
                },
-               {"/layout", "max_swing_deg", "(0, 90]"}});
+               {"/layout", "max_swing_deg", "(0, 180]"}});
   v.push_back({"Truncated",
                [](const std::string& p) {
                  const std::string bytes = test::ReadFile(p);

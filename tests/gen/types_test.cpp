@@ -105,7 +105,8 @@ TEST(GenTypes, BadKeysAreRefusedWithFileLineFieldValueRule) {
       {Tunnel(", max_reverse_thrust: -1"), "max_reverse_thrust = -1: must be finite and > 0"},
       {Tunnel(", reverse_efficiency: 0"), "reverse_efficiency = 0: must be finite and > 0"},
       {Tunnel(", swing_weight: 2"), "swing_weight = 2: a tunnel has no thrust across its mount"},
-      {Tunnel(", forbidden_zones: [{from_deg: 10, to_deg: 20}]"), "thrusters[0].forbidden_zones: not supported yet"},
+      {Tunnel(", forbidden_zones: [{from_deg: 10, to_deg: 20}]"),
+       "thrusters[0].forbidden_zones: applies to types azimuth and azimuth-360 only"},
       {R"(name: t
 thrusters:
   - {name: bow, type: tunnel, x: 1, y: 0, mount_angle_deg: 90, thrust_coefficient: 1}
@@ -114,10 +115,10 @@ thrusters:
        "thrusters[0] (\"bow\").max_thrust = (absent): type tunnel needs max_thrust"},
       {R"(name: t
 thrusters:
-  - {name: a, x: -1, y: 0.5, mount_angle_deg: 0, max_swing_deg: 120, thrust_coefficient: 1}
+  - {name: a, x: -1, y: 0.5, mount_angle_deg: 0, max_swing_deg: 190, thrust_coefficient: 1}
   - {name: b, x: 1, y: 0.5, mount_angle_deg: 0, max_swing_deg: 60, thrust_coefficient: 1}
 )",
-       "t.yaml:3: thrusters[0] (\"a\").max_swing_deg = 120: must be in (0, 90]: a wider sector is not convex"},
+       "t.yaml:3: thrusters[0] (\"a\").max_swing_deg = 190: must be in (0, 180] (beyond 90 the sector is not convex"},
       {R"(name: t
 thrusters:
   - {name: a, type: azimuth-360, x: -1, y: 0.5, mount_angle_deg: 0, max_swing_deg: 90, thrust_coefficient: 1}

@@ -11,7 +11,7 @@ add_executable(runtime_noheap_test noheap_test.cpp relay_tuner_noheap_test.cpp
                ${THRUSTLUT_TEST_COMMON_DIR}/alloc_counter.cpp)
 target_link_libraries(runtime_noheap_test PRIVATE thrustlut_runtime thrustlut_runtime_c kajiwara2009
                       quad_azimuth_limited_shells kajiwara2009_biased kajiwara2009_limited_capacity
-                      GTest::gtest_main thrustlut_warnings)
+                      mss_osv_refit GTest::gtest_main thrustlut_warnings)
 target_include_directories(runtime_noheap_test PRIVATE ${THRUSTLUT_TEST_COMMON_DIR})
 gtest_discover_tests(runtime_noheap_test PROPERTIES FAIL_REGULAR_EXPRESSION "${THRUSTLUT_TEST_FAIL_REGEX}")
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <utility>
 
 #include "alloc_counter.hpp"
 #include "kajiwara2009.h"
@@ -15,7 +16,9 @@
 #include "kajiwara2009_limited_capacity.hpp"
 #include "quad_azimuth_limited_shells.h"
 #include "quad_azimuth_limited_shells.hpp"
+#include "mss_osv_refit.hpp"
 #include "thrustlut/allocator.hpp"
+#include "thrustlut/combination_allocator.hpp"
 #include "thrustlut/runtime.h"
 
 namespace thrustlut {
@@ -76,6 +79,39 @@ TEST(NoHeap, AllocatorCallsDoNotAllocate) {
   const long counted = test::AllocationCounter::End();
   EXPECT_TRUE(check.ok());
   EXPECT_EQ(counted, 0) << "runtime calls allocated " << counted << " times";
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+// A combination set (forbidden zones, docs/allocation.md#combinations): validation, every lookup,
+// the choice with hysteresis, the frame rotation, pinv and the external conversion, all heap-free
+// and noexcept.
+TEST(NoHeap, CombinationSetsDoNotAllocate) {
+  static_assert(noexcept(CombinationAllocator(tables::mss_osv_refit::kSet)), "constructor must be noexcept");
+  static_assert(noexcept(std::declval<CombinationAllocator&>().Allocate(nullptr, nullptr, nullptr)), "noexcept");
+  static_assert(noexcept(std::declval<CombinationAllocator&>().AllocatePinv(nullptr, nullptr)), "noexcept");
+  static_assert(noexcept(std::declval<CombinationAllocator&>().ConvertOwn(nullptr, nullptr)), "noexcept");
+  double sink = 0.0;
+  test::AllocationCounter::Begin();
+  TableSetCheck check;
+  CombinationAllocator allocator(tables::mss_osv_refit::kSet, CombinationOptions{}, &check);
+  ThrusterCommand cmd[kMaxThrusters];
+  double produced[3];
+  const double t[2 * kMaxThrusters] = {10.0, 0.0, -20.0, 0.0, 30.0, 5.0, -40.0, 2.0};
+  for (long k = 0; k < kCalls; ++k) {
+    double tau[3];
+    Tau(k, tau);
+    for (double& v : tau) v *= 500.0;  // kN: the OSV's scale
+    allocator.Allocate(tau, cmd, produced);
+    sink += cmd[2].theta + produced[1] + allocator.combination();
+    allocator.AllocatePinv(tau, cmd);
+    sink += cmd[3].speed;
+    if (k % 100 == 0) sink += allocator.ConvertOwn(t, cmd) ? 1.0 : cmd[2].thrust;
+  }
+  const long counted = test::AllocationCounter::End();
+  EXPECT_TRUE(check.ok()) << ToString(check.error);
+  EXPECT_TRUE(allocator.ready());
+  EXPECT_GT(allocator.switches(), 0);  // the sweep did change combinations: the choice ran
+  EXPECT_EQ(counted, 0) << "combination-set calls allocated " << counted << " times";
   EXPECT_TRUE(std::isfinite(sink));
 }
 

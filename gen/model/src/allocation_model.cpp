@@ -76,6 +76,15 @@ int PolygonChords(const Thruster& t, int chords_per_turn) {
 }
 
 void AllocationModel::BuildAG(const Layout& layout) {
+  // A non-convex allowed set has no single model: each combination of its pieces has one
+  // (CombinationLayout, docs/allocation.md#combinations).
+  for (const Thruster& t : layout.thrusters) {
+    if (t.pieced()) {
+      throw InputError(layout.source + ": thruster \"" + t.name +
+                       "\" has a non-convex allowed set (forbidden zones or a sector wider than 90 deg): it is "
+                       "served by a combination set, one convex model per combination of pieces");
+    }
+  }
   n_ = static_cast<int>(layout.thrusters.size());
   A_ = RowMatrix::Zero(3, 2 * n_);
   chords_.clear();

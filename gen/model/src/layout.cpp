@@ -1,22 +1,22 @@
 #include "thrustlut/layout.hpp"
 
+#include "layout_internal.hpp"
+#include "thrustlut/pieces.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <fstream>
+#include <iomanip>
 #include <set>
 #include <sstream>
 
 namespace thrustlut {
+using namespace layout_internal;  // NOLINT: the rules shared with layout_rules.cpp
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // Largest max_swing_deg below 90 that a layout may have (see ValidateWithLines).
 constexpr double kMaxSwingGapDeg = 89.99;
-// Below this the sector's two edges are within 0.2 deg of one line: nearly parallel constraint rows
-// that the exact active-set method cannot certify everywhere (docs/allocation.md#thin-sectors;
-// generation at 0.05 deg failed on two of three committed limited layouts, 0.1 deg passed on all).
-constexpr double kMinSwingDeg = 0.1;
 
 const std::set<std::string> kCppKeywords = {
     "alignas", "alignof", "and", "and_eq", "asm", "auto", "bitand", "bitor", "bool", "break", "case",
@@ -30,12 +30,6 @@ const std::set<std::string> kCppKeywords = {
     "this", "thread_local", "throw", "true", "try", "typedef", "typeid", "typename", "union",
     "unsigned", "using", "virtual", "void", "volatile", "wchar_t", "while", "xor", "xor_eq"};
 
-std::string FormatValue(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
 
 // Context of one YAML node for messages: "file:line: path".
 class Reader {
@@ -116,51 +110,10 @@ class Reader {
   std::string source_;
 };
 
-// Lines of each field, remembered so that range errors found after parsing can point at them.
-struct Lines {
-  int name = 0;
-  std::vector<std::vector<int>> thruster;  // per thruster: name, x, y, mount, swing, k, max, idle, weight,
-                                           // swing_weight, type, max_reverse_thrust, reverse_efficiency
-  int grid[3][3] = {};                     // per axis: min, max, points
-  int thrusters = 0;
-  int polygon_chords = 0;
-  int objective = 0;        // the objective key
-  int grid_kind = 0;        // grid.kind
-  int grid_radial = 0;      // grid.radial
-  int objective_bias = 0;   // objective.bias
-  std::string objective_bias_text;
-  int grid_axis[3] = {};                   // line of each axis mapping
-  // The numbers as written in the file (same order), so that messages quote them rather than a
-  // degree-radian round trip (120 -> 119.99999999999999) or a 17-digit rendering (0.1).
-  std::vector<std::vector<std::string>> thruster_text;
-  std::string grid_text[3][2];
-};
 
 int LineOf(const YAML::Node& n) { return n.IsDefined() ? n.Mark().line + 1 : 0; }
 
-void Require(bool ok, int line, const std::string& source, const std::string& path, const std::string& value,
-             const std::string& rule) {
-  if (ok) return;
-  std::ostringstream s;
-  s << source;
-  if (line > 0) s << ":" << line;
-  s << ": " << path << " = " << value << ": " << rule;
-  throw InputError(s.str());
-}
 
-// Thruster i's field `field` (in the order of Lines::thruster): its line, and its number as the
-// file wrote it (a layout built in code has neither: no line, the value rendered).
-int ThrusterLine(const Lines& lines, size_t i, int field) {
-  return i < lines.thruster.size() ? lines.thruster[i][field] : 0;
-}
-std::string ThrusterText(const Lines& lines, size_t i, int field, double value) {
-  return i < lines.thruster_text.size() ? lines.thruster_text[i][field] : FormatValue(value);
-}
-
-// "thrusters[i] ("NAME")", as messages name a thruster.
-std::string ThrusterPath(const Layout& layout, int i) {
-  return "thrusters[" + std::to_string(i) + "] (\"" + layout.thrusters[i].name + "\")";
-}
 
 void ValidateName(const Layout& layout, const Lines& lines, const std::string& source) {
   const std::string& name = layout.name;
@@ -228,12 +181,10 @@ void ValidateThruster(const Layout& layout, int i, const Lines& lines, const std
     ValidateThrusterType(layout, i, lines, source);
   } else {
   const double swing_deg = RadToDeg(t.max_swing);
-  Require(std::isfinite(t.max_swing) && t.max_swing > 0.0 && t.max_swing <= kPi / 2, line_of(4), source,
+  Require(std::isfinite(t.max_swing) && t.max_swing > 0.0 && t.max_swing <= kPi, line_of(4), source,
           p + ".max_swing_deg", shown(4, swing_deg),
-          t.max_swing > kPi / 2 && t.max_swing <= kPi
-              ? "must be in (0, 90]: a wider sector is not convex and needs combination tables, which are not "
-                "supported yet (a unit that turns freely is type azimuth-360)"
-              : "must be in (0, 90]");
+          "must be in (0, 180] (beyond 90 the sector is not convex and is served by combination tables; a unit "
+          "that turns freely is type azimuth-360)");
   Require(!(swing_deg < kMinSwingDeg), line_of(4), source, p + ".max_swing_deg", shown(4, swing_deg),
           "must be at least 0.1 (a thinner sector's edges are nearly parallel constraint rows, which the exact "
           "solver cannot certify; give the unit a swing of 0.1 or more, or make it type tunnel)");
@@ -261,6 +212,7 @@ void ValidateThruster(const Layout& layout, int i, const Lines& lines, const std
   Require(!(t.limited() && t.idle_thrust >= t.max_thrust), line_of(7), source, p + ".idle_thrust",
           shown(7, t.idle_thrust), "must be below max_thrust");
 }
+
 
 // Thruster i's weights in the objective (1 = the paper's).
 void ValidateThrusterWeights(const Layout& layout, int i, const Lines& lines, const std::string& source) {
@@ -361,7 +313,13 @@ void ValidateWithLines(const Layout& layout, const Lines& lines, const std::stri
   for (int i = 0; i < n; ++i) {
     ValidateThruster(layout, i, lines, source, &seen);
     ValidateThrusterWeights(layout, i, lines, source);
+    ValidatePieces(layout, i, lines, source);
   }
+  const long combinations = CombinationCount(layout);
+  Require(combinations <= kMaxEnumeratedCombinations, lines.thrusters, source, "thrusters",
+          std::to_string(combinations) + " combinations of convex pieces",
+          "must be at most " + std::to_string(kMaxEnumeratedCombinations) +
+              " (the product over units of their pieces: fewer forbidden zones or sectors of at most 90 deg)");
   ValidateBiasedObjective(layout, lines, source);
   Require(layout.polygon_chords >= kMinPolygonChords && layout.polygon_chords <= kMaxPolygonChords,
           lines.polygon_chords, source, "polygon_chords", std::to_string(layout.polygon_chords),
@@ -505,10 +463,10 @@ void ParseThruster(const Reader& r, const YAML::Node& item, int index, Layout* l
   std::set<std::string> allowed = keys;
   allowed.insert({"type", "max_thrust", "idle_thrust", "weight", "swing_weight"});
   if (t.tunnel()) allowed.insert({"max_reverse_thrust", "reverse_efficiency"});
-  if (item.IsMap() && item["forbidden_zones"]) {
+  if (!t.tunnel()) allowed.insert("forbidden_zones");
+  if (item.IsMap() && t.tunnel() && item["forbidden_zones"]) {
     r.Fail(item["forbidden_zones"], p + ".forbidden_zones",
-           "not supported yet: a forbidden zone makes the allowed set non-convex, which needs the combination "
-           "tables of issue 20 (not built yet)");
+           "applies to types azimuth and azimuth-360 only (a tunnel's axis is fixed: it has no directions to forbid)");
   }
   if (item.IsMap() && t.type != ThrusterType::kAzimuth && item["max_swing_deg"]) {
     r.Fail(item["max_swing_deg"], p + ".max_swing_deg = " + item["max_swing_deg"].Scalar(),
@@ -541,6 +499,23 @@ void ParseThruster(const Reader& r, const YAML::Node& item, int index, Layout* l
                                                       : t.max_thrust;
     if (item["reverse_efficiency"]) t.reverse_efficiency = r.Number(item["reverse_efficiency"], q + ".reverse_efficiency");
   }
+  std::vector<int> zone_lines;
+  std::vector<std::string> zone_texts;
+  if (item["forbidden_zones"]) {
+    const YAML::Node zones = item["forbidden_zones"];
+    if (!zones.IsSequence()) r.Fail(zones, q + ".forbidden_zones", "must be a list of {from_deg, to_deg}");
+    int z = 0;
+    for (const YAML::Node& zone : zones) {
+      const std::string zp = q + ".forbidden_zones[" + std::to_string(z++) + "]";
+      r.CheckKeys(zone, zp, {"from_deg", "to_deg"}, {"from_deg", "to_deg"});
+      t.forbidden_zones.push_back({DegToRad(r.Number(zone["from_deg"], zp + ".from_deg")),
+                                   DegToRad(r.Number(zone["to_deg"], zp + ".to_deg"))});
+      zone_lines.push_back(LineOf(zone));
+      zone_texts.push_back("{from_deg: " + zone["from_deg"].Scalar() + ", to_deg: " + zone["to_deg"].Scalar() + "}");
+    }
+  }
+  lines->zones.push_back(zone_lines);
+  lines->zone_text.push_back(zone_texts);
   layout->thrusters.push_back(t);
   lines->thruster.push_back({LineOf(item["name"]), LineOf(item["x"]), LineOf(item["y"]),
                              LineOf(item["mount_angle_deg"]), LineOf(item["max_swing_deg"]),

@@ -1,6 +1,8 @@
 // Unit slips in a layout (issue 19): see thrustlut/layout_warnings.hpp.
 #include "thrustlut/layout_warnings.hpp"
 
+#include "thrustlut/pieces.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -110,8 +112,13 @@ void BoxRule(const Layout& layout, std::vector<LayoutWarning>* out) {
   double lo[3], hi[3];
   std::string box;
   if (layout.all_limited()) {
-    const AllocationModel model(layout);
-    const Eigen::Vector3d mn = model.AttainableMin(), mx = model.AttainableMax();
+    // A non-convex layout's attainable set is the union of its combinations' (pieces.hpp).
+    Eigen::Vector3d mn = Eigen::Vector3d::Zero(), mx = Eigen::Vector3d::Zero();
+    for (const std::vector<int>& c : EnumerateCombinations(layout)) {
+      const AllocationModel model(CombinationLayout(layout, c));
+      mn = mn.cwiseMin(model.AttainableMin());
+      mx = mx.cwiseMax(model.AttainableMax());
+    }
     for (int a = 0; a < 3; ++a) lo[a] = mn(a), hi[a] = mx(a);
     box = "attainable box";
   } else {

@@ -92,6 +92,21 @@ static std::string CanonicalLayoutHash(const Layout& layout, int version) {
         AppendF64(&bytes, t.reverse_efficiency);
       }
     }
+    // Forbidden zones (issue 20) only when some thruster has one: a tag, then per thruster u32
+    // count and the zones' f64 from, to (rad). A wide sector is in max_swing already.
+    bool zoned = false;
+    for (const Thruster& t : layout.thrusters) zoned = zoned || !t.forbidden_zones.empty();
+    if (zoned) {
+      bytes += std::string("zones", 5);
+      bytes.push_back('\0');
+      for (const Thruster& t : layout.thrusters) {
+        AppendU32(&bytes, static_cast<std::uint32_t>(t.forbidden_zones.size()));
+        for (const ForbiddenZone& z : t.forbidden_zones) {
+          AppendF64(&bytes, z.from);
+          AppendF64(&bytes, z.to);
+        }
+      }
+    }
   }
   return Sha256Hex(bytes);
 }

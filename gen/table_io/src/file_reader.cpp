@@ -47,13 +47,26 @@ bool FileReader::HasHdf5Signature(const std::string& bytes) {
 }
 
 void FileReader::Fail(const std::string& object, const std::string& what) const {
-  throw InputError(path_ + (object.empty() ? "" : ": " + object) + ": " + what);
+  std::string where = object;
+  if (!prefix_.empty()) where = !object.empty() && object[0] == '/' ? prefix_ + object : prefix_ + (object.empty() ? "" : " " + object);
+  throw InputError(path_ + (where.empty() ? "" : ": " + where) + ": " + what);
+}
+
+void FileReader::SetPrefix(const std::string& prefix) {
+  prefix_.clear();
+  root_.reset(-1);
+  if (prefix.empty()) return;
+  if (!Exists(prefix)) Fail(prefix, "group missing");
+  root_.reset(H5Gopen2(file_.get(), prefix.c_str(), H5P_DEFAULT));
+  if (!root_.ok()) Fail(prefix, "is not a group");
+  prefix_ = prefix;
 }
 
 std::string FileReader::StringAttribute(const char* name, const char* group) const {
-  Handle g(group != nullptr ? H5Gopen2(file_.get(), group, H5P_DEFAULT) : -1, H5Gclose);
+  const std::string full = group != nullptr ? prefix_ + group : std::string();
+  Handle g(group != nullptr ? H5Gopen2(file_.get(), full.c_str(), H5P_DEFAULT) : -1, H5Gclose);
   if (group != nullptr && !g.ok()) Fail(group, "group missing");
-  const hid_t obj = group != nullptr ? g.get() : file_.get();
+  const hid_t obj = group != nullptr ? g.get() : RootObject();
   const std::string where = group != nullptr ? std::string(group) + " " : std::string();
   if (H5Aexists(obj, name) <= 0) Fail(where + "attribute '" + name + "'", "missing");
   Handle attr(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
@@ -92,11 +105,11 @@ bool FileReader::IsVariableString(const std::string& object, hid_t type) const {
   return variable > 0;
 }
 
-bool FileReader::HasAttribute(const char* name) const { return H5Aexists(file_.get(), name) > 0; }
+bool FileReader::HasAttribute(const char* name) const { return H5Aexists(RootObject(), name) > 0; }
 
 long FileReader::IntAttribute(const char* name) const {
-  if (H5Aexists(file_.get(), name) <= 0) Fail(std::string("attribute '") + name + "'", "missing");
-  Handle attr(H5Aopen(file_.get(), name, H5P_DEFAULT), H5Aclose);
+  if (H5Aexists(RootObject(), name) <= 0) Fail(std::string("attribute '") + name + "'", "missing");
+  Handle attr(H5Aopen(RootObject(), name, H5P_DEFAULT), H5Aclose);
   Handle type(H5Aget_type(attr.get()), H5Tclose);
   if (H5Tget_class(type.get()) != H5T_INTEGER) Fail(std::string("attribute '") + name + "'", "must be an integer");
   long long v = 0;
@@ -104,7 +117,8 @@ long FileReader::IntAttribute(const char* name) const {
   return static_cast<long>(v);
 }
 
-bool FileReader::Exists(const std::string& object) const {
+bool FileReader::Exists(const std::string& relative) const {
+  const std::string object = prefix_ + relative;
   // Check each level, as H5Lexists requires.
   size_t pos = 1;
   while (true) {
@@ -118,7 +132,7 @@ bool FileReader::Exists(const std::string& object) const {
 
 Dims FileReader::Open(const std::string& name, H5T_class_t cls, size_t size, const char* type_text, Handle* ds) const {
   if (!Exists(name)) Fail(name, "dataset missing");
-  ds->reset(H5Dopen2(file_.get(), name.c_str(), H5P_DEFAULT));
+  ds->reset(H5Dopen2(file_.get(), (prefix_ + name).c_str(), H5P_DEFAULT));
   if (!ds->ok()) Fail(name, "cannot be opened (corrupted file?)");
   Handle type(H5Dget_type(ds->get()), H5Tclose);
   if (H5Tget_class(type.get()) != cls || (size != 0 && H5Tget_size(type.get()) != size)) {

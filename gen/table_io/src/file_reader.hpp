@@ -28,6 +28,11 @@ class FileReader {
 
   [[noreturn]] void Fail(const std::string& object, const std::string& what) const;
 
+  // From now on every object name (and the root attributes) is taken below the group `prefix`
+  // ("/tables/3"; "" = the file's root): a combination set's tables (docs/formats.md#combination-sets).
+  // Messages name the full path.
+  void SetPrefix(const std::string& prefix);
+
   // Attributes of the root group, or of `group`.
   std::string StringAttribute(const char* name, const char* group = nullptr) const;
   bool HasAttribute(const char* name) const;
@@ -58,10 +63,15 @@ class FileReader {
   template <typename T>
   std::vector<T> Read(const std::string& name, Handle& ds, hid_t mem_type, const Dims& dims) const;
 
+  // The object root attributes are read from: the prefix group or the file.
+  hid_t RootObject() const { return root_.ok() ? root_.get() : file_.get(); }
+
   std::string path_;
+  std::string prefix_;
   std::uint64_t max_bytes_;
   bool untrusted_;
   Handle file_;
+  Handle root_{-1, H5Gclose};
 };
 
 template <typename T>

@@ -39,12 +39,19 @@ void WriteAll(int fd, const std::string& text) {
 }
 
 // The child: load, report on `fd`, _exit (no atexit handlers, no flushing of the parent's streams).
-[[noreturn]] void RunChild(int fd, const std::string& path, const LoadOptions& options, const std::string& image) {
+[[noreturn]] void RunChild(int fd, const std::string& path, const LoadOptions& options, const std::string& image,
+                           ProbeKind kind) {
   const struct rlimit no_core = {0, 0};
   ::setrlimit(RLIMIT_CORE, &no_core);
   int code = 0;
   try {
-    LoadTableFrom(path, options, &image);
+    const bool set = kind == ProbeKind::kSet ||
+                     (kind == ProbeKind::kAny && ReadFileVersion(path, options, &image) == kTableSetFormatVersion);
+    if (set) {
+      LoadTableSetFrom(path, options, &image);
+    } else {
+      LoadTableFrom(path, options, &image);
+    }
   } catch (const InputError& e) {
     WriteAll(fd, e.what());
     code = kChildRefused;
@@ -141,7 +148,7 @@ std::string ReadWholeFile(const std::string& path, std::uint64_t limit) {
   return bytes;
 }
 
-void ProbeInChild(const std::string& path, const LoadOptions& options, const std::string& image) {
+void ProbeInChild(const std::string& path, const LoadOptions& options, const std::string& image, ProbeKind kind) {
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(path + ": cannot create a pipe for the isolated reader");
   std::fflush(nullptr);  // nothing buffered twice
@@ -153,7 +160,7 @@ void ProbeInChild(const std::string& path, const LoadOptions& options, const std
   }
   if (pid == 0) {
     ::close(fds[0]);
-    RunChild(fds[1], path, options, image);
+    RunChild(fds[1], path, options, image, kind);
   }
   ::close(fds[1]);
   bool timed_out = false;

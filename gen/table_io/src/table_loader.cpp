@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "table_loader.hpp"
+#include "thrustlut/pieces.hpp"
 
 namespace thrustlut {
 namespace table_io_internal {
@@ -42,9 +43,13 @@ long ReadFormatVersion(const FileReader& r) {
     r.Fail("attribute 'format'", "is '" + format + "', must be '" + kTableFormatName + "' (not a thrustlut table)");
   }
   const long version = r.IntAttribute("format_version");
+  if (version == kTableSetFormatVersion) {
+    r.Fail("attribute 'format_version'", "is 3: the file is a combination set (several tables, for a layout with "
+                                         "forbidden zones or wide sectors): read it with LoadTableSet");
+  }
   if (version != 1 && version != kTableFormatVersion) {
     r.Fail("attribute 'format_version'", "is " + std::to_string(version) + ", this thrustlut reads versions 1 and " +
-                                             std::to_string(kTableFormatVersion) + " (regenerate the table)");
+                                             std::to_string(kTableFormatVersion) + " (and 3, combination sets; regenerate the table)");
   }
   return version;
 }
@@ -416,8 +421,10 @@ void CheckLayoutHash(const FileReader& r, bool v2, const Table& t) {
 
 }  // namespace
 
-Table LoadTableFrom(const std::string& path, const LoadOptions& options, const std::string* image) {
+Table LoadTableFrom(const std::string& path, const LoadOptions& options, const std::string* image,
+                    const std::string& prefix) {
   FileReader r(path, options, image);
+  r.SetPrefix(prefix);
   const long version = ReadFormatVersion(r);
   const bool v2 = version == 2;
   Table t;
@@ -438,6 +445,124 @@ Table LoadTableFrom(const std::string& path, const LoadOptions& options, const s
   return t;
 }
 
+namespace {
+
+// The set's layout: table 0's with each thruster's own mount, swing and type, and the zones.
+Layout ReadSetLayout(const FileReader& r, const Table& first, const std::string& path) {
+  const hsize_t n = static_cast<hsize_t>(first.thrusters());
+  const std::string per_thruster = PerThruster(n) + " of /tables/0";
+  const std::vector<std::string> names = r.Strings("/set/names", {n}, per_thruster);
+  const std::vector<double> mount = r.Doubles("/set/mount_angle", {n}, per_thruster);
+  const std::vector<double> swing = r.Doubles("/set/max_swing", {n}, per_thruster);
+  const std::vector<std::int8_t> type = r.Integers<std::int8_t>("/set/type", {n}, per_thruster, H5T_NATIVE_INT8);
+  const std::vector<double> weight = r.Doubles("/set/weight", {n}, per_thruster);
+  const std::vector<double> swing_weight = r.Doubles("/set/swing_weight", {n}, per_thruster);
+  Layout layout = first.layout;
+  layout.name = r.StringAttribute("layout_name");
+  layout.description = r.HasAttribute("layout_description") ? r.StringAttribute("layout_description") : "";
+  const size_t slash = path.find_last_of('/');
+  layout.source = slash == std::string::npos ? path : path.substr(slash + 1);
+  for (hsize_t i = 0; i < n; ++i) {
+    Thruster& t = layout.thrusters[i];
+    if (names[i] != t.name) r.Fail("/set/names", "element " + std::to_string(i) + " is '" + names[i] + "', /tables/0 has '" + t.name + "'");
+    if (type[i] < 0 || type[i] > 2) r.Fail("/set/type", "element " + std::to_string(i) + " must be 0, 1 or 2");
+    t.mount_angle = mount[i];
+    t.max_swing = swing[i];
+    t.type = static_cast<ThrusterType>(type[i]);
+    t.weight = weight[i];
+    t.swing_weight = swing_weight[i];
+  }
+  // Zones: [Z] owner thruster, from and to (rad); absent without zones.
+  if (r.Exists("/set/zone_from") || r.Exists("/set/zone_to") || r.Exists("/set/zone_thruster")) {
+    Dims dz;
+    const std::vector<double> from = r.Doubles("/set/zone_from", {}, "", &dz);
+    const std::string per_zone = std::to_string(dz[0]) + " zones, from /set/zone_from";
+    const std::vector<double> to = r.Doubles("/set/zone_to", dz, per_zone);
+    const std::vector<std::int32_t> owner = r.Integers<std::int32_t>("/set/zone_thruster", dz, per_zone, H5T_NATIVE_INT32);
+    for (size_t z = 0; z < from.size(); ++z) {
+      if (owner[z] < 0 || static_cast<hsize_t>(owner[z]) >= n) {
+        r.Fail("/set/zone_thruster", "element " + std::to_string(z) + " is " + std::to_string(owner[z]) +
+                                         ", must be a thruster index below " + std::to_string(n));
+      }
+      layout.thrusters[static_cast<size_t>(owner[z])].forbidden_zones.push_back({from[z], to[z]});
+    }
+  }
+  try {
+    ValidateLayout(layout);
+  } catch (const InputError& e) {
+    r.Fail("/set", e.what());
+  }
+  return layout;
+}
+
+}  // namespace
+
+TableSet LoadTableSetFrom(const std::string& path, const LoadOptions& options, const std::string* image) {
+  FileReader r(path, options, image);
+  const std::string format = r.StringAttribute("format");
+  if (format != kTableFormatName) r.Fail("attribute 'format'", "is '" + format + "', must be '" + kTableFormatName + "'");
+  const long version = r.IntAttribute("format_version");
+  if (version != kTableSetFormatVersion) {
+    r.Fail("attribute 'format_version'", "is " + std::to_string(version) + ": not a combination set (version 3): read it with LoadTable");
+  }
+  if (r.StringAttribute("kind") != "combination-set") r.Fail("attribute 'kind'", "must be 'combination-set'");
+  TableSet set;
+  set.loaded_version = static_cast<int>(version);
+  set.generator = r.StringAttribute("generator");
+  set.enumerated = r.IntAttribute("combinations_enumerated");
+  int count = 0;
+  while (count <= kMaxCombinationTables && r.Exists("/tables/" + std::to_string(count))) ++count;
+  if (count == 0 || count > kMaxCombinationTables) {
+    r.Fail("/tables", "must hold 1 to " + std::to_string(kMaxCombinationTables) + " tables /tables/0, /tables/1, ...");
+  }
+  if (set.enumerated < count || set.enumerated > kMaxEnumeratedCombinations) {
+    r.Fail("attribute 'combinations_enumerated'", "is " + std::to_string(set.enumerated) + ", must be in [" +
+                                                      std::to_string(count) + ", " + std::to_string(kMaxEnumeratedCombinations) + "]");
+  }
+  for (int k = 0; k < count; ++k) set.tables.push_back(LoadTableFrom(path, options, image, "/tables/" + std::to_string(k)));
+  const hsize_t n = static_cast<hsize_t>(set.tables[0].thrusters());
+  set.layout = ReadSetLayout(r, set.tables[0], path);
+  set.layout_sha256 = r.StringAttribute("layout_sha256");
+  if (LayoutSha256(set.layout) != set.layout_sha256) {
+    r.Fail("attribute 'layout_sha256'", "is " + set.layout_sha256 + " but the stored /set layout hashes to " +
+                                            LayoutSha256(set.layout) + " (the layout was changed)");
+  }
+  // Each table serves one combination: its layout is exactly that combination's (so its pieces lie
+  // inside the layout's allowed sets), its hash says so.
+  const std::vector<std::int8_t> combination =
+      r.Integers<std::int8_t>("/set/combination", {static_cast<hsize_t>(count), n},
+                              std::to_string(count) + " tables in /tables, " + PerThruster(n), H5T_NATIVE_INT8);
+  for (int k = 0; k < count; ++k) {
+    std::vector<int> c;
+    for (hsize_t i = 0; i < n; ++i) {
+      const int p = combination[static_cast<size_t>(k) * n + i];
+      const Thruster& t = set.layout.thrusters[i];
+      const int pieces = t.pieced() ? static_cast<int>(Pieces(t).size()) : 1;
+      if (p < 0 || p >= pieces) {
+        r.Fail("/set/combination", "table " + std::to_string(k) + ", thruster " + std::to_string(i) + ": piece " +
+                                       std::to_string(p) + " must be in [0, " + std::to_string(pieces) + ")");
+      }
+      c.push_back(p);
+    }
+    const std::string expected = LayoutSha256(CombinationLayout(set.layout, c));
+    if (set.tables[static_cast<size_t>(k)].layout_sha256 != expected) {
+      r.Fail("/tables/" + std::to_string(k), "its layout is not the combination /set/combination gives it (hash " +
+                                                 set.tables[static_cast<size_t>(k)].layout_sha256 + ", expected " + expected + ")");
+    }
+    set.combinations.push_back(c);
+  }
+  return set;
+}
+
+int ReadFileVersion(const std::string& path, const LoadOptions& options, const std::string* image) {
+  FileReader r(path, options, image);
+  const std::string format = r.StringAttribute("format");
+  if (format != kTableFormatName) {
+    r.Fail("attribute 'format'", "is '" + format + "', must be '" + kTableFormatName + "' (not a thrustlut table)");
+  }
+  return static_cast<int>(r.IntAttribute("format_version"));
+}
+
 }  // namespace table_io_internal
 
 bool LoadOptions::IsValid(std::string* why) const {
@@ -450,6 +575,26 @@ bool LoadOptions::IsValid(std::string* why) const {
     return false;
   }
   return true;
+}
+
+TableSet LoadTableSet(const std::string& path, const LoadOptions& options) {
+  using table_io_internal::LoadTableSetFrom;
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("LoadOptions: " + why);
+  if (!options.isolate) return LoadTableSetFrom(path, options, nullptr);
+  const std::string image = table_io_internal::ReadWholeFile(path, options.max_bytes);
+  table_io_internal::ProbeInChild(path, options, image, table_io_internal::ProbeKind::kSet);
+  return LoadTableSetFrom(path, options, &image);
+}
+
+int TableFileVersion(const std::string& path, const LoadOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("LoadOptions: " + why);
+  if (!options.isolate) return table_io_internal::ReadFileVersion(path, options, nullptr);
+  // A file from elsewhere is read whole in a child first, as LoadTable does; only then here.
+  const std::string image = table_io_internal::ReadWholeFile(path, options.max_bytes);
+  table_io_internal::ProbeInChild(path, options, image, table_io_internal::ProbeKind::kAny);
+  return table_io_internal::ReadFileVersion(path, options, &image);
 }
 
 Table LoadTable(const std::string& path, const LoadOptions& options) {

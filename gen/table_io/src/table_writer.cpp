@@ -11,6 +11,7 @@
 #include "hdf5_handle.hpp"
 #include "thrustlut/atomic_file.hpp"
 #include "thrustlut/table_io.hpp"
+#include "thrustlut/table_set.hpp"
 
 namespace thrustlut {
 namespace {
@@ -66,6 +67,19 @@ class Writer {
 
   hid_t file() const { return file_.get(); }
 
+  // Every name below is taken relative to the prefix (a group path such as "/tables/0", or "" for
+  // the file's root): a combination set holds one table per group (docs/formats.md#combination-sets).
+  void SetPrefix(const std::string& prefix) {
+    prefix_ = prefix;
+    if (!prefix.empty()) Group("");
+  }
+  std::string Path(const std::string& name) const { return prefix_ + name; }
+  // The object a table's root attributes go on: the prefix group, or the file.
+  Handle Root() const {
+    if (prefix_.empty()) return Handle(H5Iinc_ref(file()) >= 0 ? file() : -1, H5Idec_ref);
+    return Handle(H5Gopen2(file(), prefix_.c_str(), H5P_DEFAULT), H5Gclose);
+  }
+
   void Check(herr_t status, const std::string& what) const {
     if (status < 0) {
       const std::string reason = Hdf5Reason();
@@ -73,10 +87,11 @@ class Writer {
     }
   }
 
-  void Group(const char* name) {
+  void Group(const std::string& relative) {
+    const std::string name = Path(relative);
     Handle gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
     Check(H5Pset_obj_track_times(gcpl.get(), 0), name);
-    Handle g(H5Gcreate2(file(), name, H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), H5Gclose);
+    Handle g(H5Gcreate2(file(), name.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), H5Gclose);
     if (!g.ok()) throw std::runtime_error(target_ + ": cannot create group " + name);
   }
 
@@ -105,8 +120,10 @@ class Writer {
   }
 
   // A chunked dataset with a Fletcher-32 checksum, so corruption is detected on reading.
-  void Dataset(const char* name, hid_t file_type, hid_t mem_type, const Dims& dims, const void* data,
+  void Dataset(const char* relative, hid_t file_type, hid_t mem_type, const Dims& dims, const void* data,
                const char* units) {
+    const std::string full = Path(relative);
+    const char* name = full.c_str();
     Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
     Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
     Check(H5Pset_obj_track_times(dcpl.get(), 0), name);
@@ -121,7 +138,9 @@ class Writer {
     Dataset(name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, dims, data, units);
   }
 
-  void Strings(const char* name, const std::vector<std::string>& values) {
+  void Strings(const char* relative, const std::vector<std::string>& values) {
+    const std::string full = Path(relative);
+    const char* name = full.c_str();
     size_t longest = 0;
     for (const auto& v : values) longest = std::max(longest, v.size());
     Handle type = FixedStringType(longest, name);
@@ -145,13 +164,15 @@ class Writer {
  private:
   std::string target_;
   Handle file_;
+  std::string prefix_;
 };
 
 // The header groups, in the order they go to the file (the order is part of the bytes). A new
 // section of the format (another table in the file) joins as one more step here.
 
 void WriteRootAttributes(const Table& t, Writer& w) {
-  const hid_t root = w.file();
+  const Handle root_handle = w.Root();
+  const hid_t root = root_handle.get();
   w.StringAttribute(root, "format", kTableFormatName);
   w.IntAttribute(root, "format_version", kTableFormatVersion);
   w.StringAttribute(root, "layout_name", t.layout.name);
@@ -240,7 +261,7 @@ void WriteAllocationGroup(const Table& t, Writer& w) {
 Dims WriteGridGroup(const Table& t, Writer& w) {
   w.Group("/grid");
   {
-    Handle g(H5Gopen2(w.file(), "/grid", H5P_DEFAULT), H5Gclose);
+    Handle g(H5Gopen2(w.file(), w.Path("/grid").c_str(), H5P_DEFAULT), H5Gclose);
     // Capacity shells are a kind of their own in the file: a loader that does not know them refuses
     // the kind ("must be box or shells") instead of reading their levels as cube norms.
     w.StringAttribute(g.get(), "kind", t.is_capacity_shells() ? "capacity-shells" : ToString(t.layout.grid.kind));
@@ -262,8 +283,6 @@ Dims WriteGridGroup(const Table& t, Writer& w) {
   return {6, t.face_axis.size(), t.face_axis.size(), t.shells.size()};
 }
 
-}  // namespace
-
 // One per-node dataset being written slice by slice.
 struct SliceDataset {
   Handle ds{-1, H5Dclose};
@@ -272,9 +291,10 @@ struct SliceDataset {
   hsize_t width;  // values per node (T: 2n, target: 3, others 1)
 };
 
-struct TableFileWriter::Impl {
-  Impl(const std::string& file, const std::string& target_path) : w(file, target_path) {}
-  Writer w;
+// A table's per-node datasets, written slice by slice into `w` (below its prefix).
+struct NodeDatasets {
+  explicit NodeDatasets(Writer* writer) : w(*writer) {}
+  Writer& w;
   long slices = 0;
   long next = 0;
   hsize_t slice_nodes = 0;
@@ -313,7 +333,7 @@ struct TableFileWriter::Impl {
     w.Check(H5Pset_obj_track_times(dcpl.get(), 0), name);
     w.Check(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()), name);
     w.Check(H5Pset_fletcher32(dcpl.get()), name);
-    d->ds.reset(H5Dcreate2(w.file(), name, file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT));
+    d->ds.reset(H5Dcreate2(w.file(), w.Path(name).c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT));
     if (!d->ds.ok()) w.Check(-1, name);
     if (units != nullptr) w.StringAttribute(d->ds.get(), "units", units);
   }
@@ -329,49 +349,64 @@ struct TableFileWriter::Impl {
     Handle mem_space(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), H5Sclose);
     w.Check(H5Dwrite(d->ds.get(), d->mem_type, mem_space.get(), file_space.get(), H5P_DEFAULT, data), name);
   }
+
+  void WriteSlice(long s, const TableSlice& x) {
+    if (s != next || s >= slices) w.Check(-1, "slice " + std::to_string(s) + " (out of order)");
+    Write(&T, "/table/T", s, x.T.data(), x.T.size());
+    Write(&status, "/table/status", s, x.status.data(), x.status.size());
+    Write(&scale, "/table/scale", s, x.scale.data(), x.scale.size());
+    Write(&target, "/table/target", s, x.target.data(), x.target.size());
+    Write(&path, "/table/path", s, x.path.data(), x.path.size());
+    Write(&iterations, "/table/iterations", s, x.iterations.data(), x.iterations.size());
+    Write(&objective, "/table/objective", s, x.objective.data(), x.objective.size());
+    Write(&max_violation, "/table/max_violation", s, x.max_violation.data(), x.max_violation.size());
+    Write(&kkt_residual, "/table/kkt_residual", s, x.kkt_residual.data(), x.kkt_residual.size());
+    // The first slice goes to the file at once, whoever writes (a flush changes where HDF5 places
+    // later blocks, so it is part of every writer's sequence and the bytes stay the same).
+    if (s == 0) w.Check(H5Fflush(w.file(), H5F_SCOPE_GLOBAL), "flush");
+    ++next;
+  }
+
+  void Close() {
+    if (next != slices) w.Check(-1, "close (" + std::to_string(slices - next) + " slices not written)");
+    for (SliceDataset* x : {&T, &status, &scale, &target, &path, &iterations, &objective, &max_violation, &kkt_residual}) {
+      const hid_t id = x->ds.get();
+      x->ds.release();
+      w.Check(H5Dclose(id), "close");
+    }
+  }
 };
 
-TableFileWriter::TableFileWriter(const Table& t, const std::string& file, const std::string& target)
-    : impl_(std::make_unique<Impl>(file, target)) {
-  Writer& w = impl_->w;
+// Everything of one table: header groups, then the per-node datasets (below w's prefix).
+void WriteHeader(const Table& t, Writer& w, NodeDatasets* nodes) {
   WriteRootAttributes(t, w);
   WriteLayoutGroup(t, w);
   WriteObjectiveGroup(t, w);
   WriteAllocationGroup(t, w);
-  const Dims nodes = WriteGridGroup(t, w);
-  impl_->CreateNodeDatasets(t, nodes);
+  const Dims dims = WriteGridGroup(t, w);
+  nodes->CreateNodeDatasets(t, dims);
+}
+
+}  // namespace
+
+struct TableFileWriter::Impl {
+  Impl(const std::string& file, const std::string& target_path) : w(file, target_path), nodes(&w) {}
+  Writer w;
+  NodeDatasets nodes;
+};
+
+TableFileWriter::TableFileWriter(const Table& t, const std::string& file, const std::string& target)
+    : impl_(std::make_unique<Impl>(file, target)) {
+  WriteHeader(t, impl_->w, &impl_->nodes);
 }
 
 TableFileWriter::~TableFileWriter() = default;
 
-void TableFileWriter::WriteSlice(long s, const TableSlice& x) {
-  Impl& d = *impl_;
-  if (s != d.next || s >= d.slices) d.w.Check(-1, "slice " + std::to_string(s) + " (out of order)");
-  d.Write(&d.T, "/table/T", s, x.T.data(), x.T.size());
-  d.Write(&d.status, "/table/status", s, x.status.data(), x.status.size());
-  d.Write(&d.scale, "/table/scale", s, x.scale.data(), x.scale.size());
-  d.Write(&d.target, "/table/target", s, x.target.data(), x.target.size());
-  d.Write(&d.path, "/table/path", s, x.path.data(), x.path.size());
-  d.Write(&d.iterations, "/table/iterations", s, x.iterations.data(), x.iterations.size());
-  d.Write(&d.objective, "/table/objective", s, x.objective.data(), x.objective.size());
-  d.Write(&d.max_violation, "/table/max_violation", s, x.max_violation.data(), x.max_violation.size());
-  d.Write(&d.kkt_residual, "/table/kkt_residual", s, x.kkt_residual.data(), x.kkt_residual.size());
-  // The first slice goes to the file at once, whoever writes (a flush changes where HDF5 places
-  // later blocks, so it is part of every writer's sequence and the bytes stay the same).
-  if (s == 0) d.w.Check(H5Fflush(d.w.file(), H5F_SCOPE_GLOBAL), "flush");
-  ++d.next;
-}
+void TableFileWriter::WriteSlice(long s, const TableSlice& x) { impl_->nodes.WriteSlice(s, x); }
 
 void TableFileWriter::Close() {
-  Impl& d = *impl_;
-  if (d.next != d.slices) d.w.Check(-1, "close (" + std::to_string(d.slices - d.next) + " slices not written)");
-  for (SliceDataset* x : {&d.T, &d.status, &d.scale, &d.target, &d.path, &d.iterations, &d.objective,
-                          &d.max_violation, &d.kkt_residual}) {
-    const hid_t id = x->ds.get();
-    x->ds.release();
-    d.w.Check(H5Dclose(id), "close");
-  }
-  d.w.Close();
+  impl_->nodes.Close();
+  impl_->w.Close();
 }
 
 void WriteTable(const Table& t, const std::string& path) {
@@ -382,6 +417,80 @@ void WriteTable(const Table& t, const std::string& path) {
     for (long s = 0; s < t.slices(); ++s) {
       t.CopySlice(s, &slice);
       w.WriteSlice(s, slice);
+    }
+    w.Close();
+  }
+  out.Commit();
+}
+
+void WriteTableSet(const TableSet& set, const std::string& path) {
+  const hsize_t n = static_cast<hsize_t>(set.thrusters());
+  const hsize_t count = static_cast<hsize_t>(set.tables.size());
+  if (count == 0 || set.combinations.size() != count) throw std::runtime_error(path + ": a combination set needs its tables");
+  AtomicOutput out(path);
+  {
+    Writer w(out.temp_path(), path);
+    {
+      const Handle root = w.Root();
+      w.StringAttribute(root.get(), "format", kTableFormatName);
+      w.IntAttribute(root.get(), "format_version", kTableSetFormatVersion);
+      w.StringAttribute(root.get(), "kind", "combination-set");
+      w.StringAttribute(root.get(), "layout_name", set.layout.name);
+      w.StringAttribute(root.get(), "layout_description", set.layout.description);
+      w.StringAttribute(root.get(), "layout_sha256", LayoutSha256(set.layout));
+      w.StringAttribute(root.get(), "generator", set.generator);
+      w.IntAttribute(root.get(), "combinations_enumerated", static_cast<int>(set.enumerated));
+    }
+    // The layout as its file gave it, where the tables' layouts differ from it (each pieced unit's
+    // mount, swing and type are its piece's there), and which piece each table serves.
+    w.Group("/set");
+    std::vector<std::string> names;
+    std::vector<double> mount, swing, weight, swing_weight, zone_from, zone_to;
+    std::vector<std::int8_t> type, combination;
+    std::vector<std::int32_t> zone_thruster;
+    for (size_t i = 0; i < set.layout.thrusters.size(); ++i) {
+      const Thruster& t = set.layout.thrusters[i];
+      names.push_back(t.name);
+      mount.push_back(t.mount_angle);
+      swing.push_back(t.max_swing);
+      type.push_back(static_cast<std::int8_t>(t.type));
+      weight.push_back(t.weight);
+      swing_weight.push_back(t.swing_weight);
+      for (const ForbiddenZone& z : t.forbidden_zones) {
+        zone_thruster.push_back(static_cast<std::int32_t>(i));
+        zone_from.push_back(z.from);
+        zone_to.push_back(z.to);
+      }
+    }
+    for (const std::vector<int>& c : set.combinations) {
+      for (int p : c) combination.push_back(static_cast<std::int8_t>(p));
+    }
+    w.Strings("/set/names", names);
+    w.Doubles("/set/mount_angle", {n}, mount.data(), "rad");
+    w.Doubles("/set/max_swing", {n}, swing.data(), "rad");
+    w.Dataset("/set/type", H5T_STD_I8LE, H5T_NATIVE_INT8, {n}, type.data(), nullptr);
+    w.Doubles("/set/weight", {n}, weight.data(), nullptr);
+    w.Doubles("/set/swing_weight", {n}, swing_weight.data(), nullptr);
+    w.Dataset("/set/combination", H5T_STD_I8LE, H5T_NATIVE_INT8, {count, n}, combination.data(), nullptr);
+    if (!zone_thruster.empty()) {
+      const hsize_t z = static_cast<hsize_t>(zone_thruster.size());
+      w.Dataset("/set/zone_thruster", H5T_STD_I32LE, H5T_NATIVE_INT32, {z}, zone_thruster.data(), nullptr);
+      w.Doubles("/set/zone_from", {z}, zone_from.data(), "rad");
+      w.Doubles("/set/zone_to", {z}, zone_to.data(), "rad");
+    }
+    w.Group("/tables");
+    for (size_t k = 0; k < set.tables.size(); ++k) {
+      const Table& t = set.tables[k];
+      w.SetPrefix("/tables/" + std::to_string(k));
+      NodeDatasets nodes(&w);
+      WriteHeader(t, w, &nodes);
+      TableSlice slice;
+      for (long s = 0; s < t.slices(); ++s) {
+        t.CopySlice(s, &slice);
+        nodes.WriteSlice(s, slice);
+      }
+      nodes.Close();
+      w.SetPrefix("");
     }
     w.Close();
   }

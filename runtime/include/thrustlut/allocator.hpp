@@ -181,17 +181,30 @@ class Allocator {
       if (produced != nullptr) produced[0] = produced[1] = produced[2] = 0.0;
       return Invalid(commands);
     }
-    AllocStatus status = AllocStatus::kOk;
+    double t[2 * kMaxThrusters];
+    const AllocStatus status = Forces(tau, t);
+    return Command(t, status, commands, produced);
+  }
+
+  /// The second half of Allocate: the table forces t (2 * thrusters() entries, from Forces) and
+  /// the status Forces returned -> commands (sector clamp, deadband, idle hold) and, if `produced` is
+  /// not null, the force they produce. Returns Allocate's status. A combination set's allocator
+  /// (combination_allocator.hpp) looks up several tables and commands the chosen one's forces.
+  AllocStatus Command(const double* t, AllocStatus forces_status, ThrusterCommand* commands,
+                      double* produced = nullptr) noexcept {
+    if (!ready()) {
+      if (produced != nullptr) produced[0] = produced[1] = produced[2] = 0.0;
+      return Invalid(commands);
+    }
+    AllocStatus status = forces_status;
     ForThrusters(view_.thrusters(), [&](auto tag) {
       constexpr int kN = decltype(tag)::value;
-      double t[2 * kN];
       double held[kN];
       for (int i = 0; i < kN; ++i) held[i] = last_angle_[i];
-      status = ForcesFixed<kN>(tau, t);
       if (ConvertFixed<kN>(t, /*sector=*/true, commands) && status == AllocStatus::kOk) status = AllocStatus::kDeadband;
       double force[3] = {0.0, 0.0, 0.0};
       if (produced != nullptr) ProducedFixed<kN>(commands, force);
-      if (!FiniteFixed<kN>(commands, force)) {
+      if (status == AllocStatus::kInvalid || !FiniteFixed<kN>(commands, force)) {
         // A finite tau so large (or a table so extreme) that a command or the force overflows
         // double: nothing usable to command. The angles stay where they were.
         for (int i = 0; i < kN; ++i) last_angle_[i] = held[i];

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "thrustlut/table.hpp"
+#include "thrustlut/table_set.hpp"
 
 namespace thrustlut {
 
@@ -13,6 +14,11 @@ namespace thrustlut {
 /// `kTable`, a thrustlut::TableData to build a TableView from. No timestamp: the same table gives
 /// the same bytes. Compiles with -std=c++17 -Wall -Wextra -Werror against the runtime headers.
 std::string GenerateCppHeader(const Table& table);
+
+/// C++17 header of a combination set: each table as GenerateCppHeader writes it, in namespace
+/// `thrustlut::tables::<name>::combination_<k>`, then `kTables` and `kSet`, a thrustlut::TableSetData
+/// for a CombinationAllocator (docs/formats.md#combination-sets).
+std::string GenerateCppSetHeader(const TableSet& set);
 
 /// C99 header for the C API: `static const` arrays prefixed `thrustlut_<name>_` and a function
 /// `thrustlut_<name>_table()` returning a thrustlut_table.

@@ -15,15 +15,25 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// What a thruster's allowed set is (docs/allocation.md#thruster-types). Every type of this stage
-/// has a convex allowed set; forbidden zones and sectors wider than 90 deg (non-convex) are refused.
+/// What a thruster's allowed set is (docs/allocation.md#thruster-types). Each type's set is convex
+/// as such; an azimuth's sector wider than 90 deg (swing up to 180) and forbidden zones make it a
+/// union of convex pieces, which a combination-table set serves (docs/allocation.md#combinations).
 enum class ThrusterType : std::int8_t {
-  kAzimuth = 0,     ///< swings |theta| <= theta_bar <= pi/2 about its mount, thrust >= 0 (default)
+  kAzimuth = 0,     ///< swings |theta| <= theta_bar <= pi about its mount, thrust >= 0 (default)
   kTunnel = 1,      ///< fixed axis along the mount, thrust of either sign: T~y = 0 exactly
   kAzimuth360 = 2,  ///< any direction (no sector); with max_thrust the inscribed polygon
 };
 /// "azimuth", "tunnel", "azimuth-360".
 const char* ToString(ThrusterType type);
+
+/// A set of thrust directions a unit must not point into (its wash would hit another unit or the
+/// hull), body frame, rad: from `from` to `to` in the positive sense (x towards y), width in (0, 2 pi).
+struct ForbiddenZone {
+  double from = 0.0;
+  double to = 0.0;
+  /// The zone's angular width, rad, in (0, 2 pi): (to - from) reduced to one turn.
+  double width() const;
+};
 
 /// One thruster. Angles in radians (the YAML file gives degrees).
 struct Thruster {
@@ -31,7 +41,8 @@ struct Thruster {
   double x = 0.0;                   ///< m, forward positive
   double y = 0.0;                   ///< m, starboard positive
   double mount_angle = 0.0;         ///< delta_i0, rad, in (-pi, pi]
-  /// theta_bar_i, rad: in (0, pi/2] for an azimuth, 0 for a tunnel, pi for an azimuth-360.
+  /// theta_bar_i, rad: in (0, pi] for an azimuth (beyond pi/2 not convex), 0 for a tunnel, pi for an
+  /// azimuth-360.
   double max_swing = 0.0;
   bool tunnel() const { return type == ThrusterType::kTunnel; }
   double thrust_coefficient = 0.0;  ///< k_i in T = k n|n|, > 0
@@ -56,7 +67,12 @@ struct Thruster {
   /// Tunnel: thrust per n|n| in reverse relative to forward (> 0, default 1): reverse thrust is
   /// k e n|n| for n < 0. 1 for the other types.
   double reverse_efficiency = 1.0;
+  /// Azimuth and azimuth-360: thrust directions it must not take (docs/allocation.md#combinations).
+  std::vector<ForbiddenZone> forbidden_zones{};
   bool limited() const { return max_thrust < std::numeric_limits<double>::infinity(); }
+  /// Its allowed set is not convex (a zone, or an azimuth's swing beyond 90 deg): it is served by
+  /// convex pieces, one per table of a combination set.
+  bool pieced() const;
 };
 
 /// What a table stores for a demand beyond the attainable set (docs/allocation.md#saturation).
@@ -170,6 +186,14 @@ struct Layout {
   bool typed() const {
     for (const Thruster& t : thrusters) {
       if (t.type != ThrusterType::kAzimuth) return true;
+    }
+    return false;
+  }
+  /// True when some thruster's allowed set is not convex (Thruster::pieced): the layout is served by
+  /// a set of combination tables (docs/allocation.md#combinations).
+  bool pieced() const {
+    for (const Thruster& t : thrusters) {
+      if (t.pieced()) return true;
     }
     return false;
   }

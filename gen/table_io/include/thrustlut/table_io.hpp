@@ -6,6 +6,7 @@
 #include <string>
 
 #include "thrustlut/table.hpp"
+#include "thrustlut/table_set.hpp"
 
 namespace thrustlut {
 
@@ -77,6 +78,20 @@ class TableFileWriter {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// Writes a combination set (format version 3, docs/formats.md#combination-sets) to `path`
+/// atomically: the layout as given, the piece of each table, and each table as a table file's
+/// content below /tables/<k>. Same set, same bytes. Throws std::runtime_error naming the file.
+void WriteTableSet(const TableSet& set, const std::string& path);
+
+/// Reads and checks a combination-set file: every table as LoadTable checks one, each table's
+/// layout against the set's (the same thrusters but for the pieced units' piece), the layout hash.
+/// options.max_bytes bounds the whole file. Throws InputError "FILE: object: what is wrong".
+TableSet LoadTableSet(const std::string& path, const LoadOptions& options = LoadOptions());
+
+/// The format_version attribute of a thrustlut table file (2: a table, 3: a combination set, 1:
+/// an old table); throws InputError when the file is not one.
+int TableFileVersion(const std::string& path, const LoadOptions& options = LoadOptions());
 
 /// Reads and checks a table file: format and version, every dataset's presence, type and shape,
 /// their consistency, finite data, checksums, layout ranges and the layout hash. A version-1 file

@@ -1,0 +1,172 @@
+#include "thrustlut/table_set_builder.hpp"
+
+#include <chrono>
+#include <sstream>
+#include <string>
+
+#include "thrustlut/allocation_model.hpp"
+#include "thrustlut/combination_allocator.hpp"
+#include "thrustlut/pieces.hpp"
+
+namespace thrustlut {
+
+std::vector<Layout> CombinationLayouts(const Layout& layout, std::vector<std::vector<int>>* combinations) {
+  *combinations = EnumerateCombinations(layout);
+  std::vector<Layout> out;
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
+  for (const std::vector<int>& c : *combinations) {
+    out.push_back(CombinationLayout(layout, c));
+    if (layout.all_limited()) {
+      const AllocationModel model(out.back());
+      lo = lo.cwiseMin(model.AttainableMin());
+      hi = hi.cwiseMax(model.AttainableMax());
+    }
+  }
+  for (Layout& l : out) {
+    GridAxis* axes[3] = {&l.grid.X, &l.grid.Y, &l.grid.N};
+    for (int a = 0; a < 3; ++a) {
+      if (!axes[a]->automatic) continue;
+      axes[a]->min = lo(a);
+      axes[a]->max = hi(a);
+      axes[a]->automatic = false;
+    }
+  }
+  return out;
+}
+
+std::vector<bool> BestSomewhere(const Layout& layout, const std::vector<Table>& tables,
+                                const std::vector<std::vector<int>>& combinations, const std::vector<double>& demands,
+                                std::vector<std::vector<long>>* piece_nodes, std::vector<double>* infeasible) {
+  const int n = static_cast<int>(layout.thrusters.size());
+  std::vector<TableData> data;
+  for (const Table& t : tables) data.push_back(t.Data());
+  std::vector<TableView> views;
+  std::vector<Allocator> allocators;
+  for (const TableData& d : data) {
+    TableCheck check;
+    views.push_back(TableView::Create(d, &check));
+    if (!views.back().valid()) throw std::runtime_error(std::string("combination table invalid: ") + ToString(check.error));
+  }
+  for (const TableView& v : views) allocators.emplace_back(v);
+  std::vector<double> w, s;
+  for (const Thruster& t : layout.thrusters) {
+    w.push_back(t.weight);
+    s.push_back(t.swing_weight);
+  }
+  const double inv[3] = {views[0].inv_scale(0), views[0].inv_scale(1), views[0].inv_scale(2)};
+  std::vector<bool> best_somewhere(tables.size(), false);
+  std::vector<double> t(2 * static_cast<size_t>(n));
+  for (size_t q = 0; q + 2 < demands.size(); q += 3) {
+    const double* tau = &demands[q];
+    int best = -1;
+    int best_rank = 0;
+    double best_score = 0.0;
+    for (size_t k = 0; k < tables.size(); ++k) {
+      const AllocStatus st = allocators[k].Forces(tau, t.data());
+      if (st == AllocStatus::kInvalid) continue;
+      const int rank = AnswerRank(st);
+      const double score = rank == 0 ? SetObjective(t.data(), n, w.data(), s.data()) : SetMiss(data[k].A, t.data(), n, tau, inv);
+      if (best < 0 || BetterAnswer(rank, score, best_rank, best_score)) {
+        best = static_cast<int>(k);
+        best_rank = rank;
+        best_score = score;
+      }
+    }
+    if (best < 0) continue;
+    if (best_rank == 2 && infeasible != nullptr && infeasible->empty()) infeasible->assign(tau, tau + 3);
+    best_somewhere[static_cast<size_t>(best)] = true;
+    if (piece_nodes != nullptr) {
+      for (int i = 0; i < n; ++i) {
+        const int p = combinations[static_cast<size_t>(best)][static_cast<size_t>(i)];
+        auto& row = (*piece_nodes)[static_cast<size_t>(i)];
+        if (static_cast<size_t>(p) < row.size()) ++row[static_cast<size_t>(p)];
+      }
+    }
+  }
+  return best_somewhere;
+}
+
+TableSet BuildTableSet(const Layout& layout, const BuildOptions& options, SetBuildStats* stats) {
+  const auto start = std::chrono::steady_clock::now();
+  SetBuildStats st;
+  std::vector<std::vector<int>> combinations;
+  const std::vector<Layout> layouts = CombinationLayouts(layout, &combinations);
+  st.enumerated = static_cast<long>(layouts.size());
+  std::vector<Table> tables;
+  for (size_t k = 0; k < layouts.size(); ++k) {
+    BuildOptions o = options;
+    // A combination may be unable to produce some directions at all (its pieces all face one way):
+    // those nodes are stored as infeasible, and the set is infeasible only where every one is.
+    o.allow_infeasible = true;
+    if (options.progress) {
+      const long before = static_cast<long>(k);
+      const long count = static_cast<long>(layouts.size());
+      o.progress = [&options, before, count](long done, long total) {
+        options.progress(before * total + done, count * total);
+      };
+    }
+    BuildStats b;
+    tables.push_back(BuildTable(layouts[k], o, &b));
+    BuildStats& t = st.total;
+    t.nodes += b.nodes;
+    t.infeasible += b.infeasible;
+    t.saturated += b.saturated;
+    t.by_continuation += b.by_continuation;
+    t.by_solver += b.by_solver;
+    t.by_fallback += b.by_fallback;
+    t.by_boundary += b.by_boundary;
+    t.by_exact += b.by_exact;
+    t.worst_violation = std::max(t.worst_violation, b.worst_violation);
+    t.worst_kkt_residual = std::max(t.worst_kkt_residual, b.worst_kkt_residual);
+    t.jobs = b.jobs;
+  }
+  // The demands compared: every table's nodes (box tables share theirs: one table's suffice).
+  bool shared = true;
+  for (const Table& t : tables) {
+    shared = shared && !t.is_shells() && t.axis_x == tables[0].axis_x && t.axis_y == tables[0].axis_y &&
+             t.axis_n == tables[0].axis_n;
+  }
+  std::vector<double> demands;
+  for (size_t k = 0; k < (shared ? 1 : tables.size()); ++k) {
+    for (long q = 0; q < tables[k].nodes(); ++q) {
+      const Eigen::Vector3d tau = tables[k].TauAt(q);
+      demands.insert(demands.end(), {tau(0), tau(1), tau(2)});
+    }
+  }
+  st.compared_nodes = static_cast<long>(demands.size() / 3);
+  st.piece_nodes.resize(layout.thrusters.size());
+  for (size_t i = 0; i < layout.thrusters.size(); ++i) st.piece_nodes[i].assign(Pieces(layout.thrusters[i]).size(), 0);
+  std::vector<double> infeasible;
+  const std::vector<bool> keep = BestSomewhere(layout, tables, combinations, demands, &st.piece_nodes, &infeasible);
+  if (!infeasible.empty() && !options.allow_infeasible) {
+    std::ostringstream s;
+    s.precision(17);
+    s << layout.source << ": no combination of pieces produces the grid node (X, Y, N) = (" << infeasible[0] << ", "
+      << infeasible[1] << ", " << infeasible[2]
+      << ") (every table stores it infeasible): widen a sector, narrow a zone, shrink the grid, or pass "
+         "--allow-infeasible to store such nodes";
+    throw InfeasibleLayoutError(s.str());
+  }
+
+  TableSet set;
+  set.layout = layout;
+  set.layout_sha256 = LayoutSha256(layout);
+  set.generator = std::string("thrustlut ") + Version();
+  set.enumerated = st.enumerated;
+  for (size_t k = 0; k < tables.size(); ++k) {
+    if (!keep[k]) continue;
+    set.tables.push_back(std::move(tables[k]));
+    set.combinations.push_back(combinations[k]);
+  }
+  st.retained = static_cast<long>(set.tables.size());
+  if (st.retained > kMaxCombinationTables) {
+    throw InputError(layout.source + ": " + std::to_string(st.retained) + " of " + std::to_string(st.enumerated) +
+                     " combinations of pieces are the best answer somewhere, more than the runtime's " +
+                     std::to_string(kMaxCombinationTables) + ": fewer forbidden zones or narrower sectors");
+  }
+  st.total.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (stats != nullptr) *stats = st;
+  return set;
+}
+
+}  // namespace thrustlut
