@@ -167,6 +167,12 @@ class CombinationAllocator {
     }
     for (int i = 0; i < n_; ++i) {
       mount_[i] = data.mount_angle[i];
+      for (int k = 0; k < count_; ++k) {
+        // The rotation from table k's piece frame of thruster i into its own, computed once.
+        const double d = data.tables[k].mount_angle[i] - data.mount_angle[i];
+        cos_[k][i] = std::cos(d);
+        sin_[k][i] = std::sin(d);
+      }
       weight_[i] = data.weight != nullptr ? data.weight[i] : 1.0;
       swing_weight_[i] = data.swing_weight != nullptr ? data.swing_weight[i] : 1.0;
     }
@@ -326,10 +332,9 @@ class CombinationAllocator {
     if (!ready_) return false;
     double t[2 * kMaxThrusters];
     for (int i = 0; i < n_; ++i) {
-      const double d = Offset(0, i);
-      const double cs = std::cos(d), sn = std::sin(d);
-      t[2 * i] = d != 0.0 ? cs * own[2 * i] + sn * own[2 * i + 1] : own[2 * i];
-      t[2 * i + 1] = d != 0.0 ? -sn * own[2 * i] + cs * own[2 * i + 1] : own[2 * i + 1];
+      const double cs = cos_[0][i], sn = sin_[0][i];
+      t[2 * i] = Offset(0, i) != 0.0 ? cs * own[2 * i] + sn * own[2 * i + 1] : own[2 * i];
+      t[2 * i + 1] = Offset(0, i) != 0.0 ? -sn * own[2 * i] + cs * own[2 * i + 1] : own[2 * i + 1];
     }
     HoldInto(0);
     const bool zeroed = allocators_[0].ConvertThrust(t, /*sector=*/false, commands);
@@ -345,8 +350,7 @@ class CombinationAllocator {
     const int m = 2 * n_;
     for (int i = 0; i < n_; ++i) {
       // Table 0's columns of thruster i act on its forces in table 0's frame.
-      const double d = Offset(0, i);
-      const double cs = std::cos(d), sn = std::sin(d);
+      const double cs = cos_[0][i], sn = sin_[0][i];
       const double tx = cs * commands[i].tx + sn * commands[i].ty;
       const double ty = -sn * commands[i].tx + cs * commands[i].ty;
       for (int a = 0; a < 3; ++a) produced[a] += A[a * m + 2 * i] * tx + A[a * m + 2 * i + 1] * ty;
@@ -376,8 +380,8 @@ class CombinationAllocator {
       ThrusterCommand& c = commands[i];
       const double d = Offset(k, i);
       if (d != 0.0) {
-        const double cs = std::cos(d);
-        const double sn = std::sin(d);
+        const double cs = cos_[k][i];
+        const double sn = sin_[k][i];
         const double tx = c.tx;
         const double ty = c.ty;
         c.tx = cs * tx - sn * ty;
@@ -404,6 +408,8 @@ class CombinationAllocator {
   double weight_[kMaxThrusters] = {};
   double swing_weight_[kMaxThrusters] = {};
   double last_angle_[kMaxThrusters] = {};
+  double cos_[kMaxCombinationTables][kMaxThrusters] = {};  // rotation of table k's frame of unit i into its own
+  double sin_[kMaxCombinationTables][kMaxThrusters] = {};
   int count_ = 0;
   int n_ = 0;
   int current_ = -1;
