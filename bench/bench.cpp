@@ -30,6 +30,7 @@
 #include "thrustlut/sim/builtin_table.hpp"
 #include "thrustlut/sim/dp.hpp"
 #include "thrustlut/table_builder.hpp"
+#include "thrustlut/table_set_builder.hpp"
 
 namespace {
 
@@ -264,84 +265,45 @@ struct OsvPath {
   std::vector<std::array<double, 3>> tau;
 };
 
-// The set: one lookup per retained combination (4), the choice with hysteresis, one conversion.
-void BM_lut_osv(benchmark::State& state) {
-  thrustlut::CombinationAllocator a(thrustlut::tables::mss_osv_refit::kSet);
+// Throughput on the OSV path of one call `call(k, tau, cmd)`.
+template <typename Call>
+void OsvThroughput(benchmark::State& state, Call call) {
   const OsvPath path;
   thrustlut::ThrusterCommand cmd[thrustlut::kMaxThrusters];
   long k = 0;
   for (auto _ : state) {
-    a.Allocate(path.at(k++), cmd);
+    call(path.at(k++), cmd);
     benchmark::DoNotOptimize(cmd);
     benchmark::ClobberMemory();
   }
+}
+// The set: one lookup per retained combination (4), the choice with hysteresis, one conversion.
+void BM_lut_osv(benchmark::State& state) {
+  thrustlut::CombinationAllocator a(thrustlut::tables::mss_osv_refit::kSet);
+  OsvThroughput(state, [&](const double* tau, thrustlut::ThrusterCommand* cmd) { a.Allocate(tau, cmd); });
 }
 // One convex table of the same layout (the set's first combination) alone: the factor's base.
 void BM_lut_osv_convex(benchmark::State& state) {
   const thrustlut::TableView view = thrustlut::TableView::Create(thrustlut::tables::mss_osv_refit::kTables[0]);
   thrustlut::Allocator a(view);
-  const OsvPath path;
-  thrustlut::ThrusterCommand cmd[thrustlut::kMaxThrusters];
-  long k = 0;
-  for (auto _ : state) {
-    a.Allocate(path.at(k++), cmd);
-    benchmark::DoNotOptimize(cmd);
-    benchmark::ClobberMemory();
-  }
+  OsvThroughput(state, [&](const double* tau, thrustlut::ThrusterCommand* cmd) { a.Allocate(tau, cmd); });
 }
 void BM_pinv_osv(benchmark::State& state) {
   thrustlut::CombinationAllocator a(thrustlut::tables::mss_osv_refit::kSet);
-  const OsvPath path;
-  thrustlut::ThrusterCommand cmd[thrustlut::kMaxThrusters];
-  long k = 0;
-  for (auto _ : state) {
-    a.AllocatePinv(path.at(k++), cmd);
-    benchmark::DoNotOptimize(cmd);
-    benchmark::ClobberMemory();
-  }
+  OsvThroughput(state, [&](const double* tau, thrustlut::ThrusterCommand* cmd) { a.AllocatePinv(tau, cmd); });
 }
-// The exact online enumeration: the exact active-set method on every combination (warm-started from
-// its previous active set), the best exact answer (or the smallest miss), and the conversion.
+// The exact online enumeration (thrustlut::ExactEnumeration): the exact active-set method on every
+// combination, warm-started from its previous active set, the set's choice, and the conversion.
 void BM_activeset_osv(benchmark::State& state) {
-  thrustlut::Layout layout = thrustlut::LoadLayout(THRUSTLUT_SOURCE_DIR "/tables/layouts/mss-osv-refit.yaml");
-  std::vector<std::unique_ptr<thrustlut::AllocationModel>> models;
-  std::vector<std::unique_ptr<thrustlut::NodeSolver>> solvers;
-  for (const std::vector<int>& c : thrustlut::EnumerateCombinations(layout)) {
-    models.push_back(std::make_unique<thrustlut::AllocationModel>(thrustlut::CombinationLayout(layout, c)));
-    solvers.push_back(std::make_unique<thrustlut::NodeSolver>(*models.back(), thrustlut::SolverKind::kActiveSet,
-                                                              layout.saturation));
-  }
+  const thrustlut::Layout layout = thrustlut::LoadLayout(THRUSTLUT_SOURCE_DIR "/tables/layouts/mss-osv-refit.yaml");
   thrustlut::CombinationAllocator a(thrustlut::tables::mss_osv_refit::kSet);
   const thrustlut::TableView& v = a.table_allocator(0).view();
   const double inv[3] = {v.inv_scale(0), v.inv_scale(1), v.inv_scale(2)};
-  std::vector<thrustlut::qp::ActiveSet> active(solvers.size());
-  const OsvPath path;
-  thrustlut::ThrusterCommand cmd[thrustlut::kMaxThrusters];
-  long k = 0;
-  for (auto _ : state) {
-    const double* tau = path.at(k++);
-    const Eigen::Vector3d tv(tau[0], tau[1], tau[2]);
-    int best = -1;
-    int best_rank = 0;
-    double best_score = 0.0;
-    Eigen::VectorXd best_t;
-    for (size_t c = 0; c < solvers.size(); ++c) {
-      const thrustlut::NodeSolution s = solvers[c]->SolveWarm(tv, &active[c], 1);
-      active[c] = s.active;
-      const Eigen::VectorXd t = models[c]->Thrust(s.target, Eigen::VectorXd(s.c));
-      const bool exact = s.status == thrustlut::NodeStatus::kOptimal;
-      const double score = exact ? thrustlut::SetObjective(t.data(), 4, nullptr, nullptr)
-                                 : thrustlut::SetMiss(models[c]->A().data(), t.data(), 4, tau, inv);
-      if (best < 0 || thrustlut::BetterAnswer(exact ? 0 : 1, score, best_rank, best_score)) {
-        best = static_cast<int>(c);
-        best_rank = exact ? 0 : 1;
-        best_score = score;
-        best_t = t;
-      }
-    }
-    a.ConvertOwn(best_t.data(), cmd);  // (frame rotation omitted: the cost is the same)
-    benchmark::DoNotOptimize(cmd);
-  }
+  thrustlut::ExactEnumeration exact(layout, inv);
+  OsvThroughput(state, [&](const double* tau, thrustlut::ThrusterCommand* cmd) {
+    const thrustlut::ExactEnumeration::Answer best = exact.Solve(tau);
+    if (best.combination >= 0) a.ConvertOwn(best.own.data(), cmd);
+  });
 }
 
 // One 60 s DP run (case 2) per iteration; counter realtime_factor = simulated / wall seconds.

@@ -14,6 +14,7 @@
 #include "thrustlut/pieces.hpp"
 #include "thrustlut/node_solver.hpp"
 #include "thrustlut/table_io.hpp"
+#include "thrustlut/table_set_builder.hpp"
 
 namespace thrustlut::cli {
 namespace {
@@ -119,20 +120,11 @@ int RunAllocateSet(const AllocateOptions& o) {
   if (!allocator.ready()) throw InputError(o.table + ": " + ToString(check.error));
   const int n = set.thrusters();
   // qp: the exact optimum enumerated over every combination (pruned ones too), online.
-  std::vector<std::vector<int>> all;
-  std::vector<std::unique_ptr<AllocationModel>> models;
-  std::vector<std::unique_ptr<NodeSolver>> solvers;
+  std::unique_ptr<ExactEnumeration> exact;
   if (o.method == "qp") {
-    all = EnumerateCombinations(set.layout);
-    for (const std::vector<int>& c : all) {
-      models.push_back(std::make_unique<AllocationModel>(CombinationLayout(set.layout, c)));
-      solvers.push_back(std::make_unique<NodeSolver>(*models.back(), SolverKind::kActiveSet, set.layout.saturation));
-    }
-  }
-  std::vector<double> w, sw;
-  for (const Thruster& t : set.layout.thrusters) {
-    w.push_back(t.weight);
-    sw.push_back(t.swing_weight);
+    const TableView& v = allocator.table_allocator(0).view();
+    const double inv[3] = {v.inv_scale(0), v.inv_scale(1), v.inv_scale(2)};
+    exact = std::make_unique<ExactEnumeration>(set.layout, inv);
   }
   std::cout << Header(n, ",combination");
   ThrusterCommand cmd[kMaxThrusters];
@@ -148,40 +140,14 @@ int RunAllocateSet(const AllocateOptions& o) {
       status = allocator.AllocatePinv(tau, cmd);
       allocator.Produced(cmd, produced);
     } else {
-      int best = -1;
-      int best_rank = 0;
-      double best_score = 0.0;
-      Eigen::VectorXd best_t;
-      const double inv[3] = {allocator.table_allocator(0).view().inv_scale(0), allocator.table_allocator(0).view().inv_scale(1),
-                             allocator.table_allocator(0).view().inv_scale(2)};
-      for (size_t k = 0; k < solvers.size(); ++k) {
-        const NodeSolution s = solvers[k]->Solve(Eigen::Vector3d(tau[0], tau[1], tau[2]));
-        if (s.status == NodeStatus::kInfeasible) continue;
-        const Eigen::VectorXd t = models[k]->Thrust(s.target, Eigen::VectorXd(s.c));
-        const bool exact = s.status == NodeStatus::kOptimal;
-        const RowMatrix& A = models[k]->A();
-        const double score = exact ? SetObjective(t.data(), n, w.data(), sw.data()) : SetMiss(A.data(), t.data(), n, tau, inv);
-        if (best < 0 || BetterAnswer(exact ? 0 : 1, score, best_rank, best_score)) {
-          best = static_cast<int>(k);
-          best_rank = exact ? 0 : 1;
-          best_score = score;
-          best_t = t;
-        }
-      }
-      if (best >= 0) {
-        // Into the thrusters' own frames, then the commands.
-        const Layout piece_layout = CombinationLayout(set.layout, all[static_cast<size_t>(best)]);
-        double own[2 * kMaxThrusters];
-        for (int i = 0; i < n; ++i) {
-          const double d = piece_layout.thrusters[static_cast<size_t>(i)].mount_angle - set.layout.thrusters[static_cast<size_t>(i)].mount_angle;
-          own[2 * i] = std::cos(d) * best_t(2 * i) - std::sin(d) * best_t(2 * i + 1);
-          own[2 * i + 1] = std::sin(d) * best_t(2 * i) + std::cos(d) * best_t(2 * i + 1);
-        }
-        const bool zeroed = allocator.ConvertOwn(own, cmd);
-        status = best_rank == 0 ? (zeroed ? AllocStatus::kDeadband : AllocStatus::kOk) : AllocStatus::kSaturated;
+      const ExactEnumeration::Answer best = exact->Solve(tau);
+      if (best.combination >= 0) {
+        const bool zeroed = allocator.ConvertOwn(best.own.data(), cmd);
+        status = best.exact ? (zeroed ? AllocStatus::kDeadband : AllocStatus::kOk) : AllocStatus::kSaturated;
         allocator.Produced(cmd, produced);
+        const std::vector<int>& pieces = exact->combinations()[static_cast<size_t>(best.combination)];
         for (size_t k = 0; k < set.combinations.size(); ++k) {
-          if (set.combinations[k] == all[static_cast<size_t>(best)]) combination = static_cast<int>(k);
+          if (set.combinations[k] == pieces) combination = static_cast<int>(k);
         }
       }
     }

@@ -518,6 +518,10 @@ void RunGenerateSet(const GenerateOptions& o, const Layout& layout, const std::v
   s << "thrustlut generate: " << layout.name << " (" << layout.thrusters.size() << " thrusters, from " << layout.source
     << ")\n";
   PrintGrid(layout, set.tables.front(), s);
+  if (st.box_fallback) {
+    s << "                    (default box: some combination of pieces cannot push every way, which capacity\n"
+         "                    shells need; give a grid to choose another)\n";
+  }
   s << "  combinations      " << st.retained << " retained of " << st.enumerated
     << " enumerated (pruned: never the best answer at a node of any table)\n";
   PrintPieces(layout, st, s);

@@ -1,4 +1,4 @@
-# thrustlut_add_table(NAME LAYOUT <file.yaml> [GRID_POINTS <n>] [SOLVER ipopt|nlopt])
+# thrustlut_add_table(NAME LAYOUT <file.yaml> [GRID_POINTS <n>] [SOLVER ipopt|nlopt] [SET])
 #
 # Generates, at build time, NAME.h5 (HDF5 table), NAME.hpp (C++17 header, namespace
 # thrustlut::tables::NAME) and NAME.h (C99 header for the C API, thrustlut_NAME_table()) into

@@ -325,6 +325,33 @@ def main():
              "RMS psi error while saturated", "max psi error while saturated", "max thrust excess"], rows)
     r.figure(os.path.join(runs, "case5.png"), "case5.png", "case 5: heading error; shaded where a thruster runs at max_thrust")
 
+    # ------------------------------------------------------------------ forbidden zones
+    osv = load(os.path.join(runs, "check-osv-refit.json"))
+    zs = load(os.path.join(runs, "zone-switching", "metrics.json"))
+    r.w("## Forbidden zones: the MSS supply vessel refitted (issue 20, beyond the papers)")
+    r.w()
+    r.w("Fossen's MSS offshore supply vessel with its stern azimuths turning freely, each kept out of a "
+        "35-degree zone where its wash hits the other unit (`tables/layouts/mss-osv-refit.yaml`): a "
+        "combination set of %d convex tables (docs/allocation.md#combinations). Sub-optimality against the "
+        "exact optimum enumerated over every combination (`thrustlut check osv-refit.h5 --accuracy`), "
+        "per magnitude of tau (fraction of the attainable box):" % len(osv["tables"]))
+    r.w()
+    r.table(["magnitude", "samples", "mean", "p99", "max", "with hysteresis: max", "hysteresis bound held"],
+            [[f(q["magnitude"], 2), q["samples"], f(q["suboptimality_mean"]), f(q["suboptimality_p99"]),
+              f(q["suboptimality_max"]), f(q["hysteresis_max"]), yes(q["bound_excess"] <= 1e-12)]
+             for q in osv["by_magnitude"]])
+    r.w("Every stored and sampled command stays out of the zones: %s. Under a DP controller's noisy demand "
+        "(a turning load plus the case-3 sensor signal's force, %g min at 10 Hz, `scripts/zone-switching`) the "
+        "stateless best switches %s times a minute, the hysteresis (h = %g) %s, with azimuth travel %s against "
+        "%s rad/min." % (yes(osv["pass"]), zs["minutes"], f(zs["stateless"]["switches_per_minute"], 3),
+                          zs["hysteresis_margin"], f(zs["hysteresis"]["switches_per_minute"], 3),
+                          f(zs["hysteresis"]["azimuth_travel_rad_per_minute"], 3),
+                          f(zs["stateless"]["azimuth_travel_rad_per_minute"], 3)))
+    r.w()
+    r.figure(os.path.join(runs, "osv-allowed-sets.png"), "osv_allowed_sets.png",
+             "the OSV's allowed thrust directions seen from above: as published (tunnels, +-60 deg stern "
+             "azimuths pushing forward) and refitted (360-degree stern azimuths with forbidden zones)")
+
     # ------------------------------------------------------------------ autopilot
     sw = load(os.path.join(runs, "swing", "swing-study.json"))
     r.w("## Swing-free allocation: the paper's open question (issue 12, beyond the papers)")

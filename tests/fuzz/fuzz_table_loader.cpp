@@ -33,7 +33,10 @@
 
 #include <hdf5.h>
 
+#include <memory>
+
 #include "thrustlut/allocator.hpp"
+#include "thrustlut/combination_allocator.hpp"
 #include "thrustlut/table_io.hpp"
 
 namespace {
@@ -129,9 +132,22 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   options.isolate_seconds = 10.0;  // under libFuzzer's -timeout=20
 #endif
   thrustlut::Table table;
+  thrustlut::TableSet set;
   bool refused = false;
+  bool is_set = false;
   try {
-    table = thrustlut::LoadTable(path, options);
+    // A combination set (format 3) goes to its own loader, as the commands do.
+    int version = 0;
+    try {
+      version = thrustlut::TableFileVersion(path, options);
+    } catch (const thrustlut::InputError&) {
+    }
+    is_set = version == thrustlut::kTableSetFormatVersion;
+    if (is_set) {
+      set = thrustlut::LoadTableSet(path, options);
+    } else {
+      table = thrustlut::LoadTable(path, options);
+    }
   } catch (const thrustlut::InputError&) {
     refused = true;  // with a message
   }
@@ -160,6 +176,22 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::abort();
   }
   if (refused) return 0;
+  if (is_set) {
+    // An accepted set must give a runtime set that validates and allocates finite commands.
+    const std::unique_ptr<thrustlut::TableSetRuntime> runtime = set.Runtime();
+    thrustlut::TableSetCheck check;
+    thrustlut::CombinationAllocator allocator(runtime->data, {}, &check);
+    if (!check.ok()) {
+      std::fprintf(stderr, "loaded set refused by the runtime: %s (table %d)\n", thrustlut::ToString(check.error), check.table);
+      std::abort();
+    }
+    thrustlut::ThrusterCommand cmd[thrustlut::kMaxThrusters];
+    const double tau[3] = {1.0, -2.0, 3.0};
+    double produced[3];
+    allocator.Allocate(tau, cmd, produced);
+    if (!std::isfinite(produced[0] + produced[1] + produced[2])) std::abort();
+    return 0;
+  }
   thrustlut::TableCheck check;
   const thrustlut::TableView view = thrustlut::TableView::Create(table.Data(), &check);
   if (!check.ok()) {

@@ -22,3 +22,8 @@ gen shells-paper kajiwara2009-shells --face-points 3
 gen shells-quad quad-azimuth-shells --face-points 2
 gen shells-quad-limited quad-azimuth-limited-shells --face-points 2
 cp "$src/tests/data/v1/quad-azimuth-7.h5" "$out/seed-v1-quad-azimuth-7.h5"
+# A combination set (format 3, forbidden zones): the refit MSS OSV on a 3-point box.
+cp "$src/tables/layouts/mss-osv-refit.yaml" "$out/.refit.yaml"
+printf 'grid: {X: {points: 3}, Y: {points: 3}, N: {points: 3}}\n' >> "$out/.refit.yaml"
+"$exe" generate "$out/.refit.yaml" -o "$out/seed-set-osv-refit.h5" --jobs 1 --quiet
+rm -f "$out/.refit.yaml"

@@ -90,3 +90,11 @@ add_test(NAME GenScaledUnits
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scaled_units_test.py $<TARGET_FILE:thrustlut>
                  ${PROJECT_SOURCE_DIR}/tables/layouts ${CMAKE_CURRENT_BINARY_DIR}/scaled_units)
 set_tests_properties(GenScaledUnits PROPERTIES TIMEOUT 900)
+
+# Combination switches under a DP controller's noisy demand (issue 20): scripts/zone-switching on
+# the refit MSS OSV, stateless against hysteresis.
+add_test(NAME zone_switching
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/zone_switching_test.py
+                 ${PROJECT_SOURCE_DIR}/scripts/zone-switching $<TARGET_FILE:thrustlut>
+                 $<TARGET_PROPERTY:mss_osv_refit,THRUSTLUT_TABLE_H5> $<TARGET_PROPERTY:mss_osv,THRUSTLUT_TABLE_H5>
+                 ${CMAKE_CURRENT_BINARY_DIR})

@@ -1,11 +1,13 @@
 #include "thrustlut/table_set_builder.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <sstream>
 #include <string>
 
 #include "thrustlut/allocation_model.hpp"
 #include "thrustlut/combination_allocator.hpp"
+#include "thrustlut/node_solver.hpp"
 #include "thrustlut/pieces.hpp"
 
 namespace thrustlut {
@@ -86,11 +88,91 @@ std::vector<bool> BestSomewhere(const Layout& layout, const std::vector<Table>& 
   return best_somewhere;
 }
 
-TableSet BuildTableSet(const Layout& layout, const BuildOptions& options, SetBuildStats* stats) {
+struct ExactEnumeration::Impl {
+  const Layout layout;
+  std::vector<std::unique_ptr<AllocationModel>> models;
+  std::vector<std::unique_ptr<NodeSolver>> solvers;
+  std::vector<qp::ActiveSet> active;
+  std::vector<double> w, s;
+  double inv[3];
+};
+
+ExactEnumeration::ExactEnumeration(const Layout& layout, const double inv_scale[3])
+    : impl_(std::make_unique<Impl>(Impl{layout, {}, {}, {}, {}, {}, {inv_scale[0], inv_scale[1], inv_scale[2]}})) {
+  combinations_ = EnumerateCombinations(layout);
+  for (const std::vector<int>& c : combinations_) {
+    impl_->models.push_back(std::make_unique<AllocationModel>(CombinationLayout(layout, c)));
+    impl_->solvers.push_back(std::make_unique<NodeSolver>(*impl_->models.back(), SolverKind::kActiveSet, layout.saturation));
+  }
+  impl_->active.resize(combinations_.size());
+  for (const Thruster& t : layout.thrusters) {
+    impl_->w.push_back(t.weight);
+    impl_->s.push_back(t.swing_weight);
+  }
+}
+
+ExactEnumeration::~ExactEnumeration() = default;
+
+ExactEnumeration::Answer ExactEnumeration::Solve(const double tau[3]) {
+  Impl& m = *impl_;
+  const int n = static_cast<int>(m.layout.thrusters.size());
+  Answer best;
+  int best_rank = 0;
+  double best_score = 0.0;
+  Eigen::VectorXd best_t;
+  for (size_t k = 0; k < m.solvers.size(); ++k) {
+    const NodeSolution s = m.solvers[k]->SolveWarm(Eigen::Vector3d(tau[0], tau[1], tau[2]), &m.active[k], 1);
+    m.active[k] = s.active;
+    if (s.status == NodeStatus::kInfeasible) continue;
+    const Eigen::VectorXd t = m.models[k]->Thrust(s.target, Eigen::VectorXd(s.c));
+    const int rank = s.status == NodeStatus::kOptimal ? 0 : 1;
+    const double j = SetObjective(t.data(), n, m.w.data(), m.s.data());
+    const double score = rank == 0 ? j : SetMiss(m.models[k]->A().data(), t.data(), n, tau, m.inv);
+    if (best.combination < 0 || BetterAnswer(rank, score, best_rank, best_score)) {
+      best.combination = static_cast<int>(k);
+      best.exact = rank == 0;
+      best.objective = j;
+      best_rank = rank;
+      best_score = score;
+      best_t = t;
+    }
+  }
+  if (best.combination < 0) return best;
+  // Into the thrusters' own frames: each pieced unit's piece mount minus its own.
+  const Layout piece = CombinationLayout(m.layout, combinations_[static_cast<size_t>(best.combination)]);
+  best.own.resize(2 * static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const double d = piece.thrusters[static_cast<size_t>(i)].mount_angle - m.layout.thrusters[static_cast<size_t>(i)].mount_angle;
+    best.own[2 * static_cast<size_t>(i)] = std::cos(d) * best_t(2 * i) - std::sin(d) * best_t(2 * i + 1);
+    best.own[2 * static_cast<size_t>(i) + 1] = std::sin(d) * best_t(2 * i) + std::cos(d) * best_t(2 * i + 1);
+  }
+  return best;
+}
+
+namespace {
+
+// The layout with the default grid of a combination set whose capacity shells do not apply: a box
+// of kDefaultSetBoxPoints per axis on the attainable boxes' union.
+Layout WithDefaultBox(const Layout& layout) {
+  Layout out = layout;
+  const Grid defaults;
+  out.grid = defaults;
+  for (GridAxis* a : {&out.grid.X, &out.grid.Y, &out.grid.N}) {
+    a->automatic = true;
+    a->points = kDefaultSetBoxPoints;
+  }
+  out.grid.defaulted = true;
+  return out;
+}
+
+}  // namespace
+
+TableSet BuildTableSet(const Layout& layout_in, const BuildOptions& options, SetBuildStats* stats) {
   const auto start = std::chrono::steady_clock::now();
   SetBuildStats st;
   std::vector<std::vector<int>> combinations;
-  const std::vector<Layout> layouts = CombinationLayouts(layout, &combinations);
+  Layout layout = layout_in;
+  std::vector<Layout> layouts = CombinationLayouts(layout, &combinations);
   st.enumerated = static_cast<long>(layouts.size());
   std::vector<Table> tables;
   for (size_t k = 0; k < layouts.size(); ++k) {
@@ -106,7 +188,23 @@ TableSet BuildTableSet(const Layout& layout, const BuildOptions& options, SetBui
       };
     }
     BuildStats b;
-    tables.push_back(BuildTable(layouts[k], o, &b));
+    try {
+      tables.push_back(BuildTable(layouts[k], o, &b));
+    } catch (const InputError& e) {
+      // The default capacity shells need every combination to reach every direction; one whose
+      // pieces all face one way cannot (SIMosv's +-60-deg units, both pushing forward, cannot push
+      // astern). Then every table takes the default box instead (the grids must agree).
+      const bool capacity_default = layout.grid.defaulted && layout.grid.radial == Radial::kCapacityFraction;
+      if (!capacity_default || std::string(e.what()).find("has no attainable multiple") == std::string::npos) throw;
+      layout = WithDefaultBox(layout);
+      layouts = CombinationLayouts(layout, &combinations);
+      tables.clear();
+      st = SetBuildStats{};
+      st.enumerated = static_cast<long>(layouts.size());
+      st.box_fallback = true;
+      k = static_cast<size_t>(-1);  // start over
+      continue;
+    }
     BuildStats& t = st.total;
     t.nodes += b.nodes;
     t.infeasible += b.infeasible;
@@ -149,7 +247,7 @@ TableSet BuildTableSet(const Layout& layout, const BuildOptions& options, SetBui
   }
 
   TableSet set;
-  set.layout = layout;
+  set.layout = layout_in;
   set.layout_sha256 = LayoutSha256(layout);
   set.generator = std::string("thrustlut ") + Version();
   set.enumerated = st.enumerated;

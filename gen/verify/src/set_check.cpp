@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "thrustlut/accuracy.hpp"
-#include "thrustlut/node_solver.hpp"
+#include "thrustlut/table_set_builder.hpp"
 #include "thrustlut/pieces.hpp"
 
 namespace thrustlut {
@@ -123,6 +123,9 @@ SetCheckReport CheckTableSet(const TableSet& set, const SetCheckOptions& o) {
   for (const Table& t : set.tables) {
     const double thrust_scale = std::max({std::fabs(t.axis_x.front()), t.axis_x.back(), std::fabs(t.axis_y.front()), t.axis_y.back()});
     for (long q = 0; q < t.nodes(); ++q) {
+      // An infeasible node (a direction this combination's pieces cannot produce) holds the least
+      // violation, not an allocation: its cells answer "infeasible", which the set takes last.
+      if (t.status[static_cast<size_t>(q)] == static_cast<std::int8_t>(NodeStatus::kInfeasible)) continue;
       for (int i = 0; i < n; ++i) {
         const Thruster& own = set.layout.thrusters[static_cast<size_t>(i)];
         if (!own.pieced()) continue;
@@ -191,13 +194,6 @@ SetCheckReport CheckTableSet(const TableSet& set, const SetCheckOptions& o) {
 void MeasureSetOptimality(const TableSet& set, const std::vector<double>& magnitudes, long samples, std::uint64_t seed,
                           double hysteresis, SetCheckReport* report) {
   const int n = set.thrusters();
-  // The exact reference: every enumerated combination, pruned ones included.
-  std::vector<std::unique_ptr<AllocationModel>> models;
-  std::vector<std::unique_ptr<NodeSolver>> solvers;
-  for (const std::vector<int>& c : EnumerateCombinations(set.layout)) {
-    models.push_back(std::make_unique<AllocationModel>(CombinationLayout(set.layout, c)));
-    solvers.push_back(std::make_unique<NodeSolver>(*models.back(), SolverKind::kActiveSet, set.layout.saturation));
-  }
   std::vector<double> w, s;
   for (const Thruster& t : set.layout.thrusters) {
     w.push_back(t.weight);
@@ -205,6 +201,10 @@ void MeasureSetOptimality(const TableSet& set, const std::vector<double>& magnit
   }
   const std::unique_ptr<TableSetRuntime> runtime = set.Runtime();
   report->hysteresis = hysteresis;
+  const TableView first = TableView::Create(runtime->data.tables[0]);
+  const double inv[3] = {first.inv_scale(0), first.inv_scale(1), first.inv_scale(2)};
+  // The exact reference: every enumerated combination, pruned ones included.
+  ExactEnumeration exact(set.layout, inv);
   double worst_excess = -1.0;
   for (double m : magnitudes) {
     CombinationOptions stateless;
@@ -224,14 +224,8 @@ void MeasureSetOptimality(const TableSet& set, const std::vector<double>& magnit
       Draw(rng, set.tables.front(), m, tau);
       const AllocStatus s0 = a0.Allocate(tau, c0);
       const AllocStatus sh = ah.Allocate(tau, ch);
-      double best = -1.0;
-      for (size_t k = 0; k < solvers.size(); ++k) {
-        const NodeSolution opt = solvers[k]->Solve(Eigen::Vector3d(tau[0], tau[1], tau[2]));
-        if (opt.status != NodeStatus::kOptimal) continue;
-        const Eigen::VectorXd t = models[k]->Thrust(opt.target, Eigen::VectorXd(opt.c));
-        const double j = SetObjective(t.data(), n, w.data(), s.data());
-        best = best < 0.0 ? j : std::min(best, j);
-      }
+      const ExactEnumeration::Answer opt = exact.Solve(tau);
+      const double best = opt.combination >= 0 && opt.exact ? opt.objective : -1.0;
       if (best < 0.0 || s0 != AllocStatus::kOk || sh != AllocStatus::kOk) {
         ++row.saturated;
         continue;
