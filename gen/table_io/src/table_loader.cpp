@@ -37,12 +37,17 @@ std::string PerThruster(hsize_t n) { return std::to_string(n) + " thrusters, fro
 
 // ---------------------------------------------------------------- format and provenance
 
-long ReadFormatVersion(const FileReader& r) {
+// The `format` attribute checked, the `format_version` attribute as it is (tables and sets).
+long ReadAnyFormatVersion(const FileReader& r) {
   const std::string format = r.StringAttribute("format");
   if (format != kTableFormatName) {
     r.Fail("attribute 'format'", "is '" + format + "', must be '" + kTableFormatName + "' (not a thrustlut table)");
   }
-  const long version = r.IntAttribute("format_version");
+  return r.IntAttribute("format_version");
+}
+
+long ReadFormatVersion(const FileReader& r) {
+  const long version = ReadAnyFormatVersion(r);
   if (version == kTableSetFormatVersion) {
     r.Fail("attribute 'format_version'", "is 3: the file is a combination set (several tables, for a layout with "
                                          "forbidden zones or wide sectors): read it with LoadTableSet");
@@ -499,9 +504,7 @@ Layout ReadSetLayout(const FileReader& r, const Table& first, const std::string&
 
 TableSet LoadTableSetFrom(const std::string& path, const LoadOptions& options, const std::string* image) {
   FileReader r(path, options, image);
-  const std::string format = r.StringAttribute("format");
-  if (format != kTableFormatName) r.Fail("attribute 'format'", "is '" + format + "', must be '" + kTableFormatName + "'");
-  const long version = r.IntAttribute("format_version");
+  const long version = ReadAnyFormatVersion(r);
   if (version != kTableSetFormatVersion) {
     r.Fail("attribute 'format_version'", "is " + std::to_string(version) + ": not a combination set (version 3): read it with LoadTable");
   }
@@ -555,12 +558,8 @@ TableSet LoadTableSetFrom(const std::string& path, const LoadOptions& options, c
 }
 
 int ReadFileVersion(const std::string& path, const LoadOptions& options, const std::string* image) {
-  FileReader r(path, options, image);
-  const std::string format = r.StringAttribute("format");
-  if (format != kTableFormatName) {
-    r.Fail("attribute 'format'", "is '" + format + "', must be '" + kTableFormatName + "' (not a thrustlut table)");
-  }
-  return static_cast<int>(r.IntAttribute("format_version"));
+  const FileReader r(path, options, image);
+  return static_cast<int>(ReadAnyFormatVersion(r));
 }
 
 }  // namespace table_io_internal

@@ -166,10 +166,10 @@ class CombinationAllocator {
       allocators_[k] = Allocator(views_[k], options_.allocator);
     }
     for (int i = 0; i < n_; ++i) {
-      mount_[i] = data.mount_angle[i];
       for (int k = 0; k < count_; ++k) {
         // The rotation from table k's piece frame of thruster i into its own, computed once.
         const double d = data.tables[k].mount_angle[i] - data.mount_angle[i];
+        offset_[k][i] = d;
         cos_[k][i] = std::cos(d);
         sin_[k][i] = std::sin(d);
       }
@@ -365,7 +365,7 @@ class CombinationAllocator {
   }
 
   // The mount of thruster i's piece in combination k (the table's mount angle) minus its own.
-  double Offset(int k, int i) const noexcept { return views_[k].data().mount_angle[i] - mount_[i]; }
+  double Offset(int k, int i) const noexcept { return offset_[k][i]; }
 
   // Hands the held angles to table k's allocator, in its pieces' frames.
   void HoldInto(int k) noexcept {
@@ -404,10 +404,10 @@ class CombinationAllocator {
   TableView views_[kMaxCombinationTables]{};
   Allocator allocators_[kMaxCombinationTables]{};
   CombinationOptions options_{};
-  double mount_[kMaxThrusters] = {};
   double weight_[kMaxThrusters] = {};
   double swing_weight_[kMaxThrusters] = {};
   double last_angle_[kMaxThrusters] = {};
+  double offset_[kMaxCombinationTables][kMaxThrusters] = {};  // table k's mount of unit i minus its own
   double cos_[kMaxCombinationTables][kMaxThrusters] = {};  // rotation of table k's frame of unit i into its own
   double sin_[kMaxCombinationTables][kMaxThrusters] = {};
   int count_ = 0;
