@@ -56,6 +56,18 @@ struct TableLoadFlags {
   std::string max_table_bytes;
   bool untrusted = false;
 };
+/// `simulate dp --vessel FILE` (sim/, docs/vessels.md): a vessel file's model, a scenario, one allocator.
+struct VesselRunOptions {
+  std::string vessel, scenario, allocator = "lut", table, out;
+  TableLoadFlags load;
+  double duration = 0.0;    ///< s, 0: the scenario's
+  std::string anti_windup;  ///< "on" / "off" / empty: the scenario's
+  long long seed = -1;      ///< -1: the scenario's
+  int jobs = 0;
+  bool quiet = false;
+};
+void RunVesselSimulation(const VesselRunOptions& o);
+
 void AddTableLoadOptions(CLI::App* sub, TableLoadFlags* flags);
 LoadOptions TableLoadOptions(const TableLoadFlags& flags);
 

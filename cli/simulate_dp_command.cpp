@@ -49,6 +49,8 @@ struct DpCli {
   bool no_rotation = false;
   std::string out;
   bool quiet = false;
+  std::string vessel, scenario, anti_windup;  // --vessel mode (docs/vessels.md)
+  long long seed = -1;                        // --vessel: -1 = the scenario's
 };
 
 // The table and layout a run uses, kept alive for the views.
@@ -196,7 +198,35 @@ const char* kHeader =
     "case  alloc noise     rms x    rms y  rms psi    travel  revs.  excess-cmd excess-act  max n   int n    sat  psi-sat  run\n"
     "                        [m]      [m]    [rad]     [rad]            [rad]      [rad]                     [s]    [rad]\n";
 
+// --vessel: the vessel file's loop (cli/simulate_vessel.cpp); the paper cases' options do not apply.
+void RunVesselCli(const DpCli& o, const CLI::App& sub) {
+  for (const char* name : {"--case", "--all", "--layout", "--noise", "--filter", "--azimuth-omega", "--control-dt", "--plant-dt",
+                           "--filter-time-constant", "--dead-zone", "--max-thrust", "--reference-scale", "--bias", "--bias-fade",
+                           "--saturation", "--grid-points", "--no-frame-rotation"}) {
+    if (sub.count(name) > 0) {
+      throw InputError(std::string(name) + " is an option of the paper's cases: with --vessel the vessel, layout and scenario files say it");
+    }
+  }
+  VesselRunOptions v;
+  v.vessel = o.vessel;
+  v.scenario = o.scenario;
+  if (!o.allocator.empty()) v.allocator = o.allocator;
+  v.table = o.table;
+  v.load = o.load;
+  v.out = o.out;
+  v.duration = std::isnan(o.duration) ? 0.0 : o.duration;
+  v.anti_windup = o.anti_windup;
+  v.seed = o.seed;
+  v.jobs = o.jobs;
+  v.quiet = o.quiet;
+  RunVesselSimulation(v);
+}
+
 void RunDpCli(const DpCli& o) {
+  if (o.vessel.empty() && (!o.scenario.empty() || !o.anti_windup.empty() || o.seed >= 0)) {
+    throw InputError(std::string(!o.scenario.empty() ? "--scenario" : !o.anti_windup.empty() ? "--anti-windup" : "--seed") +
+                     " needs --vessel");
+  }
   if (o.all && o.case_id != 0) throw InputError("--case and --all exclude each other");
   if (o.all && !o.allocator.empty()) throw InputError("--allocator cannot be combined with --all (each case has its own)");
   // Options first (cheap checks before loading tables).
@@ -291,7 +321,7 @@ void AddSimulateDpCommand(CLI::App& simulate, Status* /*status*/) {
       ->check(CLI::IsMember({"on", "off"}));
   sub->add_option("--azimuth-omega", o->azimuth_omega, "Azimuth servo natural frequency, rad/s (default 10; the paper prints 0.1)")
       ->check(kFinite);
-  sub->add_option("--duration", o->duration, "Simulated time, s (default 60)")
+  sub->add_option("--duration", o->duration, "Simulated time, s (default 60; with --vessel the scenario's, and events after it do not happen)")
       ->check(kFinite);
   sub->add_option("--control-dt", o->control_dt, "Controller and allocation step, s (default 0.01)")
       ->check(kFinite);
@@ -324,7 +354,19 @@ void AddSimulateDpCommand(CLI::App& simulate, Status* /*status*/) {
   sub->add_flag("--no-frame-rotation", o->no_rotation, "Feed the earth-frame PID output to the allocator unrotated");
   sub->add_option("--out", o->out, "Folder for timeseries.csv and metrics.json");
   sub->add_flag("-q,--quiet", o->quiet, "Print nothing");
-  sub->callback([o] { RunDpCli(*o); });
+  sub->add_option("--vessel", o->vessel, "Vessel file (YAML, docs/vessels.md): its model, layout and thruster dynamics in the loop");
+  sub->add_option("--scenario", o->scenario, "With --vessel: scenario file (times, controller, set-points, environment)");
+  sub->add_option("--anti-windup", o->anti_windup, "With --vessel: integral anti-windup on or off (default: the scenario's, on)")
+      ->check(CLI::IsMember({"on", "off"}));
+  sub->add_option("--seed", o->seed, "With --vessel: seed of the environment's random processes (default: the scenario's)")
+      ->check(CLI::Range(0LL, 4294967295LL));
+  sub->callback([o, sub] {
+    if (!o->vessel.empty()) {
+      RunVesselCli(*o, *sub);
+    } else {
+      RunDpCli(*o);
+    }
+  });
 }
 
 }  // namespace thrustlut::cli

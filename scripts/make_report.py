@@ -114,6 +114,59 @@ def bench_filter():
     return text(path).strip() if os.path.exists(path) else "?"
 
 
+def vessel_section(r, runs):
+    """'Your vessel in the loop': the MSS OSV in MSS's SIMosv.m with lut, pinv and qp (scripts/demo's
+    runs/vessel/: simosv-{lut,pinv,qp}/metrics.json, simosv_metrics.md and the two figures). Every
+    number is read at report time from those files, the scenario, the vessel and the layouts."""
+    import yaml  # Debian's python3-yaml, beside matplotlib
+    root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
+    folder = os.path.join(runs, "vessel")
+    with open(os.path.join(root, "sim", "scenarios", "simosv.yaml"), encoding="utf-8") as fh:
+        sc = yaml.safe_load(fh)
+    with open(os.path.join(root, "sim", "vessels", "mss-osv.yaml"), encoding="utf-8") as fh:
+        vessel = yaml.safe_load(fh)
+    with open(os.path.join(root, "tables", "layouts", "mss-osv.yaml"), encoding="utf-8") as fh:
+        published = yaml.safe_load(fh)
+    m = {a: load(os.path.join(folder, "simosv-%s" % a, "metrics.json")) for a in ("lut", "pinv", "qp")}
+    cur = sc["environment"]["current"]
+    step = [e for e in sc.get("events", []) if "psi_deg" in e.get("setpoint", {})]
+    swings = sorted({t["max_swing_deg"] for t in published["thrusters"] if "max_swing_deg" in t})
+    slew = vessel["thruster_dynamics"]["slew_rate_deg_s"]
+    dt = sc["control_dt_s"]
+    g = lambda v: "%g" % v  # noqa: E731  (numbers as the files print them)
+    r.w("## Your vessel in the loop: MSS's SIMosv")
+    r.w()
+    r.w("Fossen's MSS offshore supply vessel (`sim/vessels/mss-osv.yaml`, from osv.m) in MSS's own DP example "
+        "SIMosv.m (`sim/scenarios/simosv.yaml`, `thrustlut simulate dp --vessel ... --scenario ...`): a %s m/s "
+        "current flowing towards %s deg, the vessel starting at (%s m, %s m) to hold the origin, %s, %s s "
+        "simulated with a control step of %s s." % (
+            g(cur["speed"]), g(cur["towards_deg"]), g(sc["initial"]["x"]), g(sc["initial"]["y"]),
+            "; ".join("the heading set-point %s deg from %s s" % (g(e["setpoint"]["psi_deg"]), g(e["t"]))
+                      for e in step) or "heading held", g(sc["duration_s"]), g(dt)))
+    r.w("It uses `tables/layouts/mss-osv-360.yaml`, the stern azimuths turning freely, because the published "
+        "units (`tables/layouts/mss-osv.yaml`: +-%s deg, pushing forward only) cannot push astern." %
+        "/".join(g(x) for x in swings))
+    r.w("pinv is MSS's own allocation: the azimuths held at the fixed angles that minimise the configuration "
+        "matrix's condition number, an unweighted pseudoinverse and each unit clipped to its limits; qp solves "
+        "the exact QP online at every step with the thrust limits and each azimuth's reach in one step (slew "
+        "rate %s deg/s x %s s = %.2f deg); lut is the table (`thrustlut generate "
+        "tables/layouts/mss-osv-360.yaml`)." % (g(slew), g(dt), slew * dt))
+    r.w("RMS position error lut %s m, pinv %s m, qp %s m (largest %s, %s, %s m); allocation time per step "
+        "%s, %s and %s µs on average." % tuple(
+            [f(m[a]["position_error_rms_m"], 3) for a in ("lut", "pinv", "qp")] +
+            [f(m[a]["position_error_max_m"], 3) for a in ("lut", "pinv", "qp")] +
+            ["%.3g" % (1e6 * m[a]["allocation_time_per_step_s"]["mean"]) for a in ("lut", "pinv", "qp")]))
+    r.w()
+    for line in text(os.path.join(folder, "simosv_metrics.md")).splitlines():
+        if line.strip():
+            r.w(line)
+    r.w()
+    r.figure(os.path.join(folder, "simosv_response.png"), "simosv_response.png",
+             "SIMosv: x, y and heading against time with the references (dashed), and the track from above")
+    r.figure(os.path.join(folder, "simosv_thrusters.png"), "simosv_thrusters.png",
+             "SIMosv: each thruster's absolute angle and thrust with its limits (red), per allocator")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", default="build/runs/demo")
@@ -163,6 +216,11 @@ def main():
         "thrustlut attainable %s/limited.h5 -o %s/attainable.csv" % (runs, runs),
         "thrustlut simulate dp --case 5 --table %s/limited[-yaw].h5 [--allocator qp|pinv] --out %s/case5/..." % (runs, runs),
         "/usr/bin/python3 sim/plot_saturation.py attainable|case5 ...",
+        "thrustlut generate tables/layouts/mss-osv-360.yaml -o %s/osv-360.h5 --quiet" % runs,
+        "thrustlut simulate dp --vessel sim/vessels/mss-osv.yaml --scenario sim/scenarios/simosv.yaml "
+        "--allocator lut|pinv|qp --table %s/osv-360.h5 --out %s/vessel/simosv-..." % (runs, runs),
+        "/usr/bin/python3 sim/plot_vessel.py --run lut=... --run pinv=... --run qp=... "
+        "--layout tables/layouts/mss-osv-360.yaml --out %s/vessel/simosv" % runs,
     ]:
         r.w(cmd)
     r.w("```")
@@ -351,6 +409,7 @@ def main():
     r.figure(os.path.join(runs, "osv-allowed-sets.png"), "osv_allowed_sets.png",
              "the OSV's allowed thrust directions seen from above: as published (tunnels, +-60 deg stern "
              "azimuths pushing forward) and refitted (360-degree stern azimuths with forbidden zones)")
+    vessel_section(r, runs)
 
     # ------------------------------------------------------------------ autopilot
     sw = load(os.path.join(runs, "swing", "swing-study.json"))

@@ -1,10 +1,12 @@
 # thrustlut::sim — closed-loop simulators: the DP vessel (paper 001 §3; docs/dp.md) and the
-# relay-tuned autopilot (paper 000; docs/autopilot.md): plant models driven through the runtime's
+# relay-tuned autopilot (paper 000; docs/autopilot.md), your own vessel from vessel, environment and
+# scenario files (docs/vessels.md): plant models driven through the runtime's
 # allocators and tuner, scenarios, metrics, CSV/JSON outputs.
 add_library(thrustlut_sim STATIC src/dp.cpp src/dp_allocators.cpp src/builtin_table.cpp
-            src/autopilot.cpp src/autopilot_report.cpp)
+            src/autopilot.cpp src/autopilot_report.cpp
+            src/vessel.cpp src/environment.cpp src/scenario.cpp src/vessel_dp.cpp src/vessel_allocators.cpp src/wind.cpp)
 add_library(thrustlut::sim ALIAS thrustlut_sim)
 target_include_directories(thrustlut_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(thrustlut_sim
   PUBLIC thrustlut_runtime thrustlut_model nlohmann_json::nlohmann_json
-  PRIVATE thrustlut_solve kajiwara2009 thrustlut_warnings)
+  PRIVATE thrustlut_solve kajiwara2009 yaml-cpp thrustlut_warnings)

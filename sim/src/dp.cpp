@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "sim_internal.hpp"
+
 namespace thrustlut::sim {
 namespace {
 
@@ -71,16 +73,7 @@ class Plant {
   }
 
   void Rk4(State* s, const Inputs& in, double h) const {
-    State k1, k2, k3, k4, tmp;
-    const int m = size();
-    Derivative(*s, in, &k1);
-    for (int j = 0; j < m; ++j) tmp.v[j] = s->v[j] + 0.5 * h * k1.v[j];
-    Derivative(tmp, in, &k2);
-    for (int j = 0; j < m; ++j) tmp.v[j] = s->v[j] + 0.5 * h * k2.v[j];
-    Derivative(tmp, in, &k3);
-    for (int j = 0; j < m; ++j) tmp.v[j] = s->v[j] + h * k3.v[j];
-    Derivative(tmp, in, &k4);
-    for (int j = 0; j < m; ++j) s->v[j] += h / 6.0 * (k1.v[j] + 2.0 * k2.v[j] + 2.0 * k3.v[j] + k4.v[j]);
+    detail::Rk4Step(s, size(), h, [&](const State& x, State* dx) { Derivative(x, in, dx); });
   }
 
  private:

@@ -6,19 +6,14 @@
 #include "thrustlut/objective.hpp"
 #include "thrustlut/sim/dp.hpp"
 
+#include "sim_internal.hpp"
+
 namespace thrustlut::sim {
 namespace {
 
 constexpr double kTwoPi = 6.28318530717958647692;
 
-AllocStatus ToAllocStatus(NodeStatus s) {
-  switch (s) {
-    case NodeStatus::kOptimal: return AllocStatus::kOk;
-    case NodeStatus::kSaturated: return AllocStatus::kSaturated;
-    case NodeStatus::kInfeasible: break;
-  }
-  return AllocStatus::kInfeasible;
-}
+using detail::ToAllocStatus;
 
 class PinvAllocator final : public DpAllocator {
  public:

@@ -12,3 +12,13 @@ target_compile_definitions(autopilot_test PRIVATE THRUSTLUT_EXE="$<TARGET_FILE:t
                            THRUSTLUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(autopilot_test thrustlut)
 gtest_discover_tests(autopilot_test PROPERTIES FAIL_REGULAR_EXPRESSION "${THRUSTLUT_TEST_FAIL_REGEX}")
+
+# Your own vessel in the loop (issue 21): vessel, environment and scenario files, MSS's OSV and
+# supply vessel, slew limits, anti-windup, scaled units, the command line.
+thrustlut_add_gtest(vessel_test SOURCES vessel_test.cpp
+                    LIBS thrustlut_sim thrustlut_solve nlohmann_json::nlohmann_json)
+
+# sim/plot_vessel.py on two short SIMosv runs: the figures and the metrics table (issue 21).
+add_test(NAME plot_vessel
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_vessel_test.py --exe $<TARGET_FILE:thrustlut>
+                 --source ${PROJECT_SOURCE_DIR} --out ${CMAKE_CURRENT_BINARY_DIR}/plot_vessel)

@@ -2,6 +2,7 @@
 
 #include "layout_internal.hpp"
 #include "thrustlut/pieces.hpp"
+#include "thrustlut/yaml_reader.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -31,87 +32,6 @@ const std::set<std::string> kCppKeywords = {
     "unsigned", "using", "virtual", "void", "volatile", "wchar_t", "while", "xor", "xor_eq"};
 
 
-// Context of one YAML node for messages: "file:line: path".
-class Reader {
- public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
-
-  [[noreturn]] void Fail(const YAML::Node& node, const std::string& path, const std::string& what) const {
-    std::ostringstream s;
-    s << source_;
-    if (node.IsDefined() && node.Mark().line >= 0) s << ":" << node.Mark().line + 1;
-    s << ": " << path << ": " << what;
-    throw InputError(s.str());
-  }
-
-  [[noreturn]] void FailAt(int line, const std::string& path, const std::string& what) const {
-    std::ostringstream s;
-    s << source_;
-    if (line > 0) s << ":" << line;
-    s << ": " << path << ": " << what;
-    throw InputError(s.str());
-  }
-
-  // A map with exactly the given keys allowed; `required` must all be present.
-  void CheckKeys(const YAML::Node& map, const std::string& path, const std::set<std::string>& allowed,
-                 const std::set<std::string>& required) const {
-    if (!map.IsMap()) Fail(map, path.empty() ? "(top level)" : path, "must be a mapping (key: value pairs)");
-    std::set<std::string> seen;
-    for (const auto& kv : map) {
-      // A complex key ("? [a, b]: 1", "? {a: 1}: 2") is not a name: refuse it rather than let
-      // yaml-cpp's conversion throw (found by the layout fuzzer).
-      if (!kv.first.IsScalar()) Fail(kv.first, path.empty() ? "(top level)" : path, "keys must be plain names, not lists or mappings");
-      const std::string key = kv.first.Scalar();
-      // yaml-cpp keeps the first of repeated keys: a repeated key is an ignored value.
-      if (!seen.insert(key).second) Fail(kv.first, path.empty() ? key : path + "." + key, "duplicate key");
-      if (allowed.count(key) == 0) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        Fail(kv.first, path.empty() ? key : path + "." + key, "unknown key (allowed: " + list + ")");
-      }
-    }
-    for (const auto& r : required) {
-      if (!map[r]) Fail(map, path.empty() ? r : path + "." + r, "missing required key");
-    }
-  }
-
-  double Number(const YAML::Node& node, const std::string& path) const {
-    if (!node.IsScalar()) Fail(node, path, "must be a number");
-    double v = 0.0;
-    try {
-      v = node.as<double>();
-    } catch (const YAML::Exception&) {
-      Fail(node, path + " = '" + node.Scalar() + "'", "must be a number");
-    }
-    if (!std::isfinite(v)) Fail(node, path + " = " + node.Scalar(), "must be finite");
-    return v;
-  }
-
-  int Integer(const YAML::Node& node, const std::string& path) const {
-    if (!node.IsScalar()) Fail(node, path, "must be an integer");
-    long long v = 0;
-    try {
-      v = node.as<long long>();
-    } catch (const YAML::Exception&) {
-      Fail(node, path + " = '" + node.Scalar() + "'", "must be an integer");
-    }
-    if (v < -1000000000LL || v > 1000000000LL) Fail(node, path + " = " + node.Scalar(), "out of range");
-    return static_cast<int>(v);
-  }
-
-  std::string String(const YAML::Node& node, const std::string& path) const {
-    if (!node.IsScalar()) Fail(node, path, "must be a string");
-    return node.Scalar();
-  }
-
-  const std::string& source() const { return source_; }
-
- private:
-  std::string source_;
-};
-
-
-int LineOf(const YAML::Node& n) { return n.IsDefined() ? n.Mark().line + 1 : 0; }
 
 
 
@@ -428,21 +348,7 @@ namespace {
 
 // ---------------------------------------------------------------- parsing, key by key
 
-YAML::Node ParseDocument(const std::string& yaml_text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    // ParserException and every other yaml-cpp error while loading: a syntax error at a mark.
-    std::ostringstream s;
-    s << source << ":" << e.mark.line + 1 << ":" << e.mark.column + 1 << ": YAML syntax error: " << e.msg;
-    throw InputError(s.str());
-  }
-  if (!root.IsDefined() || root.IsNull()) throw InputError(source + ": empty layout file");
-  return root;
-}
-
-void ParseThruster(const Reader& r, const YAML::Node& item, int index, Layout* layout, Lines* lines) {
+void ParseThruster(const YamlReader& r, const YAML::Node& item, int index, Layout* layout, Lines* lines) {
   const std::string p = "thrusters[" + std::to_string(index) + "]";
   // The type decides which keys a thruster has (docs/formats.md, thruster types).
   Thruster t;
@@ -535,7 +441,7 @@ void ParseThruster(const Reader& r, const YAML::Node& item, int index, Layout* l
                                   item["reverse_efficiency"] ? item["reverse_efficiency"].Scalar() : ""});
 }
 
-void ParseThrusters(const Reader& r, const YAML::Node& root, Layout* layout, Lines* lines) {
+void ParseThrusters(const YamlReader& r, const YAML::Node& root, Layout* layout, Lines* lines) {
   const YAML::Node list = root["thrusters"];
   if (!list.IsSequence()) r.Fail(list, "thrusters", "must be a list of thrusters");
   lines->thrusters = LineOf(list);
@@ -543,7 +449,7 @@ void ParseThrusters(const Reader& r, const YAML::Node& root, Layout* layout, Lin
   for (const YAML::Node& item : list) ParseThruster(r, item, index++, layout, lines);
 }
 
-void ParseSaturation(const Reader& r, const YAML::Node& root, Layout* layout) {
+void ParseSaturation(const YamlReader& r, const YAML::Node& root, Layout* layout) {
   if (!root["saturation"]) return;
   const YAML::Node sat = root["saturation"];
   r.CheckKeys(sat, "saturation", {"policy"}, {"policy"});
@@ -558,7 +464,7 @@ void ParseSaturation(const Reader& r, const YAML::Node& root, Layout* layout) {
 }
 
 // `objective: KIND` or `objective: {kind: KIND, ...}`; biased needs a bias.
-void ParseObjectiveKind(const Reader& r, const YAML::Node& obj, Layout* layout) {
+void ParseObjectiveKind(const YamlReader& r, const YAML::Node& obj, Layout* layout) {
   std::string kind;
   if (obj.IsScalar()) {
     kind = obj.Scalar();
@@ -581,7 +487,7 @@ void ParseObjectiveKind(const Reader& r, const YAML::Node& obj, Layout* layout) 
   }
 }
 
-void ParseObjective(const Reader& r, const YAML::Node& root, Layout* layout, Lines* lines) {
+void ParseObjective(const YamlReader& r, const YAML::Node& root, Layout* layout, Lines* lines) {
   if (!root["objective"]) return;
   const YAML::Node obj = root["objective"];
   lines->objective = LineOf(obj);
@@ -607,13 +513,13 @@ void ParseObjective(const Reader& r, const YAML::Node& root, Layout* layout, Lin
   }
 }
 
-void ParsePolygonChords(const Reader& r, const YAML::Node& root, Layout* layout, Lines* lines) {
+void ParsePolygonChords(const YamlReader& r, const YAML::Node& root, Layout* layout, Lines* lines) {
   if (!root["polygon_chords"]) return;
   layout->polygon_chords = r.Integer(root["polygon_chords"], "polygon_chords");
   lines->polygon_chords = LineOf(root["polygon_chords"]);
 }
 
-void ParseGridKind(const Reader& r, const YAML::Node& grid, Layout* layout, Lines* lines) {
+void ParseGridKind(const YamlReader& r, const YAML::Node& grid, Layout* layout, Lines* lines) {
   if (!grid["kind"]) return;
   lines->grid_kind = LineOf(grid["kind"]);
   const std::string kind = r.String(grid["kind"], "grid.kind");
@@ -627,7 +533,7 @@ void ParseGridKind(const Reader& r, const YAML::Node& grid, Layout* layout, Line
 }
 
 // grid.face_points, grid.shells, grid.face_spacing, grid.radial: shell grids only.
-void ParseShellKeys(const Reader& r, const YAML::Node& grid, Layout* layout, Lines* lines) {
+void ParseShellKeys(const YamlReader& r, const YAML::Node& grid, Layout* layout, Lines* lines) {
   for (const char* key : {"face_points", "shells", "face_spacing", "radial"}) {
     if (grid[key] && layout->grid.kind != GridKind::kShells) {
       r.Fail(grid[key], std::string("grid.") + key, "applies to grid.kind shells only");
@@ -663,7 +569,7 @@ void ParseShellKeys(const Reader& r, const YAML::Node& grid, Layout* layout, Lin
 }
 
 // grid.X, grid.Y or grid.N (a = 0, 1, 2): min and max (both or neither), points for box grids.
-void ParseGridAxis(const Reader& r, const YAML::Node& grid, int a, Layout* layout, Lines* lines) {
+void ParseGridAxis(const YamlReader& r, const YAML::Node& grid, int a, Layout* layout, Lines* lines) {
   const char* names[3] = {"X", "Y", "N"};
   GridAxis* axes[3] = {&layout->grid.X, &layout->grid.Y, &layout->grid.N};
   const YAML::Node ax = grid[names[a]];
@@ -692,7 +598,7 @@ void ParseGridAxis(const Reader& r, const YAML::Node& grid, int a, Layout* layou
   lines->grid_text[a][1] = ax["max"].Scalar();
 }
 
-void ParseGrid(const Reader& r, const YAML::Node& root, Layout* layout, Lines* lines) {
+void ParseGrid(const YamlReader& r, const YAML::Node& root, Layout* layout, Lines* lines) {
   bool all_limited = !layout->thrusters.empty();
   for (const Thruster& t : layout->thrusters) all_limited = all_limited && t.limited();
   // With every thruster limited the box defaults to the attainable set's bounding box.
@@ -722,8 +628,8 @@ void ParseGrid(const Reader& r, const YAML::Node& root, Layout* layout, Lines* l
 // document -> top-level keys -> name -> thrusters -> saturation -> objective -> polygon -> grid
 // -> validate. A new top-level key (a vessel model, failure configurations) joins as a step.
 Layout ParseLayout(const std::string& yaml_text, const std::string& source) {
-  Reader r(source);
-  const YAML::Node root = ParseDocument(yaml_text, source);
+  YamlReader r(source);
+  const YAML::Node root = ParseYamlDocument(yaml_text, source, "layout file");
   r.CheckKeys(root, "", {"name", "description", "thrusters", "grid", "saturation", "polygon_chords", "objective"},
               {"name", "thrusters"});
   Layout layout;
@@ -742,13 +648,6 @@ Layout ParseLayout(const std::string& yaml_text, const std::string& source) {
   return layout;
 }
 
-Layout LoadLayout(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open layout file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw InputError(path + ": cannot read layout file");
-  return ParseLayout(text.str(), path);
-}
+Layout LoadLayout(const std::string& path) { return ParseLayout(ReadTextFile(path, "layout file"), path); }
 
 }  // namespace thrustlut

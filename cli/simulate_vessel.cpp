@@ -1,0 +1,97 @@
+// thrustlut simulate dp --vessel: your own vessel in the DP loop (issue 21; docs/vessels.md).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "commands.hpp"
+#include "thrustlut/atomic_file.hpp"
+#include "thrustlut/sim/vessel_dp.hpp"
+#include "thrustlut/table_builder.hpp"
+#include "thrustlut/table_io.hpp"
+
+namespace thrustlut::cli {
+
+void RunVesselSimulation(const VesselRunOptions& o) {
+  const sim::Vessel vessel = sim::LoadVessel(o.vessel);
+  sim::Scenario scenario = o.scenario.empty() ? sim::DefaultScenario() : sim::LoadScenario(o.scenario);
+  if (o.scenario.empty()) scenario.name = "hold (no scenario file)";
+  if (o.duration > 0.0) {
+    // A shorter run simply ends before the later events.
+    while (!scenario.events.empty() && scenario.events.back().t > o.duration) scenario.events.pop_back();
+    scenario.duration = o.duration;
+  }
+  if (!o.anti_windup.empty()) scenario.controller.anti_windup = o.anti_windup == "on";
+  if (o.seed >= 0) scenario.seed = static_cast<unsigned>(o.seed);
+  if (vessel.layout.pieced()) {
+    throw InputError(o.vessel + ": layout '" + vessel.layout.name + "' (" + vessel.layout_path +
+                     ") has forbidden zones or sectors beyond 90 deg: its combination set is not simulated yet");
+  }
+  if (!o.out.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.out, ec);
+    if (ec) throw InputError("--out = '" + o.out + "': cannot create the folder: " + ec.message());
+    RequireWritableFolder(o.out + "/metrics.json", "--out");
+  }
+
+  // The table: the one given (it must be the vessel layout's), else generated in memory.
+  Table table;
+  std::string description;
+  if (!o.table.empty()) {
+    table = LoadTable(o.table, TableLoadOptions(o.load));
+    const std::string hash = LayoutSha256(vessel.layout);
+    if (hash != table.layout_sha256) {
+      throw InputError("--table = '" + o.table + "' was made for layout '" + table.layout.name + "' (sha256 " +
+                       table.layout_sha256 + ") but vessel '" + vessel.name + "' names layout " + vessel.layout_path +
+                       ", which hashes to " + hash + ": a table is only valid for the layout it was generated from");
+    }
+    description = "table " + o.table;
+  } else {
+    if (!o.quiet) std::cerr << "simulate dp: generating the table of " << vessel.layout_path << " (use --table to reuse one)\n";
+    BuildOptions b;
+    b.jobs = o.jobs;
+    table = BuildTable(vessel.layout, b, nullptr);
+    description = "table generated from " + vessel.layout_path;
+  }
+  sim::DpPlant plant;
+  plant.layout = table.layout;
+  TableCheck check;
+  plant.table = TableView::Create(table.Data(), &check);
+  if (!check.ok()) throw InputError(description + ": " + check.field + ": " + ToString(check.error));
+
+  const std::unique_ptr<sim::DpAllocator> allocator = sim::MakeVesselAllocator(o.allocator, plant, vessel, scenario.control_dt);
+  const sim::VesselDpResult result = sim::RunVesselDp(vessel, scenario, plant, *allocator);
+  const std::string metrics = sim::VesselMetricsJson(result.metrics);
+  if (!o.out.empty()) {
+    WriteFileAtomically(o.out + "/timeseries.csv", sim::TimeseriesCsv({result.metrics.dp, result.samples},
+                                                                      static_cast<int>(plant.layout.thrusters.size())));
+    WriteFileAtomically(o.out + "/metrics.json", metrics + "\n");
+  }
+  if (!o.quiet) {
+    const sim::VesselMetrics& m = result.metrics;
+    char line[400];
+    std::snprintf(line, sizeof line,
+                  "thrustlut simulate dp: vessel %s, scenario %s, allocator %s, %s\n"
+                  "  rms x %.4g m, y %.4g m, psi %.4g rad; max position error %.4g m, heading %.4g rad\n"
+                  "  saturated %.4g s, slew-limited %.4g s, energy %.6g, travel %.4g rad, allocation %.3g us/step (max %.3g)%s\n",
+                  vessel.name.c_str(), scenario.name.c_str(), m.dp.allocator.c_str(), description.c_str(), m.dp.rms_error[0],
+                  m.dp.rms_error[1], m.dp.rms_error[2], m.position_error_max, m.heading_error_max, m.dp.time_saturated,
+                  m.slew_limited_time, m.energy, m.dp.azimuth_travel_total, 1e6 * m.allocation_time_mean,
+                  1e6 * m.allocation_time_max, m.dp.diverged ? ", DIVERGED" : "");
+    std::cout << line;
+    if (o.allocator == "pinv") {
+      double cond = 0.0;
+      const std::vector<double> angles = sim::FixedPinvAngles(plant.layout, &cond);
+      std::cout << "  pinv's fixed angles (deg from each mount):";
+      for (size_t i = 0; i < angles.size(); ++i) {
+        std::snprintf(line, sizeof line, " %s %.0f", plant.layout.thrusters[i].name.c_str(), angles[i] * 57.29577951308232);
+        std::cout << line;
+      }
+      std::snprintf(line, sizeof line, "; condition number %.4g\n", cond);
+      std::cout << line;
+    }
+    if (!o.out.empty()) std::cout << "wrote " << o.out << "\n";
+  }
+}
+
+}  // namespace thrustlut::cli

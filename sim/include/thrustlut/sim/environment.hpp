@@ -1,0 +1,62 @@
+// The weather acting on a vessel (docs/vessels.md#environment): a constant current acting through
+// the relative velocity and a mean wind through the vessel's wind model. Directions are in the earth
+// frame (x north, y east, angles from x towards y, i.e. clockwise seen from above); each key says
+// its convention in its name: a current `towards_deg` (where the water goes, as MSS's beta_Vc) or
+// `from_deg`; a wind `from_deg` (where it comes from, as weather is reported) or `towards_deg`.
+#pragma once
+
+#include <string>
+
+#include "thrustlut/sim/vessel.hpp"
+
+namespace thrustlut::sim {
+
+struct Current {
+  double speed = 0.0;    ///< m/s
+  double towards = 0.0;  ///< rad, earth frame: the direction the water moves
+};
+
+struct Wind {
+  double speed = 0.0;  ///< m/s, mean, 10 m above the sea
+  double from = 0.0;   ///< rad, earth frame: the direction the wind comes from
+};
+
+/// Slowly varying second-order wave drift (docs/vessels.md#wave-drift): a force in the earth
+/// frame along the waves' direction of travel, its magnitude the mean plus a first-order
+/// Gauss-Markov process (standard deviation `spread`, correlation time `time_constant`), seeded.
+struct WaveDrift {
+  double mean = 0.0;             ///< force units
+  double from = 0.0;             ///< rad, earth frame: where the waves come from
+  double spread = 0.0;           ///< force units, standard deviation of the slow variation
+  double time_constant = 100.0;  ///< s
+};
+
+struct Environment {
+  Current current;
+  Wind wind;
+  WaveDrift drift;
+};
+
+/// Reads an environment file (keys `current`, `wind`, `wave_drift`; docs/vessels.md#environment).
+Environment LoadEnvironment(const std::string& path);
+Environment ParseEnvironment(const std::string& yaml_text, const std::string& source);
+
+/// The current's velocity in the body frame at heading psi: (u_c, v_c), m/s.
+void CurrentInBody(const Current& c, double psi, double out[2]);
+
+/// Wind load on the vessel in the body frame, force units (X, Y, N), at heading psi moving with
+/// body velocity (u, v): the relative wind's speed and angle through the vessel's wind model.
+/// Zero when the vessel has no wind model.
+void WindLoad(const Vessel& v, const Wind& w, double psi, double u, double v_sway, double tau[3]);
+
+/// Blendermann's (1994) coefficients (C_X, C_Y, C_N) at relative wind angle gamma (rad, "coming
+/// from", clockwise from the bow); centre_x is the lateral area's centroid forward of midships, m.
+/// Loads X = q C_X A_F, Y = q C_Y A_L, N = q C_N A_L L.
+void BlendermannCoefficients(const WindModel& w, double frontal_area, double lateral_area, double centre_x, double length,
+                             double gamma, double c[3]);
+
+/// Wind load coefficients (C_X, C_Y, C_N) of the vessel's model at relative wind angle gamma
+/// (rad, "coming from", clockwise from the bow).
+void WindCoefficients(const Vessel& v, double gamma, double c[3]);
+
+}  // namespace thrustlut::sim
