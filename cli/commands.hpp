@@ -63,6 +63,8 @@ struct VesselRunOptions {
   double duration = 0.0;    ///< s, 0: the scenario's
   std::string anti_windup;  ///< "on" / "off" / empty: the scenario's
   long long seed = -1;      ///< -1: the scenario's
+  std::string layout;       ///< another layout for the vessel (empty: the vessel file's)
+  double hysteresis = 0.05;  ///< a combination set's (CombinationOptions)
   int jobs = 0;
   bool quiet = false;
 };

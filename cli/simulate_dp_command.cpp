@@ -51,6 +51,8 @@ struct DpCli {
   bool quiet = false;
   std::string vessel, scenario, anti_windup;  // --vessel mode (docs/vessels.md)
   long long seed = -1;                        // --vessel: -1 = the scenario's
+  double hysteresis = kUnset;                 // --vessel with a combination set
+  bool no_hysteresis = false;
 };
 
 // The table and layout a run uses, kept alive for the views.
@@ -200,7 +202,7 @@ const char* kHeader =
 
 // --vessel: the vessel file's loop (cli/simulate_vessel.cpp); the paper cases' options do not apply.
 void RunVesselCli(const DpCli& o, const CLI::App& sub) {
-  for (const char* name : {"--case", "--all", "--layout", "--noise", "--filter", "--azimuth-omega", "--control-dt", "--plant-dt",
+  for (const char* name : {"--case", "--all", "--noise", "--filter", "--azimuth-omega", "--control-dt", "--plant-dt",
                            "--filter-time-constant", "--dead-zone", "--max-thrust", "--reference-scale", "--bias", "--bias-fade",
                            "--saturation", "--grid-points", "--no-frame-rotation"}) {
     if (sub.count(name) > 0) {
@@ -217,14 +219,23 @@ void RunVesselCli(const DpCli& o, const CLI::App& sub) {
   v.duration = std::isnan(o.duration) ? 0.0 : o.duration;
   v.anti_windup = o.anti_windup;
   v.seed = o.seed;
+  v.layout = o.layout;
+  if (o.no_hysteresis && !std::isnan(o.hysteresis)) throw InputError("--hysteresis and --no-hysteresis exclude each other");
+  if (!std::isnan(o.hysteresis)) v.hysteresis = o.hysteresis;
+  if (o.no_hysteresis) v.hysteresis = 0.0;
   v.jobs = o.jobs;
   v.quiet = o.quiet;
   RunVesselSimulation(v);
 }
 
 void RunDpCli(const DpCli& o) {
-  if (o.vessel.empty() && (!o.scenario.empty() || !o.anti_windup.empty() || o.seed >= 0)) {
-    throw InputError(std::string(!o.scenario.empty() ? "--scenario" : !o.anti_windup.empty() ? "--anti-windup" : "--seed") +
+  if (o.vessel.empty() && (!o.scenario.empty() || !o.anti_windup.empty() || o.seed >= 0 || !std::isnan(o.hysteresis) ||
+                           o.no_hysteresis)) {
+    throw InputError(std::string(!o.scenario.empty()        ? "--scenario"
+                                 : !o.anti_windup.empty()   ? "--anti-windup"
+                                 : o.seed >= 0              ? "--seed"
+                                 : o.no_hysteresis          ? "--no-hysteresis"
+                                                            : "--hysteresis") +
                      " needs --vessel");
   }
   if (o.all && o.case_id != 0) throw InputError("--case and --all exclude each other");
@@ -314,7 +325,9 @@ void AddSimulateDpCommand(CLI::App& simulate, Status* /*status*/) {
   sub->add_option("--allocator", o->allocator, "Override the case's allocator")->check(CLI::IsMember({"pinv", "lut", "qp"}));
   sub->add_option("--table", o->table, "HDF5 table (default: the built-in paper table)");
   AddTableLoadOptions(sub, &o->load);
-  sub->add_option("--layout", o->layout, "Layout YAML: checked against --table, or a table is generated from it");
+  sub->add_option("--layout", o->layout,
+                  "Layout YAML: checked against --table, or a table is generated from it; with --vessel it replaces the "
+                  "vessel's layout (same thruster names)");
   sub->add_option("--noise", o->noise, "Sensor signal on the measurements (default: on for cases 3, 4)")
       ->check(CLI::IsMember({"on", "off"}));
   sub->add_option("--filter", o->filter, "Low-pass + dead zone on the control force (default: on for case 4)")
@@ -360,6 +373,10 @@ void AddSimulateDpCommand(CLI::App& simulate, Status* /*status*/) {
       ->check(CLI::IsMember({"on", "off"}));
   sub->add_option("--seed", o->seed, "With --vessel: seed of the environment's random processes (default: the scenario's)")
       ->check(CLI::Range(0LL, 4294967295LL));
+  sub->add_option("--hysteresis", o->hysteresis,
+                  "With --vessel and a layout with forbidden zones: the combination set's hysteresis margin (default 0.05)")
+      ->check(CLI::Range(0.0, 0.5));
+  sub->add_flag("--no-hysteresis", o->no_hysteresis, "With --vessel and forbidden zones: the stateless best combination");
   sub->callback([o, sub] {
     if (!o->vessel.empty()) {
       RunVesselCli(*o, *sub);

@@ -8,12 +8,13 @@
 #include "thrustlut/atomic_file.hpp"
 #include "thrustlut/sim/vessel_dp.hpp"
 #include "thrustlut/table_builder.hpp"
+#include "thrustlut/table_set_builder.hpp"
 #include "thrustlut/table_io.hpp"
 
 namespace thrustlut::cli {
 
 void RunVesselSimulation(const VesselRunOptions& o) {
-  const sim::Vessel vessel = sim::LoadVessel(o.vessel);
+  const sim::Vessel vessel = o.layout.empty() ? sim::LoadVessel(o.vessel) : sim::WithLayout(sim::LoadVessel(o.vessel), o.layout);
   sim::Scenario scenario = o.scenario.empty() ? sim::DefaultScenario() : sim::LoadScenario(o.scenario);
   if (o.scenario.empty()) scenario.name = "hold (no scenario file)";
   if (o.duration > 0.0) {
@@ -23,10 +24,6 @@ void RunVesselSimulation(const VesselRunOptions& o) {
   }
   if (!o.anti_windup.empty()) scenario.controller.anti_windup = o.anti_windup == "on";
   if (o.seed >= 0) scenario.seed = static_cast<unsigned>(o.seed);
-  if (vessel.layout.pieced()) {
-    throw InputError(o.vessel + ": layout '" + vessel.layout.name + "' (" + vessel.layout_path +
-                     ") has forbidden zones or sectors beyond 90 deg: its combination set is not simulated yet");
-  }
   if (!o.out.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(o.out, ec);
@@ -34,32 +31,59 @@ void RunVesselSimulation(const VesselRunOptions& o) {
     RequireWritableFolder(o.out + "/metrics.json", "--out");
   }
 
-  // The table: the one given (it must be the vessel layout's), else generated in memory.
-  Table table;
+  // The table (or a layout with zones: its combination set): the one given, which must be the
+  // vessel layout's, else generated in memory.
   std::string description;
-  if (!o.table.empty()) {
-    table = LoadTable(o.table, TableLoadOptions(o.load));
-    const std::string hash = LayoutSha256(vessel.layout);
-    if (hash != table.layout_sha256) {
-      throw InputError("--table = '" + o.table + "' was made for layout '" + table.layout.name + "' (sha256 " +
-                       table.layout_sha256 + ") but vessel '" + vessel.name + "' names layout " + vessel.layout_path +
-                       ", which hashes to " + hash + ": a table is only valid for the layout it was generated from");
+  auto check_hash = [&](const std::string& made_for, const std::string& hash) {
+    const std::string want = LayoutSha256(vessel.layout);
+    if (hash != want) {
+      throw InputError("--table = '" + o.table + "' was made for layout '" + made_for + "' (sha256 " + hash + ") but vessel '" +
+                       vessel.name + "' uses layout " + vessel.layout_path + ", which hashes to " + want +
+                       ": a table is only valid for the layout it was generated from");
     }
-    description = "table " + o.table;
-  } else {
-    if (!o.quiet) std::cerr << "simulate dp: generating the table of " << vessel.layout_path << " (use --table to reuse one)\n";
-    BuildOptions b;
-    b.jobs = o.jobs;
-    table = BuildTable(vessel.layout, b, nullptr);
-    description = "table generated from " + vessel.layout_path;
+  };
+  if (!o.quiet && o.table.empty()) {
+    std::cerr << "simulate dp: generating the table of " << vessel.layout_path << " (use --table to reuse one)\n";
   }
+  BuildOptions build;
+  build.jobs = o.jobs;
+  Table table;
+  TableSet set;
+  std::unique_ptr<TableSetRuntime> set_runtime;
   sim::DpPlant plant;
-  plant.layout = table.layout;
-  TableCheck check;
-  plant.table = TableView::Create(table.Data(), &check);
-  if (!check.ok()) throw InputError(description + ": " + check.field + ": " + ToString(check.error));
-
-  const std::unique_ptr<sim::DpAllocator> allocator = sim::MakeVesselAllocator(o.allocator, plant, vessel, scenario.control_dt);
+  std::unique_ptr<sim::DpAllocator> allocator;
+  if (vessel.layout.pieced()) {
+    if (o.allocator != "lut") {
+      throw InputError("--allocator " + o.allocator + ": layout '" + vessel.layout.name + "' (" + vessel.layout_path +
+                       ") has forbidden zones or sectors beyond 90 deg, which only the table's combination set serves");
+    }
+    if (!o.table.empty()) {
+      set = LoadTableSet(o.table, TableLoadOptions(o.load));
+      check_hash(set.layout.name, set.layout_sha256);
+      description = "combination set " + o.table;
+    } else {
+      set = BuildTableSet(vessel.layout, build, nullptr);
+      description = "combination set generated from " + vessel.layout_path;
+    }
+    description += " (" + std::to_string(set.tables.size()) + " tables, hysteresis " + std::to_string(o.hysteresis).substr(0, 4) + ")";
+    set_runtime = set.Runtime();
+    plant.layout = set.layout;
+    allocator = sim::MakeSetAllocator(set_runtime->data, o.hysteresis);
+  } else {
+    if (!o.table.empty()) {
+      table = LoadTable(o.table, TableLoadOptions(o.load));
+      check_hash(table.layout.name, table.layout_sha256);
+      description = "table " + o.table;
+    } else {
+      table = BuildTable(vessel.layout, build, nullptr);
+      description = "table generated from " + vessel.layout_path;
+    }
+    plant.layout = table.layout;
+    TableCheck check;
+    plant.table = TableView::Create(table.Data(), &check);
+    if (!check.ok()) throw InputError(description + ": " + check.field + ": " + ToString(check.error));
+    allocator = sim::MakeVesselAllocator(o.allocator, plant, vessel, scenario.control_dt);
+  }
   const sim::VesselDpResult result = sim::RunVesselDp(vessel, scenario, plant, *allocator);
   const std::string metrics = sim::VesselMetricsJson(result.metrics);
   if (!o.out.empty()) {
@@ -73,11 +97,15 @@ void RunVesselSimulation(const VesselRunOptions& o) {
     std::snprintf(line, sizeof line,
                   "thrustlut simulate dp: vessel %s, scenario %s, allocator %s, %s\n"
                   "  rms x %.4g m, y %.4g m, psi %.4g rad; max position error %.4g m, heading %.4g rad\n"
-                  "  saturated %.4g s, slew-limited %.4g s, energy %.6g, travel %.4g rad, allocation %.3g us/step (max %.3g)%s\n",
+                  "  saturated %.4g s, slew-limited %.4g s, energy %.6g, travel %.4g rad, allocation %.3g us/step (max %.3g)%s\n"
+                  "%s",
                   vessel.name.c_str(), scenario.name.c_str(), m.dp.allocator.c_str(), description.c_str(), m.dp.rms_error[0],
                   m.dp.rms_error[1], m.dp.rms_error[2], m.position_error_max, m.heading_error_max, m.dp.time_saturated,
                   m.slew_limited_time, m.energy, m.dp.azimuth_travel_total, 1e6 * m.allocation_time_mean,
-                  1e6 * m.allocation_time_max, m.dp.diverged ? ", DIVERGED" : "");
+                  1e6 * m.allocation_time_max, m.dp.diverged ? ", DIVERGED" : "",
+                  vessel.layout.pieced() ? ("  combination switches " + std::to_string(m.combination_switches) + ", thrust inside a zone " +
+                                            std::to_string(m.zone_thrust_time).substr(0, 6) + " s\n").c_str()
+                                         : "");
     std::cout << line;
     if (o.allocator == "pinv") {
       double cond = 0.0;

@@ -249,6 +249,22 @@ Vessel ParseVessel(const std::string& yaml_text, const std::string& source, cons
   return v;
 }
 
+Vessel WithLayout(const Vessel& vessel, const std::string& layout_path) {
+  Vessel v = vessel;
+  v.layout = LoadLayout(layout_path);
+  v.layout_path = layout_path;
+  bool same = v.layout.thrusters.size() == vessel.layout.thrusters.size();
+  for (size_t i = 0; same && i < v.layout.thrusters.size(); ++i) same = v.layout.thrusters[i].name == vessel.layout.thrusters[i].name;
+  if (!same) {
+    std::string a, b;
+    for (const Thruster& t : vessel.layout.thrusters) a += (a.empty() ? "" : ", ") + t.name;
+    for (const Thruster& t : v.layout.thrusters) b += (b.empty() ? "" : ", ") + t.name;
+    throw InputError(layout_path + ": thrusters (" + b + ") are not vessel '" + vessel.name + "'s (" + a + ", from " +
+                     vessel.layout_path + "): the vessel file's thruster dynamics name them");
+  }
+  return v;
+}
+
 Vessel LoadVessel(const std::string& path) {
   const std::string text = ReadTextFile(path, "vessel file");
   return ParseVessel(text, path, std::filesystem::path(path).parent_path().string());

@@ -242,7 +242,33 @@ class ReachQpAllocator final : public DpAllocator {
   bool have_last_ = false;
 };
 
+class SetLutAllocator final : public DpAllocator {
+ public:
+  SetLutAllocator(const TableSetData& data, double hysteresis) {
+    CombinationOptions o;
+    o.hysteresis = hysteresis;
+    TableSetCheck check;
+    allocator_ = CombinationAllocator(data, o, &check);
+    if (!check.ok()) throw InputError("simulate dp: the combination set is not valid (table " + std::to_string(check.table) + ")");
+  }
+  const char* name() const override { return "lut"; }
+  void Allocate(const double tau[3], const double*, DpCommand* out) override {
+    out->status = allocator_.Allocate(tau, out->thruster, out->produced);
+    out->clipped = false;
+    // Each command in its own thruster's mounting frame: in an allowed arc, never in a zone.
+    for (int i = 0; i < allocator_.thrusters(); ++i) out->theta_cmd[i] = out->thruster[i].theta;
+  }
+  long switches() const override { return allocator_.switches(); }
+
+ private:
+  CombinationAllocator allocator_;
+};
+
 }  // namespace
+
+std::unique_ptr<DpAllocator> MakeSetAllocator(const TableSetData& data, double hysteresis) {
+  return std::make_unique<SetLutAllocator>(data, hysteresis);
+}
 
 std::vector<double> FixedPinvAngles(const Layout& layout, double* condition_number) {
   const size_t n = layout.thrusters.size();
@@ -276,6 +302,11 @@ std::vector<double> FixedPinvAngles(const Layout& layout, double* condition_numb
 
 std::unique_ptr<DpAllocator> MakeVesselAllocator(const std::string& name, const DpPlant& plant, const Vessel& vessel,
                                                  double control_dt) {
+  if (plant.layout.pieced() && name != "lut") {
+    throw InputError("--allocator " + name + ": layout '" + plant.layout.name +
+                     "' has forbidden zones or sectors beyond 90 deg, which only the table's combination set serves "
+                     "here (MakeSetAllocator)");
+  }
   if (name == "lut") return MakeAllocator("lut", plant);
   if (name == "pinv") return std::make_unique<FixedPinvAllocator>(plant.layout);
   if (name == "qp") return std::make_unique<ReachQpAllocator>(plant.layout, vessel, control_dt);

@@ -173,13 +173,38 @@ double SectorExcess(const Thruster& t, double theta) {
   return excess;
 }
 
+double Wrap(double a) { return std::remainder(a, kTwoPi); }
+
+// Whether turning by `delta` (signed, rad) from absolute direction `start` sweeps into a zone of t.
+bool SweepsIntoZone(const Thruster& t, double start, double delta) {
+  const double s0 = delta >= 0.0 ? start : start + delta;
+  const double len = std::fabs(delta);
+  for (const ForbiddenZone& z : t.forbidden_zones) {
+    const double width = std::fmod(std::fmod(z.to - z.from, kTwoPi) + kTwoPi, kTwoPi);
+    const double a = std::fmod(std::fmod(z.from - s0, kTwoPi) + kTwoPi, kTwoPi);  // zone start after the sweep's
+    const double b = std::fmod(std::fmod(s0 - z.from, kTwoPi) + kTwoPi, kTwoPi);  // sweep start after the zone's
+    if (a < len || b < width) return true;
+  }
+  return false;
+}
+
+// The angle a 360-degree unit turns to for command `target` from `theta` (both from its mount):
+// the short way, unless that sweeps through a forbidden zone and the long way does not.
+double TurnTarget(const Thruster& t, double theta, double target) {
+  const double shorter = Wrap(target - theta);
+  if (t.forbidden_zones.empty() || shorter == 0.0) return theta + shorter;
+  const double longer = shorter - std::copysign(kTwoPi, shorter);
+  const double start = t.mount_angle + theta;
+  if (SweepsIntoZone(t, start, shorter) && !SweepsIntoZone(t, start, longer)) return theta + longer;
+  return theta + shorter;
+}
+
 // Shaft speed giving thrust T: T = k n|n| ahead, k e n|n| in reverse (a tunnel's e).
 double ShaftSpeed(const Thruster& t, double thrust) {
   const double k = t.thrust_coefficient * (thrust < 0.0 ? t.reverse_efficiency : 1.0);
   return std::copysign(std::sqrt(std::fabs(thrust) / k), thrust);
 }
 
-double Wrap(double a) { return std::remainder(a, kTwoPi); }
 
 }  // namespace
 
@@ -324,7 +349,7 @@ VesselDpResult RunVesselDp(const Vessel& vessel, const Scenario& sc, const DpPla
       cmd_in.thrust[i] = cmd.thruster[i].thrust;
       // A sector unit's command stays in its sector (no wrap); a 360 unit turns the short way.
       double target = cmd.theta_cmd[i];
-      if (th.type == ThrusterType::kAzimuth360) target = theta[i] + Wrap(target - theta[i]);
+      if (th.type == ThrusterType::kAzimuth360) target = TurnTarget(th, theta[i], target);
       cmd_in.theta[i] = th.tunnel() ? 0.0 : target;
       m.max_angle_excess_commanded = std::max(m.max_angle_excess_commanded, SectorExcess(th, cmd.theta_cmd[i]));
       if (th.limited()) {
@@ -394,6 +419,15 @@ VesselDpResult RunVesselDp(const Vessel& vessel, const Scenario& sc, const DpPla
         slew_limited = slew_limited || lim;
       }
       if (slew_limited) vm.slew_limited_time += h;
+      for (int i = 0; i < n; ++i) {
+        const Thruster& th = layout.thrusters[static_cast<size_t>(i)];
+        const double floor = 1e-3 * (th.limited() ? th.max_thrust : 1.0);
+        if (!th.forbidden_zones.empty() && std::fabs(s.v[VesselPlant::T(i)]) > floor &&
+            SectorExcess(th, s.v[VesselPlant::Theta(i)]) > 0.0) {
+          vm.zone_thrust_time += h;
+          break;
+        }
+      }
       model.Rk4(&s, cmd_in, h);
       for (int i = 0; i < n; ++i) {
         const Thruster& th = layout.thrusters[static_cast<size_t>(i)];
@@ -426,6 +460,7 @@ VesselDpResult RunVesselDp(const Vessel& vessel, const Scenario& sc, const DpPla
   m.time_saturated = static_cast<double>(saturated_steps) * sc.control_dt;
   if (saturated_steps > 0) m.psi_error_rms_while_saturated = std::sqrt(saturated_sum_sq / static_cast<double>(saturated_steps));
   vm.allocation_time_mean = alloc_total / static_cast<double>(samples);
+  vm.combination_switches = allocator.switches();
   return result;
 }
 
@@ -440,6 +475,8 @@ std::string VesselMetricsJson(const VesselMetrics& m) {
   j["slew_limited_time_s"] = m.slew_limited_time;
   j["allocation_time_per_step_s"] = {{"mean", m.allocation_time_mean}, {"max", m.allocation_time_max}};
   j["max_sector_excess_actual_rad"] = m.max_sector_excess_actual;
+  j["zone_thrust_time_s"] = m.zone_thrust_time;
+  j["combination_switches"] = m.combination_switches;
   return j.dump(2);
 }
 

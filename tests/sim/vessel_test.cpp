@@ -12,6 +12,7 @@
 #include "test_util.hpp"
 #include "thrustlut/sim/vessel_dp.hpp"
 #include "thrustlut/table_builder.hpp"
+#include "thrustlut/table_set_builder.hpp"
 
 namespace thrustlut::sim {
 namespace {
@@ -247,6 +248,37 @@ TEST(VesselLoop, SimOsvTableHoldsWithinTenPercentOfTheOnlineQp) {
   double turn = 0.0;
   for (int i = 0; i < 4; ++i) turn += std::fabs(angles[static_cast<size_t>(i)]);
   EXPECT_NEAR(pinv.metrics.dp.azimuth_travel_total, turn, 1e-6);
+}
+
+TEST(VesselLoop, RefitOsvCombinationSetNeverPushesInsideItsZones) {
+  // The OSV refitted with forbidden zones (tables/layouts/mss-osv-refit.yaml, a combination set):
+  // SIMosv with the set's allocator, with and without hysteresis. No commanded or actual angle in a
+  // zone (the 360-degree units turn the way round that avoids them), and the hold as good as the
+  // zone-free layout's within 10 %.
+  const Vessel base = LoadVessel(kOsv);
+  const Vessel refit = WithLayout(base, kSource + "/tables/layouts/mss-osv-refit.yaml");
+  const Scenario s = LoadScenario(kSimOsv);
+  BuildOptions b;
+  b.jobs = 2;
+  const TableSet set = BuildTableSet(refit.layout, b, nullptr);
+  const std::unique_ptr<TableSetRuntime> rt = set.Runtime();
+  DpPlant plant;
+  plant.layout = set.layout;
+  long switches[2] = {};
+  for (int k = 0; k < 2; ++k) {
+    const std::unique_ptr<DpAllocator> a = MakeSetAllocator(rt->data, k == 0 ? 0.05 : 0.0);
+    const VesselDpResult r = RunVesselDp(refit, s, plant, *a);
+    ExpectWithinLimits(r.metrics, k == 0 ? "hysteresis" : "stateless");
+    EXPECT_EQ(r.metrics.zone_thrust_time, 0.0);
+    switches[k] = r.metrics.combination_switches;
+    const VesselDpResult free = Simulate(base, s, "lut");
+    for (int ax = 0; ax < 3; ++ax) EXPECT_LE(r.metrics.dp.rms_error[ax], 1.1 * free.metrics.dp.rms_error[ax]) << ax;
+  }
+  EXPECT_GT(switches[1], 0);  // the heading change moves the demand across the combinations
+  EXPECT_LE(switches[0], switches[1]);
+  // A layout of other thruster names does not fit the vessel's dynamics.
+  EXPECT_NE(ErrorOf([&] { WithLayout(base, kSource + "/tables/layouts/mss-supply.yaml"); }).find("are not vessel 'mss-osv's"),
+            std::string::npos);
 }
 
 TEST(VesselLoop, FixedPinvAnglesAreALocalMinimumOfTheConditionNumber) {

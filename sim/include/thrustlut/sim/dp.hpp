@@ -96,6 +96,8 @@ class DpAllocator {
   virtual const char* name() const = 0;
   /// tau in the body frame; theta the present (actual) swing angles.
   virtual void Allocate(const double tau[3], const double* theta, DpCommand* out) = 0;
+  /// Combination switches so far (a combination set's allocator; 0 for the others).
+  virtual long switches() const { return 0; }
 };
 
 /// The tables and layout the allocators work on.

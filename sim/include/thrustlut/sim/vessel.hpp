@@ -69,6 +69,10 @@ Vessel LoadVessel(const std::string& path);
 /// The same from text; the layout path is taken relative to `base_dir`.
 Vessel ParseVessel(const std::string& yaml_text, const std::string& source, const std::string& base_dir);
 
+/// The vessel with another thruster layout (same thruster names in the same order, so that the
+/// vessel file's thruster dynamics still apply); InputError naming both files otherwise.
+Vessel WithLayout(const Vessel& vessel, const std::string& layout_path);
+
 /// Air density used by the wind models, kg/m^3 (dry air at 15 degC, sea level; ISO 2533).
 inline constexpr double kAirDensity = 1.226;
 

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "thrustlut/combination_allocator.hpp"
 #include "thrustlut/sim/dp.hpp"
 #include "thrustlut/sim/scenario.hpp"
 #include "thrustlut/sim/vessel.hpp"
@@ -32,6 +33,10 @@ struct VesselMetrics {
   double allocation_time_mean = 0.0;  ///< s per control step
   double allocation_time_max = 0.0;   ///< s
   double max_sector_excess_actual = 0.0;  ///< rad, largest angle outside a unit's sector or inside a zone (<= 0: never)
+  /// s, time some unit pushed (thrust above 1e-3 of its rating) while inside a forbidden zone: on
+  /// its way between two allowed arcs, which no turning direction avoided.
+  double zone_thrust_time = 0.0;
+  long combination_switches = 0;  ///< a combination set's switches (0 for a single table)
 };
 
 struct VesselDpResult {
@@ -51,6 +56,10 @@ PidGains DesignPid(const Vessel& vessel, const ControllerSpec& spec);
 /// sectors and each azimuth's reach in one control step, |theta - theta_now| <= slew dt).
 std::unique_ptr<DpAllocator> MakeVesselAllocator(const std::string& name, const DpPlant& plant, const Vessel& vessel,
                                                  double control_dt);
+
+/// "lut" for a combination set (forbidden zones, wide sectors): the runtime's CombinationAllocator
+/// with hysteresis `hysteresis` (docs/allocation.md#hysteresis). `data` must outlive the allocator.
+std::unique_ptr<DpAllocator> MakeSetAllocator(const TableSetData& data, double hysteresis);
 
 /// The fixed angles "pinv" holds (rad, relative to each mount; tunnels 0), and the condition
 /// number they give.
