@@ -2,6 +2,7 @@
 #include "thrustlut/sim/environment.hpp"
 
 #include <cmath>
+#include <random>
 
 #include "environment_internal.hpp"
 
@@ -52,9 +53,14 @@ Current ParseCurrent(const YamlReader& r, const YAML::Node& node, const std::str
 }
 
 Wind ParseWind(const YamlReader& r, const YAML::Node& node, const std::string& path) {
-  r.CheckKeys(node, path, {"speed", "towards_deg", "from_deg"}, {"speed"});
+  r.CheckKeys(node, path, {"speed", "towards_deg", "from_deg", "gusts"}, {"speed"});
   Wind w;
   w.speed = Speed(r, node, path);
+  if (node["gusts"]) {
+    const std::string g = r.String(node["gusts"], path + ".gusts");
+    if (g != "norsok" && g != "none") r.Fail(node["gusts"], path + ".gusts = '" + g + "'", "must be norsok or none");
+    w.gusts = g == "norsok";
+  }
   w.from = std::remainder(Towards(r, node, path) + kPi, 2.0 * kPi);
   return w;
 }
@@ -96,6 +102,41 @@ Environment ParseEnvironment(const std::string& yaml_text, const std::string& so
 }
 
 Environment LoadEnvironment(const std::string& path) { return ParseEnvironment(ReadTextFile(path, "environment file"), path); }
+
+double FroyaSpectrum(double f, double u0) {
+  // NORSOK N-003 (2007) §6.3 / DNV-RP-C205 (2010) §2.3.2.14, the Froya spectrum at z = 10 m:
+  // S(f) = 320 (u0/10)^2 / (1 + f~^n)^(5/(3n)), f~ = 172 f (u0/10)^-0.75, n = 0.468.
+  constexpr double kN = 0.468;
+  const double u = u0 / 10.0;
+  const double ft = 172.0 * f * std::pow(u, -0.75);
+  return 320.0 * u * u / std::pow(1.0 + std::pow(ft, kN), 5.0 / (3.0 * kN));
+}
+
+GustSeries::GustSeries(double mean_speed, unsigned seed) {
+  if (!(mean_speed > 0.0)) return;
+  // Log-spaced bands over [kLowest, kHighest]: amplitude sqrt(2 S(f_k) df_k) at the band's centre,
+  // phases uniform from the standard's mt19937_64 (the same on every platform).
+  std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);
+  const double ratio = std::pow(kHighest / kLowest, 1.0 / kHarmonics);
+  for (int k = 0; k < kHarmonics; ++k) {
+    const double lo = kLowest * std::pow(ratio, k), hi = lo * ratio, f = std::sqrt(lo * hi);
+    omega_.push_back(2.0 * kPi * f);
+    amplitude_.push_back(std::sqrt(2.0 * FroyaSpectrum(f, mean_speed) * (hi - lo)));
+    phase_.push_back(2.0 * kPi * static_cast<double>(rng() >> 11) * 0x1.0p-53);
+  }
+}
+
+double GustSeries::operator()(double t) const {
+  double v = 0.0;
+  for (size_t k = 0; k < omega_.size(); ++k) v += amplitude_[k] * std::cos(omega_[k] * t + phase_[k]);
+  return v;
+}
+
+double GustSeries::variance() const {
+  double v = 0.0;
+  for (double a : amplitude_) v += 0.5 * a * a;
+  return v;
+}
 
 void CurrentInBody(const Current& c, double psi, double out[2]) {
   // Earth-frame velocity V (cos beta, sin beta), rotated into the body frame by R(psi)^T.

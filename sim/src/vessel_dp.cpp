@@ -286,6 +286,7 @@ VesselDpResult RunVesselDp(const Vessel& vessel, const Scenario& sc, const DpPla
   int last_sign[kMaxThrusters] = {};
   Environment env = sc.environment;
   Gaussian gauss(sc.seed);
+  GustSeries gust = env.wind.gusts ? GustSeries(env.wind.speed, sc.seed) : GustSeries();
   double drift_variation = env.drift.spread * gauss();  // stationary start
   const double ref_gain = sc.controller.reference_time_constant > 0.0
                               ? 1.0 - std::exp(-sc.control_dt / sc.controller.reference_time_constant)
@@ -299,7 +300,10 @@ VesselDpResult RunVesselDp(const Vessel& vessel, const Scenario& sc, const DpPla
         if (e.has_setpoint[a]) setpoint[a] = e.setpoint[a];
       }
       if (e.has_current) env.current = e.current;
-      if (e.has_wind) env.wind = e.wind;
+      if (e.has_wind) {
+        env.wind = e.wind;
+        gust = env.wind.gusts ? GustSeries(env.wind.speed, sc.seed + static_cast<unsigned>(next_event)) : GustSeries();
+      }
       if (e.has_drift) env.drift = e.drift;
       model.SetEnvironment(env);
     }
@@ -309,6 +313,12 @@ VesselDpResult RunVesselDp(const Vessel& vessel, const Scenario& sc, const DpPla
       drift_variation = a * drift_variation + env.drift.spread * std::sqrt(1.0 - a * a) * gauss();
     }
     model.SetDrift(env.drift.mean + drift_variation);
+    // The wind's gusts along its mean direction, held over the control step.
+    if (env.wind.gusts) {
+      Environment now = env;
+      now.wind.speed = std::max(0.0, env.wind.speed + gust(t));
+      model.SetEnvironment(now);
+    }
     double meas[3] = {s.v[0], s.v[1], s.v[2]};
     if (sc.noise_frequency > 0.0) {
       const double wave = std::sin(kTwoPi * sc.noise_frequency * t);

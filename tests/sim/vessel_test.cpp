@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "test_util.hpp"
+#include "thrustlut/sim/environment.hpp"
 #include "thrustlut/sim/vessel_dp.hpp"
 #include "thrustlut/table_builder.hpp"
 #include "thrustlut/table_set_builder.hpp"
@@ -208,6 +209,35 @@ TEST(VesselWind, BlendermannLoadsHaveTheHullsSymmetriesAndScale) {
   w.speed = 10.0;
   WindLoad(newtons, w, 0.0, 0.0, 0.0, fn);
   EXPECT_NEAR(fn[0], 1000.0 * f10[0], 1e-9 * std::fabs(fn[0]));
+}
+
+TEST(VesselWind, NorsokGustsHaveTheSpectrumsVarianceAndFollowTheSeed) {
+  // The series' variance is the spectrum's integral over its band (trapezoid in log f, fine grid).
+  const double u0 = 12.0;
+  const GustSeries g(u0, 7);
+  double integral = 0.0;
+  const int steps = 20000;
+  const double a = std::log(GustSeries::kLowest), b = std::log(GustSeries::kHighest);
+  for (int k = 0; k < steps; ++k) {
+    const double f0 = std::exp(a + (b - a) * k / steps), f1 = std::exp(a + (b - a) * (k + 1) / steps);
+    integral += 0.5 * (FroyaSpectrum(f0, u0) + FroyaSpectrum(f1, u0)) * (f1 - f0);
+  }
+  EXPECT_NEAR(g.variance(), integral, 0.02 * integral);
+  // The sampled series over ten hours has that variance (within 20 %: a few dozen slow periods).
+  double sum = 0.0, sum2 = 0.0;
+  const int n = 36000;
+  for (int k = 0; k < n; ++k) {
+    const double v = g(k * 1.0);
+    sum += v;
+    sum2 += v * v;
+  }
+  const double var = sum2 / n - (sum / n) * (sum / n);
+  EXPECT_NEAR(var, g.variance(), 0.2 * g.variance());
+  // NORSOK's turbulence at 12 m/s: a standard deviation of roughly a tenth of the mean.
+  EXPECT_GT(std::sqrt(g.variance()), 0.05 * u0);
+  EXPECT_LT(std::sqrt(g.variance()), 0.2 * u0);
+  EXPECT_EQ(GustSeries(u0, 7)(123.4), g(123.4));
+  EXPECT_NE(GustSeries(u0, 8)(123.4), g(123.4));
 }
 
 // --------------------------------------------------------------------------- the loop

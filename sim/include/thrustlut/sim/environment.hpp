@@ -6,6 +6,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "thrustlut/sim/vessel.hpp"
 
@@ -17,8 +18,32 @@ struct Current {
 };
 
 struct Wind {
-  double speed = 0.0;  ///< m/s, mean, 10 m above the sea
+  double speed = 0.0;  ///< m/s, mean (one hour), 10 m above the sea
   double from = 0.0;   ///< rad, earth frame: the direction the wind comes from
+  /// Gusts along the mean direction from the NORSOK N-003 (Froya) spectrum (docs/vessels.md#gusts).
+  bool gusts = false;
+};
+
+/// The NORSOK N-003 / DNV-RP-C205 (Froya) wind spectrum at 10 m: one-sided density of the
+/// longitudinal gust speed, (m/s)^2/Hz, at frequency f (Hz) for the one-hour mean u0 (m/s).
+double FroyaSpectrum(double f, double u0);
+
+/// A gust time series: a sum of harmonics with the spectrum's variance in each band and random
+/// phases from `seed` (docs/vessels.md#gusts). Deterministic: the same seed, the same series.
+class GustSeries {
+ public:
+  GustSeries() = default;
+  GustSeries(double mean_speed, unsigned seed);
+  /// The gust speed (m/s, zero mean) at time t.
+  double operator()(double t) const;
+  /// The series' variance, (m/s)^2: the sum of its harmonics' (the spectrum over the band).
+  double variance() const;
+  static constexpr int kHarmonics = 200;
+  static constexpr double kLowest = 1.0 / 3600.0;  ///< Hz: the one-hour mean's period
+  static constexpr double kHighest = 0.5;          ///< Hz: faster gusts the hull does not follow
+
+ private:
+  std::vector<double> omega_, amplitude_, phase_;
 };
 
 /// Slowly varying second-order wave drift (docs/vessels.md#wave-drift): a force in the earth
