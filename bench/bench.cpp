@@ -29,6 +29,7 @@
 #include "thrustlut/saturation.hpp"
 #include "thrustlut/sim/builtin_table.hpp"
 #include "thrustlut/sim/dp.hpp"
+#include "thrustlut/sim/vessel_dp.hpp"
 #include "thrustlut/table_builder.hpp"
 #include "thrustlut/table_set_builder.hpp"
 
@@ -322,6 +323,22 @@ void DpBench(benchmark::State& state, const char* allocator) {
   }
   state.counters["realtime_factor"] = c.options.duration * static_cast<double>(state.iterations()) / seconds;
 }
+// One 250 s run of MSS's SIMosv scenario on its OSV (docs/vessels.md) per iteration, the table
+// generated once in memory; counter realtime_factor = simulated / wall seconds (issue 21: >= 1000).
+void BM_vessel_simosv_lut(benchmark::State& state) {
+  static const thrustlut::sim::Vessel vessel = thrustlut::sim::LoadVessel(THRUSTLUT_SOURCE_DIR "/sim/vessels/mss-osv.yaml");
+  static const thrustlut::sim::Scenario scenario = thrustlut::sim::LoadScenario(THRUSTLUT_SOURCE_DIR "/sim/scenarios/simosv.yaml");
+  static const std::unique_ptr<thrustlut::sim::GeneratedPlant> plant = thrustlut::sim::GeneratePlant(vessel.layout, 2);
+  double seconds = 0.0;
+  for (auto _ : state) {
+    auto a = thrustlut::sim::MakeVesselAllocator("lut", plant->plant, vessel, scenario.control_dt);
+    const auto t0 = Clock::now();
+    const auto r = thrustlut::sim::RunVesselDp(vessel, scenario, plant->plant, *a);
+    seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    benchmark::DoNotOptimize(r.metrics.dp.rms_error[0]);
+  }
+  state.counters["realtime_factor"] = scenario.duration * static_cast<double>(state.iterations()) / seconds;
+}
 void BM_dp_case2_lut(benchmark::State& s) { DpBench(s, "lut"); }
 void BM_dp_case2_qp(benchmark::State& s) { DpBench(s, "qp"); }
 void BM_dp_case1_pinv(benchmark::State& s) { DpBench(s, "pinv"); }
@@ -386,6 +403,7 @@ BENCHMARK(BM_activeset_osv)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_saturate_lp_hexa)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_saturate_bisection_hexa)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_dp_case2_lut)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_vessel_simosv_lut)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_dp_case2_qp)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_dp_case1_pinv)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_generate_paper_33_continuation)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
