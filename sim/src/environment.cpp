@@ -158,6 +158,17 @@ void WindCoefficients(const Vessel& v, double gamma, double c[3]) {
   }
 }
 
+void CurrentLoad(const Vessel& v, const Current& c, double psi, double tau[3]) {
+  tau[0] = tau[1] = tau[2] = 0.0;
+  if (v.current.kind != WindModel::Kind::kTable || c.speed == 0.0) return;
+  const double gamma = std::remainder(c.towards + kPi - psi, 2.0 * kPi);  // where it comes from, from the bow
+  const double g = gamma / kDeg;
+  const double q = 0.5 * kWaterDensity * c.speed * c.speed / v.force_unit_newtons;
+  tau[0] = q * Interpolate(v.current.table_deg, v.current.table_cx, g) * v.beam * v.draught;
+  tau[1] = q * Interpolate(v.current.table_deg, v.current.table_cy, g) * v.length * v.draught;
+  tau[2] = q * Interpolate(v.current.table_deg, v.current.table_cn, g) * v.length * v.length * v.draught;
+}
+
 void WindLoad(const Vessel& v, const Wind& w, double psi, double u, double v_sway, double tau[3]) {
   tau[0] = tau[1] = tau[2] = 0.0;
   if (v.wind.kind == WindModel::Kind::kNone || w.speed == 0.0) return;

@@ -113,8 +113,7 @@ void ParseDimensions(const YamlReader& r, const YAML::Node& node, Vessel* v) {
   if (node["lateral_area_centre_x"]) v->lateral_area_centre_x = r.Number(node["lateral_area_centre_x"], "dimensions.lateral_area_centre_x");
 }
 
-void ParseWindTable(const YamlReader& r, const YAML::Node& node, WindModel* w) {
-  const std::string path = "wind_model.coefficients";
+void ParseWindTable(const YamlReader& r, const YAML::Node& node, WindModel* w, const std::string& path = "wind_model.coefficients") {
   if (!node.IsSequence() || node.size() < 2) r.Fail(node, path, "must list at least two rows [gamma_deg, C_X, C_Y, C_N]");
   for (size_t k = 0; k < node.size(); ++k) {
     const std::string rp = path + "[" + std::to_string(k) + "]";
@@ -175,6 +174,15 @@ void ParseWind(const YamlReader& r, const YAML::Node& node, Vessel* v) {
   }
 }
 
+void ParseCurrentModel(const YamlReader& r, const YAML::Node& node, Vessel* v) {
+  r.CheckKeys(node, "current_model", {"coefficients"}, {"coefficients"});
+  v->current.kind = WindModel::Kind::kTable;
+  ParseWindTable(r, node["coefficients"], &v->current, "current_model.coefficients");
+  if (v->length <= 0.0 || v->beam <= 0.0 || v->draught <= 0.0) {
+    r.Fail(node, "current_model", "needs dimensions.length, beam and draught (the loads are on L T and B T)");
+  }
+}
+
 const std::set<std::string> kDynamicsKeys = {"slew_rate_deg_s", "azimuth_gain_1_s", "thrust_time_constant_s", "thrust_rate_per_s",
                                              "reduce_thrust_while_turning"};
 
@@ -221,7 +229,7 @@ Vessel ParseVessel(const std::string& yaml_text, const std::string& source, cons
   const YAML::Node root = ParseYamlDocument(yaml_text, source, "vessel file");
   r.CheckKeys(root, "",
               {"name", "description", "force_unit", "layout", "mass_matrix", "damping_matrix", "quadratic_damping",
-               "dimensions", "wind_model", "thruster_dynamics"},
+               "dimensions", "wind_model", "current_model", "thruster_dynamics"},
               {"name", "layout", "mass_matrix", "damping_matrix"});
   Vessel v;
   v.source = source;
@@ -239,6 +247,7 @@ Vessel ParseVessel(const std::string& yaml_text, const std::string& source, cons
   }
   if (root["dimensions"]) ParseDimensions(r, root["dimensions"], &v);
   if (root["wind_model"]) ParseWind(r, root["wind_model"], &v);
+  if (root["current_model"]) ParseCurrentModel(r, root["current_model"], &v);
   const std::string layout = r.String(root["layout"], "layout");
   const std::filesystem::path p = std::filesystem::path(layout).is_absolute() ? std::filesystem::path(layout)
                                                                                 : std::filesystem::path(base_dir) / layout;

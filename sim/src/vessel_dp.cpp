@@ -86,8 +86,14 @@ class VesselPlant {
     d->v[0] = cp * s.v[3] - sp * s.v[4];  // eta' = R(psi) nu
     d->v[1] = sp * s.v[3] + cp * s.v[4];
     d->v[2] = s.v[5];
-    double uc[2];
-    CurrentInBody(env_.current, psi, uc);
+    // The current: through the damping of the relative velocity, or (with current coefficients)
+    // as its own load while the damping acts on the vessel's velocity.
+    double uc[2] = {0.0, 0.0}, current[3] = {0.0, 0.0, 0.0};
+    if (v_.current.kind == WindModel::Kind::kTable) {
+      CurrentLoad(v_, env_.current, psi, current);
+    } else {
+      CurrentInBody(env_.current, psi, uc);
+    }
     const double nur[3] = {s.v[3] - uc[0], s.v[4] - uc[1], s.v[5]};
     double tau[3], wind[3];
     Produced(s, tau);
@@ -100,7 +106,7 @@ class VesselPlant {
     for (int a = 0; a < 3; ++a) {
       double damp = v_.quadratic_damping[a] * std::fabs(nur[a]) * nur[a];
       for (int b = 0; b < 3; ++b) damp += v_.damping[a][b] * nur[b];
-      rhs(a) = tau[a] + wind[a] - damp;
+      rhs(a) = tau[a] + wind[a] + current[a] - damp;
     }
     const Eigen::Vector3d acc = minv_ * rhs;  // M nu' = tau + tau_wind - D nu_r - D_q |nu_r| nu_r
     for (int a = 0; a < 3; ++a) d->v[3 + a] = acc(a);

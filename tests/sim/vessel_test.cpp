@@ -211,6 +211,33 @@ TEST(VesselWind, BlendermannLoadsHaveTheHullsSymmetriesAndScale) {
   EXPECT_NEAR(fn[0], 1000.0 * f10[0], 1e-9 * std::fabs(fn[0]));
 }
 
+TEST(VesselWind, CurrentCoefficientsGiveTheTabulatedLoadAtTheCurrentsAngle) {
+  // A head current (coming from the bow) on coefficients C_X(0) = -0.05, C_Y(90) = -0.6: the loads
+  // q_w C_X B T ahead and q_w C_Y L T abeam, in the vessel's force unit (kN).
+  std::string text = OsvVesselText();
+  const std::string wind = "wind_model: {model: blendermann, vessel_type: offshore supply vessel}";
+  text.replace(text.find(wind), wind.size(),
+               wind + "\ncurrent_model: {coefficients: [[0, -0.05, 0, 0], [90, 0, -0.6, -0.01], [180, 0.04, 0, 0], [270, 0, 0.6, 0.01]]}");
+  const Vessel v = ParseVessel(text, "c.yaml", kSource + "/sim/vessels");
+  const double q = 0.5 * kWaterDensity * 0.25 / 1000.0;  // 0.5 m/s
+  double f[3];
+  CurrentLoad(v, Current{0.5, kPi}, 0.0, f);  // flowing south onto a vessel heading north
+  EXPECT_NEAR(f[0], q * -0.05 * 18.0 * 5.0, 1e-12);
+  EXPECT_NEAR(f[1], 0.0, 1e-12);
+  CurrentLoad(v, Current{0.5, -kPi / 2}, 0.0, f);  // flowing west: it comes from starboard (90 deg)
+  EXPECT_NEAR(f[1], q * -0.6 * 83.0 * 5.0, 1e-12);
+  EXPECT_NEAR(f[2], q * -0.01 * 83.0 * 83.0 * 5.0, 1e-9);
+  CurrentLoad(v, Current{0.5, -kPi / 4}, 0.0, f);  // from 135 deg: halfway between the rows
+  EXPECT_NEAR(f[0], q * 0.02 * 18.0 * 5.0, 1e-12);
+  // Coefficients need the underwater areas.
+  std::string bare = text;
+  const std::string dims = "dimensions: {length: 83, beam: 18, draught: 5, frontal_wind_area: 234, lateral_wind_area: 539.5}";
+  ASSERT_NE(bare.find(dims), std::string::npos);
+  bare.replace(bare.find(dims), dims.size(), "dimensions: {length: 83, frontal_wind_area: 234, lateral_wind_area: 539.5}");
+  EXPECT_NE(ErrorOf([&] { ParseVessel(bare, "c.yaml", kSource + "/sim/vessels"); }).find("current_model: needs dimensions.length, beam and draught"),
+            std::string::npos);
+}
+
 TEST(VesselWind, NorsokGustsHaveTheSpectrumsVarianceAndFollowTheSeed) {
   // The series' variance is the spectrum's integral over its band (trapezoid in log f, fine grid).
   const double u0 = 12.0;

@@ -74,6 +74,10 @@ void CurrentInBody(const Current& c, double psi, double out[2]);
 /// Zero when the vessel has no wind model.
 void WindLoad(const Vessel& v, const Wind& w, double psi, double u, double v_sway, double tau[3]);
 
+/// The current's load in the body frame from the vessel's current coefficients (force units; zero
+/// without them): q_w = rho_w V_c^2 / 2 at the current's own angle, coming from, from the bow.
+void CurrentLoad(const Vessel& v, const Current& c, double psi, double tau[3]);
+
 /// Blendermann's (1994) coefficients (C_X, C_Y, C_N) at relative wind angle gamma (rad, "coming
 /// from", clockwise from the bow); centre_x is the lateral area's centroid forward of midships, m.
 /// Loads X = q C_X A_F, Y = q C_Y A_L, N = q C_N A_L L.

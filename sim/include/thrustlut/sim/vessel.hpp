@@ -57,6 +57,11 @@ struct Vessel {
   double frontal_wind_area = 0.0, lateral_wind_area = 0.0;  ///< m^2 (0: not given)
   double lateral_area_centre_x = 0.0;  ///< m, centroid of the lateral wind area forward of midships
   WindModel wind;
+  /// Current load coefficients (docs/vessels.md#current-coefficients): when given (kind kTable), the
+  /// current acts as the load q_w (C_X B T, C_Y L T, C_N L^2 T) at its own speed and angle, and the
+  /// damping acts on the vessel's own velocity; otherwise the current acts through the damping of
+  /// the relative velocity. The table's rows as WindModel's.
+  WindModel current;
   std::string layout_path;  ///< as resolved (relative to the vessel file)
   Layout layout;
   std::vector<ThrusterDynamics> dynamics;  ///< one per thruster of the layout
@@ -75,5 +80,7 @@ Vessel WithLayout(const Vessel& vessel, const std::string& layout_path);
 
 /// Air density used by the wind models, kg/m^3 (dry air at 15 degC, sea level; ISO 2533).
 inline constexpr double kAirDensity = 1.226;
+/// Sea water density used by the current coefficients, kg/m^3.
+inline constexpr double kWaterDensity = 1025.0;
 
 }  // namespace thrustlut::sim
