@@ -127,6 +127,13 @@ install(TARGETS thrustlut_model thrustlut_table_io
         EXPORT thrustlutTableIoTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The simulators (thrustlut::sim, with the solvers it runs: thrustlut::solve) need, besides
+# table_io's, Ipopt and Clp (pkg-config), NLopt and nlohmann_json (COMPONENTS sim).
+install(TARGETS thrustlut_solve thrustlut_sim
+        EXPORT thrustlutSimTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY sim/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY runtime/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES gen/model/include/thrustlut/layout.hpp gen/model/include/thrustlut/allocation_model.hpp
               gen/model/include/thrustlut/table.hpp gen/model/include/thrustlut/table_set.hpp
@@ -134,6 +141,7 @@ install(FILES gen/model/include/thrustlut/layout.hpp gen/model/include/thrustlut
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/thrustlut)
 install(EXPORT thrustlutTargets NAMESPACE thrustlut:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/thrustlut)
 install(EXPORT thrustlutTableIoTargets NAMESPACE thrustlut:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/thrustlut)
+install(EXPORT thrustlutSimTargets NAMESPACE thrustlut:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/thrustlut)
 configure_package_config_file(cmake/thrustlutConfig.cmake.in
                               ${PROJECT_BINARY_DIR}/thrustlutConfig.cmake
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/thrustlut)
@@ -143,3 +151,7 @@ install(FILES ${PROJECT_BINARY_DIR}/thrustlutConfig.cmake ${PROJECT_BINARY_DIR}/
               cmake/ThrustlutTables.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/thrustlut)
 install(DIRECTORY tables/layouts DESTINATION ${CMAKE_INSTALL_DATADIR}/thrustlut)
+# The vessel and scenario examples, with the layouts they name at the same relative place
+# (share/thrustlut/sim/vessels/*.yaml name ../../tables/layouts/*.yaml).
+install(DIRECTORY sim/vessels sim/scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/thrustlut/sim)
+install(DIRECTORY tables/layouts DESTINATION ${CMAKE_INSTALL_DATADIR}/thrustlut/tables)

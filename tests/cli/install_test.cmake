@@ -69,6 +69,8 @@ if(commands LESS 4)
   message(FATAL_ERROR "docs/user-guide.md install-commands: ${commands} commands, expected install, configure, build, run")
 endif()
 foreach(f include/thrustlut/allocator.hpp include/thrustlut/runtime.h include/thrustlut/table_io.hpp bin/thrustlut
+          include/thrustlut/sim/vessel_dp.hpp lib/cmake/thrustlut/thrustlutSimTargets.cmake
+          share/thrustlut/sim/vessels/mss-osv.yaml share/thrustlut/tables/layouts/mss-osv-360.yaml
           lib/cmake/thrustlut/thrustlutConfig.cmake lib/cmake/thrustlut/ThrustlutTables.cmake)
   if(NOT EXISTS "${prefix}/${f}")
     message(FATAL_ERROR "not installed: ${f}")
@@ -113,6 +115,18 @@ endif()
 if(NOT cpp MATCHES "scaled")
   message(FATAL_ERROR "the demand outside the grid should be scaled:\n${cpp}")
 endif()
+
+# The simulators from an installed tree (issue 21): examples/vessel with COMPONENTS sim runs the
+# installed MSS OSV vessel and SIMosv scenario (20 s) on a table generated in memory.
+set(vessel_build "${WORK_DIR}/vessel")
+run(${CMAKE_COMMAND} -S "${SOURCE_DIR}/examples/vessel" -B "${vessel_build}" "-DCMAKE_PREFIX_PATH=${prefix}" ${consumer_args})
+run(${CMAKE_COMMAND} --build "${vessel_build}")
+run("${vessel_build}/simosv" "${prefix}/share/thrustlut/sim/vessels/mss-osv.yaml"
+    "${prefix}/share/thrustlut/sim/scenarios/simosv.yaml" 20)
+if(NOT last_output MATCHES "vessel mss-osv, scenario simosv, 20 s: rms x [0-9.]+ m.*sector excess none")
+  message(FATAL_ERROR "examples/vessel printed:\n${last_output}")
+endif()
+message(STATUS "examples/vessel: ${last_output}")
 
 # A consumer declared LANGUAGES CXX (issue 11 §5): COMPONENTS table_io enables C for FindHDF5, and
 # the CMake name of a table decides its namespace (the layout says name: myship, the target is vessel).

@@ -157,7 +157,9 @@ TEST(VesselFiles, BadScenarioFilesAreRefused) {
       {"name: s\nduration_s: 100\nenvironment: {wave_drift: {mean: 10, from_deg: 0, time_constant_s: 0}}\n",
        "environment.wave_drift.time_constant_s = 0: must be > 0 s"},
   };
-  for (const auto& [text, expect] : cases) {
+  for (const auto& c : cases) {
+    const std::string& text = c.first;
+    const std::string& expect = c.second;
     const std::string msg = ErrorOf([&] { ParseScenario(text, "s.yaml", "."); });
     EXPECT_NE(msg.find(expect), std::string::npos) << "expected '" << expect << "' in: " << msg;
   }
