@@ -16,7 +16,9 @@ gtest_discover_tests(autopilot_test PROPERTIES FAIL_REGULAR_EXPRESSION "${THRUST
 # Your own vessel in the loop (issue 21): vessel, environment and scenario files, MSS's OSV and
 # supply vessel, slew limits, anti-windup, scaled units, the command line.
 thrustlut_add_gtest(vessel_test SOURCES vessel_test.cpp
-                    LIBS thrustlut_sim thrustlut_solve nlohmann_json::nlohmann_json)
+                    LIBS thrustlut_sim thrustlut_solve thrustlut_table_io nlohmann_json::nlohmann_json)
+target_compile_definitions(vessel_test PRIVATE MSS_OSV_360_H5="$<TARGET_PROPERTY:mss_osv_360,THRUSTLUT_TABLE_H5>")
+add_dependencies(vessel_test mss_osv_360)
 
 # sim/plot_vessel.py on two short SIMosv runs: the figures and the metrics table (issue 21).
 add_test(NAME plot_vessel

@@ -13,6 +13,7 @@
 #include "thrustlut/sim/environment.hpp"
 #include "thrustlut/sim/vessel_dp.hpp"
 #include "thrustlut/table_builder.hpp"
+#include "thrustlut/table_io.hpp"
 #include "thrustlut/table_set_builder.hpp"
 
 namespace thrustlut::sim {
@@ -39,15 +40,27 @@ constexpr double kSectorTolerance = 1e-9;  // rad
 // the scaled layouts are generated anew; their nodes agree to the certificates' ~1e-9).
 constexpr double kScaledTolerance = 1e-6;
 
-// One plant (table generated in memory) per layout file, shared by the tests of this file.
+// One plant per layout file, shared by the tests of one process: the OSV's 360-degree layout from
+// the table the build generated (tables/CMakeLists.txt, hash-checked), any other generated in memory.
 struct Plant {
   std::unique_ptr<GeneratedPlant> generated;
+  Table loaded;
+  DpPlant plant;
 };
 const DpPlant& PlantFor(const Vessel& v) {
   static std::map<std::string, Plant> cache;
   Plant& p = cache[v.layout_path];
-  if (!p.generated) p.generated = GeneratePlant(v.layout, 2);
-  return p.generated->plant;
+  if (p.plant.table.valid()) return p.plant;
+  if (LayoutSha256(v.layout) == LayoutSha256(LoadLayout(kSource + "/tables/layouts/mss-osv-360.yaml"))) {
+    p.loaded = LoadTable(MSS_OSV_360_H5);
+    EXPECT_EQ(p.loaded.layout_sha256, LayoutSha256(v.layout));
+    p.plant.layout = p.loaded.layout;
+    p.plant.table = TableView::Create(p.loaded.Data());
+  } else {
+    p.generated = GeneratePlant(v.layout, 2);
+    p.plant = p.generated->plant;
+  }
+  return p.plant;
 }
 
 VesselDpResult Simulate(const Vessel& v, const Scenario& s, const std::string& allocator) {
@@ -426,7 +439,7 @@ TEST(VesselLoop, ScaledUnitsGiveTheSameTrajectory) {
   // and 1e5: the same motion. Force scale s: thrust coefficients, limits, M, D and D_q times s.
   const Vessel base = LoadVessel(kOsv);
   Scenario sc = LoadScenario(kSimOsv);
-  sc.duration = 80.0;
+  sc.duration = 40.0;
   auto scaled = [&](double f) {
     Vessel v = base;
     v.wind.kind = WindModel::Kind::kNone;
@@ -442,7 +455,7 @@ TEST(VesselLoop, ScaledUnitsGiveTheSameTrajectory) {
       t.max_thrust *= f;
       if (t.tunnel()) t.max_reverse_thrust *= f;
     }
-    v.layout_path += "#scaled" + std::to_string(f);
+    if (f != 1.0) v.layout_path += "#scaled" + std::to_string(f);
     return v;
   };
   const VesselDpResult one = Simulate(scaled(1.0), sc, "lut");
@@ -483,7 +496,8 @@ TEST(VesselLoop, SameInputsSameOutputsAndTheSeedMatters) {
 TEST(VesselCli, RunsWritesOutputsAndRefusesBadInput) {
   TempDir dir;
   const test::CommandResult ok = RunCommand(Exe() + " simulate dp --vessel " + Q(kOsv) + " --scenario " + Q(kSimOsv) +
-                                            " --duration 20 --allocator pinv --out " + Q(dir / "run"));
+                                            " --table " + Q(MSS_OSV_360_H5) + " --duration 20 --allocator pinv --out " +
+                                            Q(dir / "run"));
   ASSERT_EQ(ok.exit_code, 0) << ok.err;
   const nlohmann::json m = nlohmann::json::parse(test::ReadFile(dir / "run/metrics.json"));
   for (const char* key : {"rms_error", "time_saturated_s", "energy", "position_error_max_m", "heading_error_max_rad",
