@@ -65,7 +65,9 @@ void RunVesselSimulation(const VesselRunOptions& o) {
       set = BuildTableSet(vessel.layout, build, nullptr);
       description = "combination set generated from " + vessel.layout_path;
     }
-    description += " (" + std::to_string(set.tables.size()) + " tables, hysteresis " + std::to_string(o.hysteresis).substr(0, 4) + ")";
+    char what[64];
+    std::snprintf(what, sizeof what, " (%zu tables, hysteresis %g)", set.tables.size(), o.hysteresis);
+    description += what;
     set_runtime = set.Runtime();
     plant.layout = set.layout;
     allocator = sim::MakeSetAllocator(set_runtime->data, o.hysteresis);
@@ -97,16 +99,17 @@ void RunVesselSimulation(const VesselRunOptions& o) {
     std::snprintf(line, sizeof line,
                   "thrustlut simulate dp: vessel %s, scenario %s, allocator %s, %s\n"
                   "  rms x %.4g m, y %.4g m, psi %.4g rad; max position error %.4g m, heading %.4g rad\n"
-                  "  saturated %.4g s, slew-limited %.4g s, energy %.6g, travel %.4g rad, allocation %.3g us/step (max %.3g)%s\n"
-                  "%s",
+                  "  saturated %.4g s, slew-limited %.4g s, energy %.6g, travel %.4g rad, allocation %.3g us/step (max %.3g)%s\n",
                   vessel.name.c_str(), scenario.name.c_str(), m.dp.allocator.c_str(), description.c_str(), m.dp.rms_error[0],
                   m.dp.rms_error[1], m.dp.rms_error[2], m.position_error_max, m.heading_error_max, m.dp.time_saturated,
                   m.slew_limited_time, m.energy, m.dp.azimuth_travel_total, 1e6 * m.allocation_time_mean,
-                  1e6 * m.allocation_time_max, m.dp.diverged ? ", DIVERGED" : "",
-                  vessel.layout.pieced() ? ("  combination switches " + std::to_string(m.combination_switches) + ", thrust inside a zone " +
-                                            std::to_string(m.zone_thrust_time).substr(0, 6) + " s\n").c_str()
-                                         : "");
+                  1e6 * m.allocation_time_max, m.dp.diverged ? ", DIVERGED" : "");
     std::cout << line;
+    if (vessel.layout.pieced()) {
+      std::snprintf(line, sizeof line, "  combination switches %ld, thrust inside a zone %.4g s\n", m.combination_switches,
+                    m.zone_thrust_time);
+      std::cout << line;
+    }
     if (o.allocator == "pinv") {
       double cond = 0.0;
       const std::vector<double> angles = sim::FixedPinvAngles(plant.layout, &cond);

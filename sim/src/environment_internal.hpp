@@ -1,13 +1,33 @@
-// Internal to thrustlut_sim: the environment's keys, read inside an environment file or inline in
-// a scenario (and its events).
+// Internal to thrustlut_sim: what the readers of vessel, environment and scenario files share, and
+// the environment's keys, read inside an environment file or inline in a scenario (and its events).
 #pragma once
 
+#include <cstdio>
 #include <string>
 
 #include "thrustlut/sim/environment.hpp"
 #include "thrustlut/yaml_reader.hpp"
 
 namespace thrustlut::sim::detail {
+
+/// A number as messages quote it (10 significant digits).
+inline std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+/// A number that must be > 0 (>= 0): InputError "file:line: path = value: must be > 0" otherwise.
+inline double Positive(const YamlReader& r, const YAML::Node& node, const std::string& path) {
+  const double v = r.Number(node, path);
+  if (!(v > 0.0)) r.Fail(node, path + " = " + node.Scalar(), "must be > 0");
+  return v;
+}
+inline double NonNegative(const YamlReader& r, const YAML::Node& node, const std::string& path) {
+  const double v = r.Number(node, path);
+  if (v < 0.0) r.Fail(node, path + " = " + node.Scalar(), "must be >= 0");
+  return v;
+}
 
 /// `current: {speed, towards_deg | from_deg}` at `path`.
 Current ParseCurrent(const YamlReader& r, const YAML::Node& node, const std::string& path);

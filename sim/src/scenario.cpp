@@ -2,7 +2,6 @@
 #include "thrustlut/sim/scenario.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 
 #include "environment_internal.hpp"
@@ -11,24 +10,10 @@ namespace thrustlut::sim {
 namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
+using detail::NonNegative;
+using detail::Num;
+using detail::Positive;
 
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
-
-double Positive(const YamlReader& r, const YAML::Node& node, const std::string& path) {
-  const double v = r.Number(node, path);
-  if (!(v > 0.0)) r.Fail(node, path + " = " + node.Scalar(), "must be > 0");
-  return v;
-}
-
-double NonNegative(const YamlReader& r, const YAML::Node& node, const std::string& path) {
-  const double v = r.Number(node, path);
-  if (v < 0.0) r.Fail(node, path + " = " + node.Scalar(), "must be >= 0");
-  return v;
-}
 
 // {x, y, psi_deg}, each optional unless `all`.
 void ParsePose(const YamlReader& r, const YAML::Node& node, const std::string& path, bool has[3], double out[3]) {

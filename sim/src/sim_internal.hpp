@@ -2,6 +2,8 @@
 // (vessel_dp.cpp, vessel_allocators.cpp) share.
 #pragma once
 
+#include <Eigen/Dense>
+
 #include "thrustlut/allocator.hpp"
 #include "thrustlut/node_solver.hpp"
 
@@ -19,6 +21,18 @@ void Rk4Step(State* s, int m, double h, const Derivative& derivative) {
   for (int j = 0; j < m; ++j) tmp.v[j] = s->v[j] + h * k3.v[j];
   derivative(tmp, &k4);
   for (int j = 0; j < m; ++j) s->v[j] += h / 6.0 * (k1.v[j] + 2.0 * k2.v[j] + 2.0 * k3.v[j] + k4.v[j]);
+}
+
+/// A 3x3 row-major array as an Eigen matrix, and back.
+inline Eigen::Matrix3d ToEigen(const double m[3][3]) {
+  Eigen::Matrix3d e;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) e(i, j) = m[i][j];
+  return e;
+}
+inline void FromEigen(const Eigen::Matrix3d& e, double m[3][3]) {
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) m[i][j] = e(i, j);
 }
 
 /// The allocation status of an online node solution.

@@ -9,7 +9,8 @@
 #include <map>
 #include <sstream>
 
-#include "thrustlut/yaml_reader.hpp"
+#include "environment_internal.hpp"
+#include "sim_internal.hpp"
 
 namespace thrustlut::sim {
 namespace {
@@ -20,13 +21,10 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kSymmetryTolerance = 1e-9;
 // An eigenvalue of D's symmetric part below -this * max|D| is negative (round-off of a file's digits).
 constexpr double kSemiDefiniteTolerance = 1e-12;
-
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
+using detail::NonNegative;
+using detail::Num;
+using detail::Positive;
+using detail::ToEigen;
 
 using Matrix = double[3][3];
 
@@ -43,13 +41,6 @@ void ReadMatrix(const YamlReader& r, const YAML::Node& node, const std::string& 
     if (!row.IsSequence() || row.size() != 3) r.Fail(row, rp, "must be a row of three numbers");
     for (size_t j = 0; j < 3; ++j) out[i][j] = r.Number(row[j], rp + "[" + std::to_string(j) + "]");
   }
-}
-
-Eigen::Matrix3d ToEigen(const Matrix m) {
-  Eigen::Matrix3d e;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) e(i, j) = m[i][j];
-  return e;
 }
 
 void ValidateMass(const YamlReader& r, const YAML::Node& node, const Matrix m) {
@@ -89,18 +80,6 @@ double Unit(const YamlReader& r, const YAML::Node& node, std::string* name) {
   if (*name == "kN") return 1e3;
   if (*name == "MN") return 1e6;
   r.Fail(node, "force_unit = '" + *name + "'", "must be N, kN or MN (the layout's force unit)");
-}
-
-double NonNegative(const YamlReader& r, const YAML::Node& node, const std::string& path) {
-  const double v = r.Number(node, path);
-  if (v < 0.0) r.Fail(node, path + " = " + node.Scalar(), "must be >= 0");
-  return v;
-}
-
-double Positive(const YamlReader& r, const YAML::Node& node, const std::string& path) {
-  const double v = r.Number(node, path);
-  if (!(v > 0.0)) r.Fail(node, path + " = " + node.Scalar(), "must be > 0");
-  return v;
 }
 
 void ParseDimensions(const YamlReader& r, const YAML::Node& node, Vessel* v) {

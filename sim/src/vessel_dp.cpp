@@ -17,6 +17,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwoPi = 2.0 * kPi;
 constexpr int kMaxState = 6 + 2 * kMaxThrusters;
+using detail::FromEigen;
+using detail::ToEigen;
 
 // Plant state: eta (3), nu (3), then the actual thrust T_i and angle theta_i (from the mount) per thruster.
 struct State {
@@ -27,18 +29,6 @@ struct Commands {
   double thrust[kMaxThrusters] = {};
   double theta[kMaxThrusters] = {};  // unwrapped next to the present angle
 };
-
-Eigen::Matrix3d ToEigen(const double m[3][3]) {
-  Eigen::Matrix3d e;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) e(i, j) = m[i][j];
-  return e;
-}
-
-void FromEigen(const Eigen::Matrix3d& e, double m[3][3]) {
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) m[i][j] = e(i, j);
-}
 
 class VesselPlant {
  public:
@@ -167,7 +157,7 @@ class Gaussian {
 
 // How far angle theta (from the mount) is outside thruster t's allowed set, rad (<= 0: inside).
 double SectorExcess(const Thruster& t, double theta) {
-  if (t.tunnel()) return std::fabs(theta) - 0.0;
+  if (t.tunnel()) return std::fabs(theta);  // its axis is fixed: any angle is outside
   double excess = t.type == ThrusterType::kAzimuth ? std::fabs(theta) - t.max_swing : -kPi;
   const double dir = t.mount_angle + theta;
   for (const ForbiddenZone& z : t.forbidden_zones) {

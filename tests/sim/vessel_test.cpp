@@ -3,6 +3,8 @@
 // supply vessel's box, slew limits, anti-windup, units, and the command line.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
+
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -364,6 +366,26 @@ TEST(VesselLoop, FixedPinvAnglesAreALocalMinimumOfTheConditionNumber) {
   }
   FixedPinvAngles(straight, &at_mount);  // all but fixed at the mounts
   EXPECT_LT(best, at_mount);
+  // No single unit's 1-degree step lowers the condition number (a local minimum on the grid).
+  auto condition = [&](const std::vector<double>& angles) {
+    Eigen::MatrixXd b(3, static_cast<Eigen::Index>(angles.size()));
+    for (size_t i = 0; i < angles.size(); ++i) {
+      const Thruster& t = v.layout.thrusters[i];
+      const double d = t.mount_angle + angles[i];
+      b.col(static_cast<Eigen::Index>(i)) << std::cos(d), std::sin(d), t.x * std::sin(d) - t.y * std::cos(d);
+    }
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(b);
+    return svd.singularValues()(0) / svd.singularValues()(2);
+  };
+  EXPECT_NEAR(condition(a), best, 1e-12 * best);
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (v.layout.thrusters[i].tunnel()) continue;
+    for (double step : {-kPi / 180.0, kPi / 180.0}) {
+      std::vector<double> moved = a;
+      moved[i] += step;
+      EXPECT_GE(condition(moved), best * (1.0 - 1e-12)) << "unit " << i << " step " << step;
+    }
+  }
   // The two stern units of a port-starboard symmetric pair take mirrored angles (up to the grid).
   EXPECT_NEAR(a[2], -a[3], 1.0 * kPi / 180.0 + 1e-12);
 }
