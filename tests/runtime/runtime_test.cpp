@@ -3,6 +3,7 @@
 // generated header and from the HDF5 file.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <iterator>
@@ -333,6 +334,8 @@ TEST(RuntimeTableView, GeneratedTablesAreValidUniformAndComplete) {
     const TableView v = TableView::Create(f.data, &check);
     ASSERT_TRUE(check.ok()) << f.name;
     for (int a = 0; a < 3; ++a) EXPECT_TRUE(v.uniform(a)) << f.name << " axis " << a;
+    // Their grids' nodes map onto their indices exactly: the cell is found with no comparison.
+    for (int a = 0; a < 3; ++a) EXPECT_TRUE(v.exact_cells(a)) << f.name << " axis " << a;
     EXPECT_FALSE(v.has_nonoptimal());
   }
 }
@@ -391,6 +394,96 @@ TEST(RuntimeTableView, LocateMatchesBruteForceOnUniformAndNonUniformAxes) {
       ASSERT_GE(t, 0.0);
       ASSERT_LE(t, 1.0);
       EXPECT_NEAR(axis[i] + t * (axis[i + 1] - axis[i]), x, 1e-15 * (axis[size - 1] - axis[0]));
+    }
+  }
+}
+
+// The three ways a uniform axis finds its cell (table_view.hpp Locate): by the product with the
+// reciprocal step, by the quotient, or by settling against the nodes; which applies is decided by
+// whether every node maps onto its own index exactly. On each: a node gives its index and fraction
+// 0 exactly (the top end: the last cell, fraction 1), so stored values come back bit for bit; any
+// other value lands in a cell that holds it up to round-off (just below a node, the product may
+// round onto the node: then the next cell with fraction 0, the same point).
+TEST(RuntimeTableView, UniformAxesFindTheirCellByProductQuotientOrSettling) {
+  auto evenly = [](double lo, double hi, int n) {
+    std::vector<double> v(static_cast<size_t>(n));
+    const double step = (hi - lo) / (n - 1);
+    for (int i = 0; i < n; ++i) v[static_cast<size_t>(i)] = lo + i * step;
+    v.back() = hi;
+    return v;
+  };
+  const std::vector<double> product = evenly(-1.0, 1.0, 5);    // (v - lo) * (1 / step) exact
+  const std::vector<double> quotient = evenly(-1.1, 2.3, 7);   // only (v - lo) / step exact
+  const std::vector<double> settled = evenly(-0.3, 0.7, 11);   // neither: compared with the nodes
+  const std::vector<double> T(5 * 7 * 11 * 2 * 2, 0.0);
+  const double A[3 * 4] = {};
+  const double P[4 * 3] = {};
+  const double mount[2] = {0.0, 0.0};
+  const double swing[2] = {1.0, 1.0};
+  const double k[2] = {1.0, 1.0};
+  TableData d;
+  d.thrusters = 2;
+  d.size_x = 5;
+  d.size_y = 7;
+  d.size_n = 11;
+  d.axis_x = product.data();
+  d.axis_x_length = 5;
+  d.axis_y = quotient.data();
+  d.axis_y_length = 7;
+  d.axis_n = settled.data();
+  d.axis_n_length = 11;
+  d.T = T.data();
+  d.T_length = static_cast<long>(T.size());
+  d.A = A;
+  d.A_length = std::size(A);
+  d.P = P;
+  d.P_length = std::size(P);
+  d.mount_angle = mount;
+  d.mount_angle_length = 2;
+  d.max_swing = swing;
+  d.max_swing_length = 2;
+  d.thrust_coefficient = k;
+  d.thrust_coefficient_length = 2;
+  TableCheck check;
+  const TableView v = TableView::Create(d, &check);
+  ASSERT_TRUE(check.ok()) << check.field << ": " << ToString(check.error);
+  for (int a = 0; a < 3; ++a) EXPECT_TRUE(v.uniform(a)) << a;
+  EXPECT_TRUE(v.exact_cells(0));
+  EXPECT_TRUE(v.exact_cells(1));
+  EXPECT_FALSE(v.exact_cells(2));
+  Random rng(kSeed + 9);
+  for (int a = 0; a < 3; ++a) {
+    const std::vector<double>& axis = a == 0 ? product : a == 1 ? quotient : settled;
+    const int size = static_cast<int>(axis.size());
+    const double span = axis.back() - axis.front();
+    for (int node = 0; node < size; ++node) {
+      int i = -1;
+      double t = -1.0;
+      v.Locate(a, axis[static_cast<size_t>(node)], &i, &t);
+      EXPECT_EQ(i, std::min(node, size - 2)) << "axis " << a << " node " << node;
+      EXPECT_EQ(t, node == size - 1 ? 1.0 : 0.0) << "axis " << a << " node " << node;
+    }
+    std::vector<double> probes;
+    for (double x : axis) {
+      probes.push_back(std::nextafter(x, -std::numeric_limits<double>::infinity()));
+      probes.push_back(std::nextafter(x, std::numeric_limits<double>::infinity()));
+    }
+    for (int s = 0; s < 4000; ++s) probes.push_back(rng.Uniform(axis.front(), axis.back()));
+    for (double x : probes) {
+      int i = -1;
+      double t = -1.0;
+      v.Locate(a, x, &i, &t);
+      ASSERT_GE(i, 0);
+      ASSERT_LE(i, size - 2);
+      ASSERT_GE(t, 0.0);
+      ASSERT_LE(t, 1.0);
+      const double lo = axis[static_cast<size_t>(i)], hi = axis[static_cast<size_t>(i) + 1];
+      const double clamped = std::clamp(x, axis.front(), axis.back());
+      EXPECT_NEAR(lo + t * (hi - lo), clamped, 1e-15 * span) << "axis " << a << " x = " << x;
+      // The cell holds x, or x is within round-off of the cell's end it was placed at.
+      EXPECT_TRUE((clamped >= lo && clamped <= hi) || (t == 0.0 && lo - clamped <= 1e-15 * span) ||
+                  (t == 1.0 && clamped - hi <= 1e-15 * span))
+          << "axis " << a << " x = " << x << " cell " << i;
     }
   }
 }

@@ -500,6 +500,9 @@ class TableView {
   constexpr double upper(int a) const noexcept { return axes_[a].hi; }
   /// True when axis a is uniform, so that its cell is found in O(1).
   constexpr bool uniform(int a) const noexcept { return axes_[a].uniform; }
+  /// True when axis a is uniform and every node's position maps to its own index exactly, so that
+  /// Locate() takes the cell as the integer part, with no comparison against the nodes.
+  constexpr bool exact_cells(int a) const noexcept { return axes_[a].exact != Exact::kNo; }
 
   /// Flat node index of grid node (ix, iy, in), row-major (N fastest).
   constexpr long NodeIndex(int ix, int iy, int in) const noexcept {
@@ -518,7 +521,15 @@ class TableView {
     const int last = ax.size - 2;
     int k;
     double frac;
-    if (ax.uniform) {
+    if (ax.exact != Exact::kNo) {
+      // Every node's own position maps to its index exactly (checked in MakeAxis), and the map is
+      // monotone in v: the cell is the integer part and the fraction the rest, with no search and
+      // no load. A node gives exactly 0, the box's upper end exactly 1; a v that rounds onto node
+      // k + 1 from below takes that node's value, the limit of cell k (a round-off difference).
+      const double f = ax.exact == Exact::kProduct ? (v - ax.lo) * ax.inv_step : (v - ax.lo) / ax.step;
+      k = f > 0.0 ? (f < last ? static_cast<int>(f) : last) : 0;  // (a NaN f cannot reach the cast)
+      frac = f - k;
+    } else if (ax.uniform) {
       const double f = (v - ax.lo) * ax.inv_step;
       k = f > 0.0 ? (f < last ? static_cast<int>(f) : last) : 0;  // (a NaN f cannot reach the cast)
       // The formula can land one cell off by rounding: settle on the cell that holds v.
@@ -542,13 +553,20 @@ class TableView {
   }
 
  private:
+  // How a uniform axis maps v to its cell: kProduct when (v_i - lo) * (1 / step) is exactly i at
+  // every node, kQuotient when (v_i - lo) / step is, kNo otherwise (then the cell is settled by
+  // comparing against the nodes, or searched).
+  enum class Exact : unsigned char { kNo, kProduct, kQuotient };
+
   struct Axis {
     const double* v = nullptr;
     int size = 0;
     double lo = 0.0;
     double hi = 0.0;
     double inv_step = 0.0;
+    double step = 0.0;
     bool uniform = false;
+    Exact exact = Exact::kNo;
   };
 
   static constexpr double kInfinity = std::numeric_limits<double>::infinity();
@@ -587,6 +605,17 @@ class TableView {
         ax.uniform = false;
         break;
       }
+    }
+    ax.step = step;
+    if (ax.uniform) {
+      bool product = true;
+      bool quotient = true;
+      for (int i = 0; i < size; ++i) {
+        const double d = v[i] - ax.lo;
+        product = product && d * ax.inv_step == static_cast<double>(i);
+        quotient = quotient && d / step == static_cast<double>(i);
+      }
+      ax.exact = product ? Exact::kProduct : (quotient ? Exact::kQuotient : Exact::kNo);
     }
     return ax;
   }
