@@ -169,12 +169,7 @@ int RunAllocateFailures(const AllocateOptions& o) {
   ConfigurationCheck check;
   ConfigurationAllocator allocator(runtime->data, AllocatorOptions{}, &check);
   if (!allocator.ready()) throw InputError(o.table + ": " + ToString(check.error));
-  const int k = o.configuration.empty() ? 0 : set.Find(o.configuration);
-  if (k < 0) {
-    std::string names;
-    for (size_t j = 1; j < set.configurations.size(); ++j) names += (j > 1 ? ", " : "") + set.configurations[j].name;
-    throw InputError("--configuration = '" + o.configuration + "': " + o.table + " has no such group (it has " + names + ")");
-  }
+  const int k = FindConfiguration(set, o.configuration, o.table);
   allocator.SetConfiguration(k);
   if (!set.configurations[static_cast<size_t>(k)].authority) {
     std::cerr << "thrustlut allocate: warning: without " << set.configurations[static_cast<size_t>(k)].name

@@ -77,13 +77,7 @@ void RunAttainableOfSet(const AttainableOptions& o, const LoadOptions& load, int
   } else {
     const FailureSet set = LoadFailureSet(o.table, load);
     layout = set.layout;
-    const int k = o.configuration.empty() ? 0 : set.Find(o.configuration);
-    if (k < 0) {
-      std::string names;
-      for (const FailureConfiguration& c : set.configurations) names += (names.empty() ? "" : ", ") + c.name;
-      throw InputError("--configuration = '" + o.configuration + "': " + o.table + " has no such configuration (it has " +
-                       names + ")");
-    }
+    const int k = FindConfiguration(set, o.configuration, o.table);
     failed = set.configurations[static_cast<size_t>(k)].failed;
     if (set.configurations[static_cast<size_t>(k)].authority) take_box(set.configurations[static_cast<size_t>(k)].table);
   }

@@ -86,4 +86,9 @@ void ParseFailOption(const std::string& text, double duration, std::string* grou
 void AddTableLoadOptions(CLI::App* sub, TableLoadFlags* flags);
 LoadOptions TableLoadOptions(const TableLoadFlags& flags);
 
+/// The index in `set` of the configuration --configuration names (`name`; empty: 0, the intact
+/// one). An unknown name throws InputError naming the option, the value, the table file and the
+/// configurations it has (allocate and attainable share it).
+int FindConfiguration(const FailureSet& set, const std::string& name, const std::string& table);
+
 }  // namespace thrustlut::cli

@@ -143,4 +143,12 @@ LoadOptions TableLoadOptions(const TableLoadFlags& flags) {
   return options;
 }
 
+int FindConfiguration(const FailureSet& set, const std::string& name, const std::string& table) {
+  const int k = name.empty() ? 0 : set.Find(name);
+  if (k >= 0) return k;
+  std::string names;
+  for (const FailureConfiguration& c : set.configurations) names += (names.empty() ? "" : ", ") + c.name;
+  throw InputError("--configuration = '" + name + "': " + table + " has no such configuration (it has " + names + ")");
+}
+
 }  // namespace thrustlut::cli

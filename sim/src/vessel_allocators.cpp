@@ -133,6 +133,7 @@ class ReachQpAllocator final : public DpAllocator {
       if (t.type == ThrusterType::kAzimuth360 && vessel.dynamics[i].slew_rate > 0.0) reversible_.push_back(static_cast<int>(i));
     }
     failed_.assign(layout.thrusters.size(), false);
+    for (size_t i = 0; i < layout.thrusters.size(); ++i) live_.push_back(static_cast<int>(i));
     if (reversible_.size() > kMaxReversible) {
       throw InputError("simulate dp --vessel --allocator qp: " + std::to_string(reversible_.size()) +
                        " slew-limited 360-degree units: at most " + std::to_string(kMaxReversible) +
@@ -144,6 +145,9 @@ class ReachQpAllocator final : public DpAllocator {
   // their present angle.
   std::string Fail(const std::vector<int>& failed) override {
     for (int i : failed) failed_[static_cast<size_t>(i)] = true;
+    live_.clear();
+    dead_.clear();
+    for (size_t i = 0; i < failed_.size(); ++i) (failed_[i] ? dead_ : live_).push_back(static_cast<int>(i));
     reversible_.erase(std::remove_if(reversible_.begin(), reversible_.end(),
                                      [this](int i) { return failed_[static_cast<size_t>(i)]; }),
                       reversible_.end());
@@ -227,17 +231,7 @@ class ReachQpAllocator final : public DpAllocator {
       t.max_swing = 0.5 * (hi - lo);
     }
     // The working thrusters only (all of them until a failure is detected).
-    std::vector<int> live;
-    for (size_t i = 0; i < step.thrusters.size(); ++i) {
-      if (!failed_[i]) live.push_back(static_cast<int>(i));
-    }
-    if (live.size() < step.thrusters.size()) {
-      std::vector<int> dead;
-      for (size_t i = 0; i < step.thrusters.size(); ++i) {
-        if (failed_[i]) dead.push_back(static_cast<int>(i));
-      }
-      step = RemainingLayout(step, dead);
-    }
+    if (!dead_.empty()) step = RemainingLayout(step, dead_);
     const AllocationModel model(step);
     NodeSolver solver(model, SolverKind::kActiveSet, layout_.saturation);
     const Eigen::Vector3d tv(tau[0], tau[1], tau[2]);
@@ -262,8 +256,8 @@ class ReachQpAllocator final : public DpAllocator {
     for (size_t i = 0; i < layout_.thrusters.size(); ++i) {
       if (failed_[i]) a.angle[i] = theta[i];  // zero thrust, the angle held
     }
-    for (size_t j = 0; j < live.size(); ++j) {
-      const size_t i = static_cast<size_t>(live[j]);
+    for (size_t j = 0; j < live_.size(); ++j) {
+      const size_t i = static_cast<size_t>(live_[j]);
       const Thruster& t = layout_.thrusters[i];
       const double tx = tt(static_cast<Eigen::Index>(2 * j)), ty = tt(static_cast<Eigen::Index>(2 * j + 1));
       objective += t.weight * (tx * tx + ty * ty);
@@ -290,6 +284,7 @@ class ReachQpAllocator final : public DpAllocator {
   double dt_;
   std::vector<int> reversible_;  // slew-limited 360-degree units that work
   std::vector<bool> failed_;     // per thruster: failed and detected (Fail)
+  std::vector<int> live_, dead_;  // the thrusters that work and those that failed, ascending (Fail)
   StepAnswer last_;
   bool have_last_ = false;
 };

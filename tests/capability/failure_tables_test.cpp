@@ -493,6 +493,8 @@ TEST(FailureTables, CommandLineConfigurationAndConsequence) {
                                             "X,Y,N\n0,0,0\n");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("--configuration = 'stern'"), std::string::npos) << bad.err;
+  // The same message as attainable's (one helper): every configuration, the intact one first.
+  EXPECT_NE(bad.err.find("has no such configuration (it has intact, "), std::string::npos) << bad.err;
   const test::CommandResult plain = test::Run(test::Q(test::Exe()) + " allocate " + test::Q(QUAD_H5) + " --consequence",
                                               "X,Y,N\n0,0,0\n");
   EXPECT_EQ(plain.exit_code, 2);
