@@ -14,6 +14,9 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <string>
+#include <sstream>
+#include <fstream>
 #include <vector>
 
 #include "hexa_drillship.hpp"
@@ -28,6 +31,8 @@
 #include "thrustlut/combination_allocator.hpp"
 #include "thrustlut/pieces.hpp"
 #include "thrustlut/allocator.hpp"
+#include "thrustlut/failure_set_builder.hpp"
+#include "thrustlut/layout.hpp"
 #include "thrustlut/node_solver.hpp"
 #include "thrustlut/saturation.hpp"
 #include "thrustlut/sim/builtin_table.hpp"
@@ -359,13 +364,31 @@ void CapabilityBench(benchmark::State& state, const char* layout_file, const cha
 }
 void BM_capability_osv(benchmark::State& s) { CapabilityBench(s, "mss-osv-360.yaml", "osv-dnv-level1.yaml"); }
 void BM_capability_supply6(benchmark::State& s) { CapabilityBench(s, "mss-supply.yaml", "supply-dnv-level1.yaml"); }
+// The OSV's failure set on capacity shells (its layout without the grid: the default for a fully
+// limited layout), generated once (about a second, one process).
+const thrustlut::FailureSet& OsvShellFailureSet() {
+  static const thrustlut::FailureSet set = [] {
+    std::ifstream in(THRUSTLUT_SOURCE_DIR "/tables/layouts/mss-osv-360.yaml");
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::string all = text.str();
+    thrustlut::BuildOptions options;
+    options.jobs = 1;
+    return thrustlut::BuildFailureSet(thrustlut::ParseLayout(all.substr(0, all.find("\ngrid:")) + "\n", "mss-osv-360.yaml"),
+                                      options, nullptr);
+  }();
+  return set;
+}
+
 // The runtime's consequence analysis on the OSV's failure set (docs/capability.md#consequence-analysis):
 // one table lookup per configuration (4) for demands on a ring, against one intact allocation.
-void ConsequenceBench(benchmark::State& state, bool consequence) {
-  static const thrustlut::FailureSet set =
-      thrustlut::LoadFailureSet(THRUSTLUT_BENCH_OSV_FAILURES_H5);
-  static const std::unique_ptr<thrustlut::FailureSetRuntime> rt = set.Runtime();
-  static thrustlut::ConfigurationAllocator alloc(rt->data);
+// `shells`: the set on capacity shells, where the analysis needs one face search per configuration
+// and no blend.
+void ConsequenceBench(benchmark::State& state, bool consequence, bool shells = false) {
+  static const thrustlut::FailureSet box_set = thrustlut::LoadFailureSet(THRUSTLUT_BENCH_OSV_FAILURES_H5);
+  const thrustlut::FailureSet& set = shells ? OsvShellFailureSet() : box_set;
+  const std::unique_ptr<thrustlut::FailureSetRuntime> rt = set.Runtime();
+  thrustlut::ConfigurationAllocator alloc(rt->data);
   std::vector<std::array<double, 3>> demands;
   for (int k = 0; k < 64; ++k) {
     const double a = 2.0 * 3.14159265358979323846 * k / 64.0;
@@ -384,6 +407,8 @@ void ConsequenceBench(benchmark::State& state, bool consequence) {
 }
 void BM_consequence_osv(benchmark::State& s) { ConsequenceBench(s, true); }
 void BM_lut_osv_failure_set(benchmark::State& s) { ConsequenceBench(s, false); }
+void BM_consequence_osv_shells(benchmark::State& s) { ConsequenceBench(s, true, true); }
+void BM_lut_osv_shells_failure_set(benchmark::State& s) { ConsequenceBench(s, false, true); }
 void BM_dp_case2_lut(benchmark::State& s) { DpBench(s, "lut"); }
 void BM_dp_case2_qp(benchmark::State& s) { DpBench(s, "qp"); }
 void BM_dp_case1_pinv(benchmark::State& s) { DpBench(s, "pinv"); }
@@ -453,6 +478,8 @@ BENCHMARK(BM_capability_osv)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_capability_supply6)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_consequence_osv);
 BENCHMARK(BM_lut_osv_failure_set);
+BENCHMARK(BM_consequence_osv_shells);
+BENCHMARK(BM_lut_osv_shells_failure_set);
 BENCHMARK(BM_dp_case2_qp)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_dp_case1_pinv)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_generate_paper_33_continuation)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();

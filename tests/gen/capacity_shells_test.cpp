@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <set>
 #include <string>
 #include <vector>
@@ -134,6 +135,46 @@ TEST(CapacityShells, DefaultGridMeetsTheGoalOnEveryLimitedLayout) {
 
 // The committed capacity table: the HDF5 file and the generated header give bit-identical
 // commands; inside the force is exact with status ok, beyond it saturated and attainable.
+// capacity_shells::Status (what the consequence analysis calls per configuration) is Forces'
+// status without the blend, and its rho is Locate's: on seeded tau inside and up to 3x beyond
+// capacity, at 0 and where the cube norm overflows.
+TEST(CapacityShells, StatusIsTheStatusOfForcesWithoutTheBlend) {
+  const TableView view = TableView::Create(tables::kajiwara2009_limited_capacity::kTable);
+  ASSERT_TRUE(view.capacity_shells());
+  Random rng(kSeed + 1);
+  long ok = 0, saturated = 0;
+  auto expect = [&](const double tau[3]) {
+    double t[6];
+    double rho = -1.0;
+    const int want = capacity_shells::Forces<3>(view, tau, t);
+    const int got = capacity_shells::Status(view, tau, &rho);
+    ASSERT_EQ(got, want) << tau[0] << ", " << tau[1] << ", " << tau[2];
+    if (got == capacity_shells::kInvalid) return;
+    capacity_shells::Cell cell;
+    const bool zero = tau[0] == 0.0 && tau[1] == 0.0 && tau[2] == 0.0;
+    if (zero) {
+      EXPECT_EQ(rho, 0.0);
+    } else {
+      ASSERT_TRUE(capacity_shells::Locate(view, tau, &cell));
+      EXPECT_EQ(rho, cell.rho);
+    }
+    ok += got == capacity_shells::kOk ? 1 : 0;
+    saturated += got == capacity_shells::kSaturated ? 1 : 0;
+  };
+  for (long s = 0; s < 20000; ++s) {
+    const double r = s % 2 == 0 ? 0.8 : 3.0;
+    const double tau[3] = {rng.Uniform(-r, r), rng.Uniform(-r, r), rng.Uniform(-r, r)};
+    expect(tau);
+  }
+  const double zero[3] = {0.0, 0.0, 0.0};
+  expect(zero);
+  const double max = std::numeric_limits<double>::max();
+  const double huge[3] = {max, -max, max};
+  expect(huge);
+  EXPECT_GT(ok, 1000);
+  EXPECT_GT(saturated, 1000);
+}
+
 TEST(CapacityShells, HeaderEqualsFileAndStatusesAreHonest) {
   const Table table = LoadTable(KAJIWARA_LIMITED_CAPACITY_H5);
   ASSERT_TRUE(table.is_capacity_shells());

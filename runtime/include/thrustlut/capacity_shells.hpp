@@ -130,6 +130,26 @@ void Blend(const TableView& view, const Cell& cell, double* t) noexcept {
   }
 }
 
+/// The status Forces returns for tau (finite), without the blend: kOk for tau = 0 or rho <= 1,
+/// kSaturated for rho > 1 (the yaw-first policy saturates there too), kInvalid when the cube norm
+/// or rho is not finite. *rho receives rho (0 for tau = 0; unset when kInvalid). One face search:
+/// what the consequence analysis needs per configuration. Never throws, does not allocate.
+inline int Status(const TableView& view, const double tau[3], double* rho) noexcept {
+  double s = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    const double q = std::fabs(tau[a]) * view.inv_scale(a);
+    s = q > s ? q : s;
+  }
+  if (s == 0.0) {
+    *rho = 0.0;
+    return kOk;
+  }
+  Cell cell;
+  if (!(s <= std::numeric_limits<double>::max()) || !Locate(view, tau, &cell)) return kInvalid;
+  *rho = cell.rho;
+  return cell.rho <= 1.0 ? kOk : kSaturated;
+}
+
 /// The mounting-frame forces for tau (finite). Returns kOk, kSaturated or kInvalid (the codes of
 /// AllocStatus). Never throws, does not allocate.
 template <int N>

@@ -149,18 +149,22 @@ class ConfigurationAllocator {
       bool lost = !finite;
       if (finite && !authority_[k]) lost = !zero;
       if (finite && authority_[k]) {
-        double t[2 * kMaxThrusters];
-        const AllocStatus s = alloc_[k].Forces(tau, t);
-        lost = s == AllocStatus::kSaturated || s == AllocStatus::kInfeasible || s == AllocStatus::kInvalid;
-        if (k > 0) {
-          const TableView& v = alloc_[k].view();
-          capacity_shells::Cell cell;
-          if (v.capacity_shells() && (zero || capacity_shells::Locate(v, tau, &cell))) {
-            const double m = 1.0 - (zero ? 0.0 : cell.rho);
+        const TableView& v = alloc_[k].view();
+        if (v.capacity_shells()) {
+          // One face search gives the status and the margin 1 - rho (no blend is needed).
+          double rho = 0.0;
+          const int s = capacity_shells::Status(v, tau, &rho);
+          lost = s != capacity_shells::kOk;
+          if (k > 0 && s != capacity_shells::kInvalid) {
+            const double m = 1.0 - rho;
             worst = m < worst ? m : worst;
-          } else {
-            margins = false;
           }
+          if (k > 0 && s == capacity_shells::kInvalid) margins = false;
+        } else {
+          double t[2 * kMaxThrusters];
+          const AllocStatus s = alloc_[k].Forces(tau, t);
+          lost = s == AllocStatus::kSaturated || s == AllocStatus::kInfeasible || s == AllocStatus::kInvalid;
+          if (k > 0) margins = false;
         }
       }
       if (k > 0 && !authority_[k] && !zero) worst = -std::numeric_limits<double>::infinity();  // nothing to give it
