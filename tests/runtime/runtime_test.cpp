@@ -340,41 +340,51 @@ TEST(RuntimeTableView, GeneratedTablesAreValidUniformAndComplete) {
   }
 }
 
+// A valid two-thruster box table of zeros over the given axes (for the cell-search tests).
+struct ZeroBox {
+  ZeroBox(const double* x, int nx, const double* y, int ny, const double* n, int nn)
+      : T(static_cast<size_t>(nx) * ny * nn * 2 * 2, 0.0) {
+    d.thrusters = 2;
+    d.size_x = nx;
+    d.size_y = ny;
+    d.size_n = nn;
+    d.axis_x = x;
+    d.axis_x_length = nx;
+    d.axis_y = y;
+    d.axis_y_length = ny;
+    d.axis_n = n;
+    d.axis_n_length = nn;
+    d.T = T.data();
+    d.T_length = static_cast<long>(T.size());
+    d.A = A;
+    d.A_length = std::size(A);
+    d.P = P;
+    d.P_length = std::size(P);
+    d.mount_angle = mount;
+    d.mount_angle_length = 2;
+    d.max_swing = swing;
+    d.max_swing_length = 2;
+    d.thrust_coefficient = k;
+    d.thrust_coefficient_length = 2;
+  }
+  ZeroBox(const ZeroBox&) = delete;
+  ZeroBox& operator=(const ZeroBox&) = delete;
+  std::vector<double> T;
+  double A[3 * 4] = {};
+  double P[4 * 3] = {};
+  double mount[2] = {0.0, 0.0};
+  double swing[2] = {1.0, 1.0};
+  double k[2] = {1.0, 1.0};
+  TableData d;
+};
+
 TEST(RuntimeTableView, LocateMatchesBruteForceOnUniformAndNonUniformAxes) {
   const double uniform[] = {-1.0, -0.5, 0.0, 0.5, 1.0};
   const double skewed[] = {-3.0, -0.25, 0.0, 0.125, 0.5, 4.0};
-  const double T[5 * 6 * 2 * 4] = {};
-  const double A[3 * 4] = {};
-  const double P[4 * 3] = {};
-  const double mount[2] = {0.0, 0.0};
-  const double swing[2] = {1.0, 1.0};
-  const double k[2] = {1.0, 1.0};
   const double two[] = {-1.0, 1.0};
-  TableData d;
-  d.thrusters = 2;
-  d.size_x = 5;
-  d.size_y = 6;
-  d.size_n = 2;
-  d.axis_x = uniform;
-  d.axis_x_length = 5;
-  d.axis_y = skewed;
-  d.axis_y_length = 6;
-  d.axis_n = two;
-  d.axis_n_length = 2;
-  d.T = T;
-  d.T_length = std::size(T);
-  d.A = A;
-  d.A_length = std::size(A);
-  d.P = P;
-  d.P_length = std::size(P);
-  d.mount_angle = mount;
-  d.mount_angle_length = 2;
-  d.max_swing = swing;
-  d.max_swing_length = 2;
-  d.thrust_coefficient = k;
-  d.thrust_coefficient_length = 2;
+  const ZeroBox box(uniform, 5, skewed, 6, two, 2);
   TableCheck check;
-  const TableView v = TableView::Create(d, &check);
+  const TableView v = TableView::Create(box.d, &check);
   ASSERT_TRUE(check.ok()) << check.field << ": " << ToString(check.error);
   EXPECT_TRUE(v.uniform(0));
   EXPECT_FALSE(v.uniform(1));
@@ -415,37 +425,9 @@ TEST(RuntimeTableView, UniformAxesFindTheirCellByProductQuotientOrSettling) {
   const std::vector<double> product = evenly(-1.0, 1.0, 5);    // (v - lo) * (1 / step) exact
   const std::vector<double> quotient = evenly(-1.1, 2.3, 7);   // only (v - lo) / step exact
   const std::vector<double> settled = evenly(-0.3, 0.7, 11);   // neither: compared with the nodes
-  const std::vector<double> T(5 * 7 * 11 * 2 * 2, 0.0);
-  const double A[3 * 4] = {};
-  const double P[4 * 3] = {};
-  const double mount[2] = {0.0, 0.0};
-  const double swing[2] = {1.0, 1.0};
-  const double k[2] = {1.0, 1.0};
-  TableData d;
-  d.thrusters = 2;
-  d.size_x = 5;
-  d.size_y = 7;
-  d.size_n = 11;
-  d.axis_x = product.data();
-  d.axis_x_length = 5;
-  d.axis_y = quotient.data();
-  d.axis_y_length = 7;
-  d.axis_n = settled.data();
-  d.axis_n_length = 11;
-  d.T = T.data();
-  d.T_length = static_cast<long>(T.size());
-  d.A = A;
-  d.A_length = std::size(A);
-  d.P = P;
-  d.P_length = std::size(P);
-  d.mount_angle = mount;
-  d.mount_angle_length = 2;
-  d.max_swing = swing;
-  d.max_swing_length = 2;
-  d.thrust_coefficient = k;
-  d.thrust_coefficient_length = 2;
+  const ZeroBox box(product.data(), 5, quotient.data(), 7, settled.data(), 11);
   TableCheck check;
-  const TableView v = TableView::Create(d, &check);
+  const TableView v = TableView::Create(box.d, &check);
   ASSERT_TRUE(check.ok()) << check.field << ": " << ToString(check.error);
   for (int a = 0; a < 3; ++a) EXPECT_TRUE(v.uniform(a)) << a;
   EXPECT_TRUE(v.exact_cells(0));
