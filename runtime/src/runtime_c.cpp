@@ -217,6 +217,8 @@ int thrustlut_configuration_allocator_init(thrustlut_configuration_allocator* al
   d.active_length = set->thrusters > 0 ? static_cast<std::size_t>(set->count) * static_cast<std::size_t>(set->thrusters) : 0;
   d.authority = reinterpret_cast<const std::int8_t*>(set->authority);
   d.authority_length = static_cast<std::size_t>(set->count);
+  d.utilisation = set->utilisation;
+  d.utilisation_length = set->utilisation_length;
   thrustlut::AllocatorOptions options;
   if (!Options(idle_fraction, &options, why)) return 1;
   thrustlut::ConfigurationCheck check;

@@ -1,8 +1,9 @@
 /* The failure set's generated C header from C99 (docs/capability.md#failure-tables): the set it
  * returns initialises the C API's configuration allocator; in every configuration the failed
  * thrusters get exactly zero thrust at a held angle, an unsaturated answer gives tau exactly, and
- * the consequence analysis (asked in the intact configuration) sets bit k exactly when
- * configuration k's own allocation saturates. Fixed seed; exits non-zero on the first failures. */
+ * the consequence analysis (asked in the intact configuration) sets bit k only where configuration
+ * k's own allocation saturates (the set stores its box tables' node utilisations, so the analysis
+ * proves some saturated tau attainable: it may clear such a bit, never set one the table does not). Fixed seed; exits non-zero on the first failures. */
 #include <math.h>
 #include <stdio.h>
 
@@ -41,9 +42,10 @@ int main(void) {
   const double* py;
   const char* why = 0;
   double scale[3];
-  int k, s, i, a, ok_answers = 0, lost_in[COUNT] = {0};
+  int k, s, i, a, ok_answers = 0, cleared = 0, lost_in[COUNT] = {0};
   thrustlut_mss_osv_360_failures_positions(&px, &py);
   CHECK(set.count == COUNT && set.thrusters == N, "count %d thrusters %d", set.count, set.thrusters);
+  CHECK(set.utilisation != 0 && set.utilisation_length > 0, "the header holds no utilisation");
   CHECK(thrustlut_mss_osv_360_failures_configuration_name(0) != 0, "no name for the intact configuration");
   CHECK(thrustlut_mss_osv_360_failures_configuration_name(COUNT) == 0, "a name beyond the last configuration");
   CHECK(thrustlut_configuration_allocator_init(&alloc, &set, -1.0, &why) == 0, "init: %s", why ? why : "?");
@@ -94,7 +96,8 @@ int main(void) {
       }
     }
     for (k = 0; k < COUNT; ++k) lost_in[k] += (int)((lost >> k) & 1UL);
-    CHECK(lost == want, "sample %d: consequence %lx, the configurations' own answers %lx", s, lost, want);
+    CHECK((lost & ~want) == 0, "sample %d: consequence %lx, the configurations' own answers %lx", s, lost, want);
+    cleared += lost != want ? 1 : 0;
   }
   /* The samples cover both sides of the failure tables' capacity. */
   for (k = 0; k < COUNT; ++k) {
@@ -103,7 +106,10 @@ int main(void) {
   CHECK(ok_answers > 1000, "only %d exact answers", ok_answers);
   CHECK(thrustlut_set_configuration(&alloc, COUNT) != 0, "configuration %d accepted", COUNT);
   if (failures) return 1;
-  printf("failure_set_c_test: 2000 samples x %d configurations passed (lost: %d %d %d %d; %d exact answers)\n",
-         COUNT, lost_in[0], lost_in[1], lost_in[2], lost_in[3], ok_answers);
+  CHECK(cleared > 0, "the utilisation bound never proved a saturated tau attainable");
+  if (failures) return 1;
+  printf("failure_set_c_test: 2000 samples x %d configurations passed (lost: %d %d %d %d; %d exact answers; %d samples "
+         "where the bound cleared a saturated configuration)\n",
+         COUNT, lost_in[0], lost_in[1], lost_in[2], lost_in[3], ok_answers, cleared);
   return 0;
 }

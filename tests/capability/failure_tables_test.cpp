@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <random>
 #include <sstream>
@@ -146,6 +147,8 @@ TEST(FailureTables, FileRoundTripIsReproducible) {
     EXPECT_EQ(back.configurations[k].name, set.configurations[k].name);
     EXPECT_EQ(back.configurations[k].failed, set.configurations[k].failed);
     EXPECT_EQ(back.configurations[k].table.T, set.configurations[k].table.T);
+    EXPECT_EQ(back.configurations[k].utilisation, set.configurations[k].utilisation);
+    EXPECT_EQ(back.configurations[k].utilisation.size(), static_cast<size_t>(set.configurations[k].table.nodes()));
   }
   EXPECT_EQ(back.layout.FailureGroups().size(), 3u);
   // A failure set is not a table: LoadTable says what it is.
@@ -159,6 +162,77 @@ TEST(FailureTables, FileRoundTripIsReproducible) {
   LoadOptions untrusted;
   untrusted.isolate = true;
   EXPECT_EQ(LoadFailureSet(dir / "a.h5", untrusted).configurations.size(), 4u);
+}
+
+// With the nodes' utilisation stored (box tables), the worst margin is a lower bound of the exact
+// one, min over failures of 1 - u(tau), on tau inside and beyond the box; a utilisation array of the
+// wrong length, with a negative value or a NaN, is refused by the runtime and by the loader.
+TEST(FailureTables, UtilisationBoundsTheMarginAndBadArraysAreRefused) {
+  const FailureSet& set = OsvSet();
+  const auto rt = set.Runtime();
+  ASSERT_NE(rt->data.utilisation, nullptr);
+  ConfigurationAllocator a(rt->data);
+  ASSERT_TRUE(a.ready());
+  std::vector<AttainabilityLp> lps;
+  for (size_t k = 1; k < set.configurations.size(); ++k) lps.emplace_back(set.layout, set.configurations[k].failed);
+  const Table& t = set.configurations[0].table;
+  std::mt19937_64 rng(2024);
+  std::uniform_real_distribution<double> u(-1.3, 1.3);
+  double gap = 0.0;
+  int inside = 0;
+  for (int s = 0; s < 2000; ++s) {
+    // Half the samples small (most inside every failure's capacity), half up to 1.3x the box.
+    const double size = s % 2 == 0 ? 0.1 : 1.0;
+    const double tau[3] = {size * u(rng) * t.axis_x.back(), size * u(rng) * t.axis_y.back(),
+                           size * u(rng) * t.axis_n.back()};
+    double exact = std::numeric_limits<double>::infinity();
+    for (AttainabilityLp& lp : lps) exact = std::min(exact, 1.0 - lp.Utilisation(Eigen::Vector3d(tau[0], tau[1], tau[2])));
+    const double margin = a.Analyse(tau).worst_margin;
+    ASSERT_FALSE(std::isnan(margin)) << "every failure table has utilisation";
+    EXPECT_LE(margin, exact + 1e-9) << tau[0] << ", " << tau[1] << ", " << tau[2];
+    if (std::isfinite(exact) && exact > 0.0) {
+      gap = std::max(gap, exact - margin);
+      ++inside;
+    }
+  }
+  std::printf("margin bound: %d of 2000 tau inside every failure's capacity, the bound up to %.3f below the exact margin\n",
+              inside, gap);
+  EXPECT_GT(inside, 100);
+  ConfigurationCheck check;
+  ConfigurationData d = rt->data;
+  d.utilisation_length -= 1;
+  ConfigurationAllocator shorter(d, AllocatorOptions{}, &check);
+  EXPECT_EQ(check.error, ConfigurationError::kUtilisation);
+  EXPECT_FALSE(shorter.ready());
+  std::vector<double> bad = rt->utilisation;
+  for (double value : {-1.0, std::numeric_limits<double>::quiet_NaN()}) {
+    bad[7] = value;
+    d = rt->data;
+    d.utilisation = bad.data();
+    ConfigurationAllocator refused(d, AllocatorOptions{}, &check);
+    EXPECT_EQ(check.error, ConfigurationError::kUtilisation) << value;
+  }
+  TempDir dir;
+  FailureSet broken = set;
+  broken.configurations[1].utilisation[3] = -0.5;
+  WriteFailureSet(broken, dir / "broken.h5");
+  try {
+    LoadFailureSet(dir / "broken.h5");
+    ADD_FAILURE() << "a negative utilisation loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/tables/1/utilisation"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("element 3"), std::string::npos) << e.what();
+  }
+  broken = set;
+  broken.configurations[2].utilisation.clear();
+  WriteFailureSet(broken, dir / "partial.h5");
+  try {
+    LoadFailureSet(dir / "partial.h5");
+    ADD_FAILURE() << "a set with utilisation for some tables only loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("every table with authority has a utilisation, or none does"), std::string::npos)
+        << e.what();
+  }
 }
 
 // Each configuration: the failed thrusters get exactly zero and hold their angle; the working ones
@@ -228,12 +302,28 @@ TEST(FailureTables, ConsequenceAgreesWithTheExactAttainabilityTest) {
     const Table& t = c.table;
     std::uniform_real_distribution<double> ux(t.axis_x.front(), t.axis_x.back()), uy(t.axis_y.front(), t.axis_y.back()),
         un(t.axis_n.front(), t.axis_n.back());
-    int attainable = 0, lost = 0, boundary = 0;
+    // The stored node utilisations are the LP's, and agree with the generator's node statuses.
+    ASSERT_EQ(c.utilisation.size(), static_cast<size_t>(t.nodes())) << c.name;
+    for (size_t j = 0; j < c.utilisation.size(); ++j) {
+      const bool saturated = t.status[j] == static_cast<std::int8_t>(NodeStatus::kSaturated);
+      if (saturated) {
+        EXPECT_GE(c.utilisation[j], 1.0 - 1e-6) << c.name << " node " << j;
+      } else {
+        EXPECT_LE(c.utilisation[j], 1.0 + 1e-6) << c.name << " node " << j;
+      }
+    }
+    int attainable = 0, lost = 0, boundary = 0, saturating = 0, beyond_lookup = 0;
     std::map<long, bool> cell_out;  // cell -> some corner unattainable
     for (int s = 0; s < 10000; ++s) {
       const double tau[3] = {ux(rng), uy(rng), un(rng)};
       const bool exact = lp.Attainable(Eigen::Vector3d(tau[0], tau[1], tau[2]));
       const bool flagged = (a.Analyse(tau).lost >> k) & 1U;
+      // The rule without utilisation: the configuration's lookup saturates.
+      double forces[2 * kMaxThrusters];
+      const AllocStatus st = a.table_allocator(k).Forces(tau, forces);
+      const bool saturates = st == AllocStatus::kSaturated || st == AllocStatus::kInfeasible || st == AllocStatus::kInvalid;
+      saturating += saturates && exact ? 1 : 0;
+      beyond_lookup += flagged && !saturates ? 1 : 0;
       attainable += exact ? 1 : 0;
       lost += flagged ? 1 : 0;
       if (!flagged) {
@@ -265,10 +355,13 @@ TEST(FailureTables, ConsequenceAgreesWithTheExactAttainabilityTest) {
         ++boundary;
       }
     }
-    std::printf("%s: %d of 10000 attainable, %d flagged lost, %d boundary-cell disagreements\n", c.name.c_str(),
-                attainable, lost, boundary);
+    std::printf("%s: %d of 10000 attainable, %d flagged lost, %d boundary-cell disagreements (%d where the lookup "
+                "saturates)\n", c.name.c_str(), attainable, lost, boundary, saturating);
     EXPECT_GT(attainable, 500);  // both answers exercised
     EXPECT_GT(10000 - attainable, 500);
+    // The utilisation bound flags only where the lookup saturates too, and fewer attainable tau.
+    EXPECT_EQ(beyond_lookup, 0) << c.name;
+    EXPECT_LT(boundary, saturating) << c.name;
   }
 }
 
@@ -382,7 +475,8 @@ TEST(FailureTables, CApiMatchesTheCppAllocator) {
   for (int k = 0; k < rt->data.count; ++k) tables.push_back(ToCTable(rt->tables[static_cast<size_t>(k)]));
   thrustlut_failure_set cset{rt->data.count, tables.data(), rt->data.thrusters,
                              reinterpret_cast<const signed char*>(rt->active.data()),
-                             reinterpret_cast<const signed char*>(rt->authority.data())};
+                             reinterpret_cast<const signed char*>(rt->authority.data()),
+                             rt->data.utilisation, rt->data.utilisation_length};
   thrustlut_configuration_allocator c;
   const char* why = nullptr;
   ASSERT_EQ(thrustlut_configuration_allocator_init(&c, &cset, -1.0, &why), 0) << why;

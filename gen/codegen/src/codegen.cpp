@@ -81,13 +81,16 @@ struct SetArrays {
   }
 };
 
-// A failure set's working thrusters per configuration ([count][n], 1 works) and which
-// configurations have a table, as both failure headers write them.
+// A failure set's working thrusters per configuration ([count][n], 1 works), which
+// configurations have a table, and the box tables' node utilisations one after another (empty
+// when the set stores none), as both failure headers write them.
 struct FailureArrays {
   std::vector<std::int8_t> active, authority;
+  std::vector<double> utilisation;
   explicit FailureArrays(const FailureSet& set) {
     for (const FailureConfiguration& c : set.configurations) {
       authority.push_back(c.authority ? 1 : 0);
+      utilisation.insert(utilisation.end(), c.utilisation.begin(), c.utilisation.end());
       for (int i = 0; i < set.thrusters(); ++i) {
         active.push_back(std::find(c.failed.begin(), c.failed.end(), i) == c.failed.end() ? 1 : 0);
       }
@@ -308,6 +311,11 @@ std::string GenerateCppFailureHeader(const FailureSet& set) {
   s << "// 1: the configuration has a table; 0: no_authority (rank < 3 left).\n";
   Array(s, "inline constexpr std::int8_t kAuthority[kConfigurations]", arrays.authority.data(), arrays.authority.size(),
         16, integer);
+  if (!arrays.utilisation.empty()) {
+    s << "// The exact utilisation of every node of every box table, configuration after configuration.\n";
+    Array(s, "inline constexpr double kUtilisation[" + std::to_string(arrays.utilisation.size()) + "]",
+          arrays.utilisation.data(), arrays.utilisation.size(), 4, Hex);
+  }
   s << "inline constexpr ::thrustlut::TableData kTables[kConfigurations] = {";
   for (size_t k = 0; k < count; ++k) {
     s << (k ? ", " : "") << (set.configurations[k].authority ? "configuration_" + std::to_string(k) + "::kTable"
@@ -317,7 +325,8 @@ std::string GenerateCppFailureHeader(const FailureSet& set) {
   auto with_length = [](const std::string& name) { return name + ", sizeof " + name + " / sizeof " + name + "[0]"; };
   s << "/// The failure set, ready for thrustlut::ConfigurationAllocator.\n";
   s << "inline constexpr ::thrustlut::ConfigurationData kFailureSet = {\n    kConfigurations, " << with_length("kTables")
-    << ", kThrusters,\n    " << with_length("kActive") << ", " << with_length("kAuthority") << "};\n\n";
+    << ", kThrusters,\n    " << with_length("kActive") << ", " << with_length("kAuthority")
+    << (arrays.utilisation.empty() ? std::string() : ",\n    " + with_length("kUtilisation")) << "};\n\n";
   s << "}  // namespace thrustlut::tables::" << ns << "\n";
   return s.str();
 }
@@ -541,6 +550,11 @@ std::string GenerateCFailureHeader(const FailureSet& set) {
   s << "/* 1: the configuration has a table; 0: no_authority (rank < 3 left). */\n";
   Array(s, "static const signed char " + p + "authority[" + std::to_string(count) + "]", arrays.authority.data(),
         arrays.authority.size(), 16, integer);
+  if (!arrays.utilisation.empty()) {
+    s << "/* The exact utilisation of every node of every box table, configuration after configuration. */\n";
+    Array(s, "static const double " + p + "utilisation[" + std::to_string(arrays.utilisation.size()) + "]",
+          arrays.utilisation.data(), arrays.utilisation.size(), 4, Hex);
+  }
   std::vector<std::string> names;
   for (const FailureConfiguration& c : set.configurations) names.push_back(StringLiteral(c.name));
   Array(s, "static const char* const " + p + "configuration_names[" + std::to_string(count) + "]", names.data(),
@@ -560,7 +574,11 @@ std::string GenerateCFailureHeader(const FailureSet& set) {
     }
   }
   s << "  set.count = " << count << ";\n  set.tables = tables;\n  set.thrusters = " << n << ";\n"
-    << "  set.active = " << p << "active;\n  set.authority = " << p << "authority;\n  return set;\n}\n\n";
+    << "  set.active = " << p << "active;\n  set.authority = " << p << "authority;\n"
+    << (arrays.utilisation.empty() ? std::string("  set.utilisation = 0;\n  set.utilisation_length = 0;\n")
+                                   : "  set.utilisation = " + p + "utilisation;\n  set.utilisation_length = " +
+                                         std::to_string(arrays.utilisation.size()) + ";\n")
+    << "  return set;\n}\n\n";
   s << "/* The intact layout's thruster positions (m; x forward, y starboard), [" << n << "] each. */\n";
   s << "static inline void " << p << "positions(const double** x, const double** y) {\n"
     << "  *x = " << p << "configuration_0_thruster_x;\n  *y = " << p << "configuration_0_thruster_y;\n}\n\n";

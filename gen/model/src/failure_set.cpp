@@ -18,6 +18,7 @@ std::unique_ptr<FailureSetRuntime> FailureSet::Runtime() const {
   for (size_t k = 0; k < configurations.size(); ++k) {
     const FailureConfiguration& c = configurations[k];
     if (c.authority) r->tables[k] = c.table.Data();
+    r->utilisation.insert(r->utilisation.end(), c.utilisation.begin(), c.utilisation.end());
     r->authority.push_back(c.authority ? 1 : 0);
     for (int i = 0; i < n; ++i) {
       r->active.push_back(std::find(c.failed.begin(), c.failed.end(), i) == c.failed.end() ? 1 : 0);
@@ -32,6 +33,8 @@ std::unique_ptr<FailureSetRuntime> FailureSet::Runtime() const {
   d.active_length = r->active.size();
   d.authority = r->authority.data();
   d.authority_length = r->authority.size();
+  d.utilisation = r->utilisation.empty() ? nullptr : r->utilisation.data();
+  d.utilisation_length = r->utilisation.size();
   return r;
 }
 

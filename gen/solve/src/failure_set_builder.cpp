@@ -1,6 +1,7 @@
 #include "thrustlut/failure_set_builder.hpp"
 
 #include <chrono>
+#include <memory>
 
 #include "thrustlut/attainability.hpp"
 #include "thrustlut/table.hpp"
@@ -20,6 +21,19 @@ void Add(const BuildStats& s, BuildStats* total) {
   total->worst_violation = std::max(total->worst_violation, s.worst_violation);
   total->worst_kkt_residual = std::max(total->worst_kkt_residual, s.worst_kkt_residual);
   total->jobs = s.jobs;
+}
+
+// The exact utilisation of each node of a box table (T's order, N fastest), for the consequence
+// analysis' convex bound (docs/capability.md#consequence-analysis).
+std::vector<double> NodeUtilisation(const Table& table, AttainabilityLp* lp) {
+  std::vector<double> u;
+  u.reserve(static_cast<size_t>(table.nodes()));
+  for (double x : table.axis_x) {
+    for (double y : table.axis_y) {
+      for (double n : table.axis_n) u.push_back(lp->Utilisation(Eigen::Vector3d(x, y, n)));
+    }
+  }
+  return u;
 }
 
 }  // namespace
@@ -44,10 +58,11 @@ FailureSet BuildFailureSet(const Layout& layout, const BuildOptions& options, Fa
     const Layout rest = RemainingLayout(layout, g.thrusters);
     const bool limited = layout.all_limited();
     int rank = 3;
+    std::unique_ptr<AttainabilityLp> lp;
     if (limited) {
-      const AttainabilityLp lp(layout, g.thrusters);
-      rank = lp.rank();
-      c.lost = lp.LostAuthority();
+      lp = std::make_unique<AttainabilityLp>(layout, g.thrusters);
+      rank = lp->rank();
+      c.lost = lp->LostAuthority();
     }
     if (rest.thrusters.size() < static_cast<size_t>(kMinLayoutThrusters) || rank < 3) {
       if (g.thrusters.empty()) throw InputError(layout.source + ": the intact layout has no authority in " + c.lost);
@@ -66,6 +81,7 @@ FailureSet BuildFailureSet(const Layout& layout, const BuildOptions& options, Fa
         ++st.without_authority;
       }
       Add(s, &st.total);
+      if (c.authority && lp != nullptr && !c.table.is_shells()) c.utilisation = NodeUtilisation(c.table, lp.get());
     }
     set.configurations.push_back(std::move(c));
   }

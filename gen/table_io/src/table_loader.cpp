@@ -606,6 +606,20 @@ FailureSet LoadFailureSetFrom(const std::string& path, const LoadOptions& option
       std::vector<std::string> got;
       for (const Thruster& t : c.table.layout.thrusters) got.push_back(t.name);
       if (got != working) r.Fail(group, "its thrusters are not configuration " + std::to_string(k) + "'s working ones");
+      const std::string u = group + "/utilisation";
+      if (r.Exists(u)) {
+        if (c.table.is_shells()) r.Fail(u, "a shell table takes no utilisation (box tables only)");
+        const hsize_t nodes = static_cast<hsize_t>(c.table.nodes());
+        c.utilisation = r.Doubles(u, {nodes}, "one per node of the table", nullptr, /*allow_inf=*/true);
+        for (size_t j = 0; j < c.utilisation.size(); ++j) {
+          if (!(c.utilisation[j] >= 0.0)) {
+            r.Fail(u, "element " + std::to_string(j) + " is " + std::to_string(c.utilisation[j]) + ": must be >= 0");
+          }
+        }
+      }
+      if (k > 0 && c.utilisation.empty() != set.configurations[0].utilisation.empty()) {
+        r.Fail(u, "every table with authority has a utilisation, or none does");
+      }
     } else if (r.Exists(group)) {
       r.Fail(group, "configuration " + std::to_string(k) + " has no authority and must have no table");
     }

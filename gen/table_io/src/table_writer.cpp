@@ -542,7 +542,14 @@ void WriteFailureSet(const FailureSet& set, const std::string& path) {
     w.Dataset("/configurations/authority", H5T_STD_I8LE, H5T_NATIVE_INT8, {count}, authority.data(), nullptr);
     w.Group("/tables");
     for (size_t k = 0; k < set.configurations.size(); ++k) {
-      if (set.configurations[k].authority) WriteTableGroup(w, "/tables/" + std::to_string(k), set.configurations[k].table);
+      const FailureConfiguration& c = set.configurations[k];
+      if (!c.authority) continue;
+      WriteTableGroup(w, "/tables/" + std::to_string(k), c.table);
+      if (!c.utilisation.empty()) {
+        const std::string name = "/tables/" + std::to_string(k) + "/utilisation";
+        w.Dataset(name.c_str(), H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                  {static_cast<hsize_t>(c.utilisation.size())}, c.utilisation.data(), nullptr);
+      }
     }
     w.Close();
   }

@@ -272,20 +272,9 @@ class Allocator {
   // box's N range and (X, Y) shrunk by the largest factor that fits). Returns the factor to scale
   // the blended forces back by (1 when none), and whether tau had to be brought in.
   double IntoBox(const double tau[3], double in[3], bool* outside) const noexcept {
-    double alpha = 1.0;
-    // (tau is finite here, so plain comparisons replace std::fmin, a library call.)
     const bool yaw_first = view_.limited() && view_.saturation() == Saturation::kYawFirst &&
                            tau[2] <= view_.upper(2) && tau[2] >= view_.lower(2);
-    for (int a = 0; a < (yaw_first ? 2 : 3); ++a) {
-      if (tau[a] > view_.upper(a)) {
-        const double s = view_.upper(a) / tau[a];
-        alpha = s < alpha ? s : alpha;
-      }
-      if (tau[a] < view_.lower(a)) {
-        const double s = view_.lower(a) / tau[a];
-        alpha = s < alpha ? s : alpha;
-      }
-    }
+    const double alpha = view_.BoxFactor(tau, yaw_first ? 2 : 3);
     *outside = alpha < 1.0;
     if (!*outside && view_.zero_at_origin()) {
       // A tiny demand (docs/allocation.md#small-demands): the cell's nodes are ~ a cell wide, so the

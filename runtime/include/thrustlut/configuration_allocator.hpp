@@ -8,10 +8,11 @@
 // no table: its thrusters are all commanded zero and Allocate returns kSaturated.
 //
 // Consequence analysis: for the present tau, the configurations that could not give it (a bit per
-// configuration: its table's lookup saturates, or it has no authority and tau != 0), one table
+// configuration: its table's lookup saturates, or, for a box table with its nodes' utilisation
+// stored, the blend of the utilisation exceeds 1; or it has no authority and tau != 0), one table
 // lookup per configuration, no state changed; and the worst capacity margin 1 - rho over the
 // failure configurations (rho the fraction of the direction's capacity tau uses) where every
-// failure table is a capacity-shell table.
+// failure table is a capacity-shell table or has utilisation.
 //
 // Standard library only, C++17, no heap, no exceptions, no I/O, no globals.
 #pragma once
@@ -40,6 +41,13 @@ struct ConfigurationData {
   std::size_t active_length = 0;
   const std::int8_t* authority = nullptr;  ///< [count] 1: it has a table (rank 3 left)
   std::size_t authority_length = 0;
+  /// Optional (null: none): the exact utilisation u >= 0 (or +infinity) of every node of every box
+  /// table with authority, configuration after configuration, each table's nodes in its T order
+  /// (docs/capability.md#consequence-analysis). u(tau) is the smallest factor on the thrust limits
+  /// that makes tau attainable; the consequence analysis then flags a configuration where the
+  /// trilinear blend of u exceeds 1, instead of where the lookup saturates.
+  const double* utilisation = nullptr;
+  std::size_t utilisation_length = 0;
 };
 
 /// Why a ConfigurationData cannot be used.
@@ -50,6 +58,7 @@ enum class ConfigurationError : std::uint8_t {
   kIntact,      ///< configuration 0 is not every thruster with authority
   kTable,       ///< a table is invalid (ConfigurationCheck::table_check says why)
   kMismatch,    ///< a table's thruster count differs from its configuration's working thrusters
+  kUtilisation,  ///< utilisation given but not one value >= 0 (or +infinity) per node of every box table
 };
 
 constexpr const char* ToString(ConfigurationError e) noexcept {
@@ -60,6 +69,7 @@ constexpr const char* ToString(ConfigurationError e) noexcept {
     case ConfigurationError::kIntact: return "configuration 0 must be intact: every thruster working, with a table";
     case ConfigurationError::kTable: return "a table of the failure set is invalid";
     case ConfigurationError::kMismatch: return "a table must have exactly its configuration's working thrusters";
+    case ConfigurationError::kUtilisation: return "utilisation must hold one value >= 0 (or +infinity) per node of every box table with authority";
   }
   return "unknown error";
 }
@@ -76,7 +86,9 @@ struct Consequence {
   std::uint32_t lost = 0;  ///< bit k set: configuration k could not give tau (bit 0: intact)
   /// min over failure configurations of 1 - rho (rho = |tau|_c / capacity along tau's direction:
   /// > 0 inside, < 0 beyond; -infinity when a configuration without authority would have to give a
-  /// tau != 0); NaN unless every failure configuration with authority is a capacity-shell table.
+  /// tau != 0); for a box table with stored utilisation, 1 - (its blend of u), a lower bound of the
+  /// exact margin 1 - u(tau). NaN unless every failure configuration with authority is a
+  /// capacity-shell table or has utilisation.
   double worst_margin = std::numeric_limits<double>::quiet_NaN();
 };
 
@@ -136,8 +148,10 @@ class ConfigurationAllocator {
     return Run(tau, commands, nullptr, true);
   }
 
-  /// The consequence analysis of tau: one lookup per configuration (Allocator::Forces), no state
-  /// changed, bounded time. A non-finite tau: every bit set.
+  /// The consequence analysis of tau: one lookup per configuration, no state changed, bounded
+  /// time: a box table with stored utilisation blends its cell's node utilisations (8 corners); a
+  /// capacity-shell table takes rho from its face search; another box table is looked up as for an
+  /// allocation (Allocator::Forces) and flags where that saturates. A non-finite tau: every bit set.
   Consequence Analyse(const double tau[3]) const noexcept {
     Consequence out;
     if (!ready()) return out;
@@ -150,7 +164,17 @@ class ConfigurationAllocator {
       if (finite && !authority_[k]) lost = !zero;
       if (finite && authority_[k]) {
         const TableView& v = alloc_[k].view();
-        if (v.capacity_shells()) {
+        if (utilisation_[k] != nullptr) {
+          // u is a gauge of the (convex) attainable set: convex and homogeneous, so the blend of
+          // the nodes' u at alpha tau, divided by alpha, bounds u(tau) from above (Jensen):
+          // 1 or less proves tau attainable.
+          const double u = UtilisationBound(v, utilisation_[k], tau);
+          lost = !(u <= 1.0);
+          if (k > 0) {
+            const double m = 1.0 - u;
+            worst = m < worst ? m : worst;
+          }
+        } else if (v.capacity_shells()) {
           // One face search gives the status and the margin 1 - rho (no blend is needed).
           double rho = 0.0;
           const int s = capacity_shells::Status(v, tau, &rho);
@@ -248,12 +272,63 @@ class ConfigurationAllocator {
       }
       alloc_[k] = Allocator(view, options);
     }
+    if (d.utilisation != nullptr && !TakeUtilisation(d)) {
+      c->error = ConfigurationError::kUtilisation;
+      return;
+    }
     for (int i = 0; i < n_; ++i) mount_[i] = d.tables[0].mount_angle[i];
+  }
+
+  // Points utilisation_[k] into d.utilisation for each box table with authority; false (none
+  // taken) unless the length is their nodes' total and every value is >= 0 or +infinity.
+  bool TakeUtilisation(const ConfigurationData& d) noexcept {
+    std::size_t total = 0;
+    for (int k = 0; k < count_; ++k) {
+      if (!authority_[k]) continue;
+      const TableData& t = d.tables[k];
+      if (alloc_[k].view().shells()) return false;
+      total += static_cast<std::size_t>(t.size_x) * static_cast<std::size_t>(t.size_y) * static_cast<std::size_t>(t.size_n);
+    }
+    if (total != d.utilisation_length) return false;
+    for (std::size_t j = 0; j < total; ++j) {
+      if (!(d.utilisation[j] >= 0.0)) return false;  // (refuses NaN)
+    }
+    std::size_t at = 0;
+    for (int k = 0; k < count_; ++k) {
+      if (!authority_[k]) continue;
+      const TableData& t = d.tables[k];
+      utilisation_[k] = d.utilisation + at;
+      at += static_cast<std::size_t>(t.size_x) * static_cast<std::size_t>(t.size_y) * static_cast<std::size_t>(t.size_n);
+    }
+    return true;
+  }
+
+  // Upper bound of u(tau) from a box table's node utilisations u: tau brought into the box by the
+  // largest alpha in (0, 1] (the box holds 0), the trilinear blend of the cell's u there, divided
+  // by alpha. A used corner with u = infinity gives infinity.
+  static double UtilisationBound(const TableView& v, const double* u, const double tau[3]) noexcept {
+    const double alpha = v.BoxFactor(tau);
+    // A box face at exactly 0 with tau beyond it: the table says nothing that way.
+    if (!(alpha > 0.0)) return std::numeric_limits<double>::infinity();
+    int cell[3];
+    double f[3];
+    for (int a = 0; a < 3; ++a) v.Locate(a, alpha * tau[a], &cell[a], &f[a]);
+    double sum = 0.0;
+    for (int k = 0; k < 8; ++k) {
+      const int bx = (k >> 2) & 1, by = (k >> 1) & 1, bn = k & 1;
+      const double w = (bx ? f[0] : 1.0 - f[0]) * (by ? f[1] : 1.0 - f[1]) * (bn ? f[2] : 1.0 - f[2]);
+      if (w == 0.0) continue;
+      const double uk = u[v.NodeIndex(cell[0] + bx, cell[1] + by, cell[2] + bn)];
+      if (!(uk <= std::numeric_limits<double>::max())) return std::numeric_limits<double>::infinity();
+      sum += w * uk;
+    }
+    return sum / alpha;
   }
 
   Allocator alloc_[kMaxConfigurations];
   int map_[kMaxConfigurations][kMaxThrusters] = {};  // intact thruster -> its index in configuration k, -1 failed
   bool authority_[kMaxConfigurations] = {};
+  const double* utilisation_[kMaxConfigurations] = {};  // box tables' node utilisations, or null
   double held_[kMaxThrusters] = {};   // last commanded angle per intact thruster
   double mount_[kMaxThrusters] = {};  // the intact layout's mount angles
   int count_ = 0;

@@ -169,6 +169,10 @@ typedef struct thrustlut_failure_set {
   int thrusters;                  /* n of the intact layout */
   const signed char* active;      /* [count][n]: 1 when thruster i works in configuration k */
   const signed char* authority;   /* [count]: 1 when configuration k has a table */
+  /* Optional (NULL: none): the exact utilisation of every node of every box table with authority,
+   * configuration after configuration (docs/capability.md#consequence-analysis). */
+  const double* utilisation;
+  size_t utilisation_length;
 } thrustlut_failure_set;
 
 typedef struct thrustlut_configuration_allocator {
@@ -193,7 +197,8 @@ thrustlut_status thrustlut_allocate_configured(thrustlut_configuration_allocator
                                                thrustlut_command* cmd, double produced[3]);
 /* Consequence analysis: bit k set when configuration k could not give tau (one table lookup per
  * configuration, nothing changed). *worst_margin (if not NULL): min over failure configurations
- * of 1 - rho, NaN unless every failure table has capacity shells. */
+ * of 1 - rho (box tables with utilisation: 1 - its blend), NaN unless every failure table has
+ * capacity shells or utilisation. */
 unsigned long thrustlut_consequence(const thrustlut_configuration_allocator* alloc, const double tau[3],
                                     double* worst_margin);
 

@@ -498,6 +498,23 @@ class TableView {
   /// Lower and upper bound of the grid box along axis a (0 = X, 1 = Y, 2 = N).
   constexpr double lower(int a) const noexcept { return axes_[a].lo; }
   constexpr double upper(int a) const noexcept { return axes_[a].hi; }
+  /// Box: the largest alpha in (0, 1] with alpha tau_a inside [lower(a), upper(a)] on the first
+  /// `axes` axes (1 when tau is inside; tau finite; 0 or -0 when a bound at exactly 0 is crossed).
+  constexpr double BoxFactor(const double tau[3], int axes = 3) const noexcept {
+    // (Plain comparisons instead of std::fmin, a library call.)
+    double alpha = 1.0;
+    for (int a = 0; a < axes; ++a) {
+      if (tau[a] > axes_[a].hi) {
+        const double s = axes_[a].hi / tau[a];
+        alpha = s < alpha ? s : alpha;
+      }
+      if (tau[a] < axes_[a].lo) {
+        const double s = axes_[a].lo / tau[a];
+        alpha = s < alpha ? s : alpha;
+      }
+    }
+    return alpha;
+  }
   /// True when axis a is uniform, so that its cell is found in O(1).
   constexpr bool uniform(int a) const noexcept { return axes_[a].uniform; }
   /// True when axis a is uniform and every node's position maps to its own index exactly, so that

@@ -25,6 +25,10 @@ struct FailureConfiguration {
   bool authority = true;     ///< false: rank < 3 without them, no table
   std::string lost;          ///< without authority: the lost degrees of freedom ("sway and yaw")
   Table table;               ///< the remaining thrusters' table (when authority)
+  /// A box table of a limited layout: the exact utilisation u >= 0 (infinity: unattainable
+  /// direction) at each node, in T's node order; the consequence analysis blends it
+  /// (docs/capability.md#consequence-analysis). Empty when not stored (older files, shells).
+  std::vector<double> utilisation;
 };
 
 /// The runtime description of a FailureSet: ConfigurationData pointing into arrays this object
@@ -32,6 +36,7 @@ struct FailureConfiguration {
 struct FailureSetRuntime {
   std::vector<TableData> tables;
   std::vector<std::int8_t> active, authority;
+  std::vector<double> utilisation;
   ConfigurationData data;
   FailureSetRuntime() = default;
   FailureSetRuntime(const FailureSetRuntime&) = delete;
