@@ -289,8 +289,9 @@ void AddAllocateCommand(CLI::App& app, Status* status) {
   sub->add_option("--configuration", o->configuration,
                   "Failure set: allocate with this redundancy group failed (its thrusters' columns zero; default intact)");
   sub->add_flag("--consequence", o->consequence,
-                "Failure set: append lost_<group> per group (1: tau unattainable after that failure) and margin "
-                "(worst capacity margin 1 - rho; nan unless every failure table has capacity shells)");
+                "Failure set: append lost_<group> per group (1: tau not shown attainable after that failure; 0 "
+                "proves it attainable) and margin (a lower bound of the worst capacity margin 1 - u; nan unless every "
+                "failure table has capacity shells or stored node utilisation)");
   sub->callback([o, status] { status->exit_code = RunAllocate(*o); });
 }
 

@@ -223,6 +223,31 @@ TEST(FailureTables, UtilisationBoundsTheMarginAndBadArraysAreRefused) {
     EXPECT_NE(std::string(e.what()).find("/tables/1/utilisation"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("element 3"), std::string::npos) << e.what();
   }
+  // A file without utilisation (written before it was stored) loads, and its analysis falls back
+  // to the lookup rule: bit k where configuration k's lookup saturates; no margin.
+  FailureSet older = set;
+  for (FailureConfiguration& c : older.configurations) c.utilisation.clear();
+  WriteFailureSet(older, dir / "older.h5");
+  const FailureSet loaded = LoadFailureSet(dir / "older.h5");
+  const auto old_rt = loaded.Runtime();
+  EXPECT_EQ(old_rt->data.utilisation, nullptr);
+  ConfigurationAllocator lookup_rule(old_rt->data);
+  ASSERT_TRUE(lookup_rule.ready());
+  int differ = 0;
+  for (int s = 0; s < 500; ++s) {
+    const double tau[3] = {u(rng) * t.axis_x.back(), u(rng) * t.axis_y.back(), u(rng) * t.axis_n.back()};
+    const Consequence q = lookup_rule.Analyse(tau);
+    EXPECT_TRUE(std::isnan(q.worst_margin));
+    std::uint32_t want = 0;
+    for (int k = 0; k < lookup_rule.configurations(); ++k) {
+      double forces[2 * kMaxThrusters];
+      const AllocStatus st = lookup_rule.table_allocator(k).Forces(tau, forces);
+      if (st == AllocStatus::kSaturated || st == AllocStatus::kInfeasible || st == AllocStatus::kInvalid) want |= 1U << k;
+    }
+    EXPECT_EQ(q.lost, want);
+    differ += q.lost != a.Analyse(tau).lost ? 1 : 0;
+  }
+  EXPECT_GT(differ, 0) << "the utilisation changed no answer";
   broken = set;
   broken.configurations[2].utilisation.clear();
   WriteFailureSet(broken, dir / "partial.h5");
