@@ -285,9 +285,8 @@ class ConfigurationAllocator {
     std::size_t total = 0;
     for (int k = 0; k < count_; ++k) {
       if (!authority_[k]) continue;
-      const TableData& t = d.tables[k];
       if (alloc_[k].view().shells()) return false;
-      total += static_cast<std::size_t>(t.size_x) * static_cast<std::size_t>(t.size_y) * static_cast<std::size_t>(t.size_n);
+      total += static_cast<std::size_t>(alloc_[k].view().nodes());
     }
     if (total != d.utilisation_length) return false;
     for (std::size_t j = 0; j < total; ++j) {
@@ -296,9 +295,8 @@ class ConfigurationAllocator {
     std::size_t at = 0;
     for (int k = 0; k < count_; ++k) {
       if (!authority_[k]) continue;
-      const TableData& t = d.tables[k];
       utilisation_[k] = d.utilisation + at;
-      at += static_cast<std::size_t>(t.size_x) * static_cast<std::size_t>(t.size_y) * static_cast<std::size_t>(t.size_n);
+      at += static_cast<std::size_t>(alloc_[k].view().nodes());
     }
     return true;
   }
