@@ -6,8 +6,10 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <type_traits>
 
 #include "commands.hpp"
+#include "thrustlut/combination_configuration_allocator.hpp"
 #include "thrustlut/configuration_allocator.hpp"
 #include "csv_row.hpp"
 #include "thrustlut/allocator.hpp"
@@ -158,17 +160,11 @@ int RunAllocateSet(const AllocateOptions& o) {
   });
 }
 
-// A failure set (docs/capability.md#failure-tables): the configuration --configuration names, its
-// failed thrusters' columns zero; with --consequence a column lost_<group> per group (1: the row's
-// tau would be unattainable after that group's failure) and margin (the worst capacity margin).
-int RunAllocateFailures(const AllocateOptions& o) {
-  if (o.method != "lut") throw InputError("--method " + o.method + ": " + o.table + " is a failure set: lut only");
-  if (o.bias >= 0.0 || o.bias_fade >= 0.0) throw InputError("--bias: " + o.table + " is a failure set: it has no bias level");
-  const FailureSet set = LoadFailureSet(o.table, TableLoadOptions(o.load));
-  const std::unique_ptr<FailureSetRuntime> runtime = set.Runtime();
-  ConfigurationCheck check;
-  ConfigurationAllocator allocator(runtime->data, AllocatorOptions{}, &check);
-  if (!allocator.ready()) throw InputError(o.table + ": " + ToString(check.error));
+// The rows of a failure set through either allocator (a convex layout's ConfigurationAllocator, a
+// pieced one's CombinationConfigurationAllocator, whose rows also say the combination).
+template <class ConfiguredAllocator>
+int AllocateFailureRows(const AllocateOptions& o, const FailureSet& set, ConfiguredAllocator& allocator) {
+  constexpr bool kPieced = std::is_same_v<ConfiguredAllocator, CombinationConfigurationAllocator>;
   const int k = FindConfiguration(set, o.configuration, o.table);
   allocator.SetConfiguration(k);
   if (!set.configurations[static_cast<size_t>(k)].authority) {
@@ -177,7 +173,7 @@ int RunAllocateFailures(const AllocateOptions& o) {
               << ": every thruster is commanded zero (status saturated)\n";
   }
   const int n = set.thrusters();
-  std::string extra;
+  std::string extra = kPieced ? ",combination" : "";
   if (o.consequence) {
     for (size_t j = 1; j < set.configurations.size(); ++j) extra += ",lost_" + set.configurations[j].name;
     extra += ",margin";
@@ -188,6 +184,7 @@ int RunAllocateFailures(const AllocateOptions& o) {
     double produced[3] = {0.0, 0.0, 0.0};
     const AllocStatus status = allocator.Allocate(tau, cmd, produced);
     std::string columns;
+    if constexpr (kPieced) columns = "," + std::to_string(status == AllocStatus::kInvalid ? -1 : allocator.combination());
     if (o.consequence) {
       const Consequence c = allocator.Analyse(tau);
       for (size_t j = 1; j < set.configurations.size(); ++j) columns += (c.lost >> j) & 1U ? ",1" : ",0";
@@ -197,6 +194,31 @@ int RunAllocateFailures(const AllocateOptions& o) {
   });
 }
 
+// A failure set (docs/capability.md#failure-tables): the configuration --configuration names, its
+// failed thrusters' columns zero; with --consequence a column lost_<group> per group (1: the row's
+// tau would be unattainable after that group's failure) and margin (the worst capacity margin). A
+// pieced layout's set (format 5) adds the column combination (the table of the active
+// configuration's set the row was served from), its hysteresis carrying from row to row.
+int RunAllocateFailures(const AllocateOptions& o) {
+  if (o.method != "lut") throw InputError("--method " + o.method + ": " + o.table + " is a failure set: lut only");
+  if (o.bias >= 0.0 || o.bias_fade >= 0.0) throw InputError("--bias: " + o.table + " is a failure set: it has no bias level");
+  const FailureSet set = LoadFailureSet(o.table, TableLoadOptions(o.load));
+  const std::unique_ptr<FailureSetRuntime> runtime = set.Runtime();
+  if (set.pieced()) {
+    CombinationOptions options;
+    options.hysteresis = o.no_hysteresis ? 0.0 : o.hysteresis;
+    CombinationConfigurationCheck check;
+    // About 0.5 MB of state: on the heap, not the stack.
+    auto allocator = std::make_unique<CombinationConfigurationAllocator>(runtime->set_data, options, &check);
+    if (!allocator->ready()) throw InputError(o.table + ": " + ToString(check.error));
+    return AllocateFailureRows(o, set, *allocator);
+  }
+  ConfigurationCheck check;
+  ConfigurationAllocator allocator(runtime->data, AllocatorOptions{}, &check);
+  if (!allocator.ready()) throw InputError(o.table + ": " + ToString(check.error));
+  return AllocateFailureRows(o, set, allocator);
+}
+
 int RunAllocate(const AllocateOptions& o) {
   int version = 0;
   try {
@@ -204,7 +226,7 @@ int RunAllocate(const AllocateOptions& o) {
   } catch (const InputError&) {
     // Not a thrustlut file: LoadTable below says why.
   }
-  if (version == kFailureSetFormatVersion) return RunAllocateFailures(o);
+  if (version == kFailureSetFormatVersion || version == kCombinationFailureSetFormatVersion) return RunAllocateFailures(o);
   if (!o.configuration.empty() || o.consequence) {
     throw InputError(std::string(o.consequence ? "--consequence" : "--configuration") + ": " + o.table +
                      " is not a failure set (thrustlut generate --failure-tables writes one)");

@@ -222,10 +222,11 @@ int RunCheckFailures(const CheckOptions& o, const LoadOptions& load) {
   j["layout"] = set.layout.name;
   nlohmann::ordered_json configs = nlohmann::ordered_json::array();
   std::ostringstream text;
-  text << "thrustlut check: " << o.table << " (failure set, format " << kFailureSetFormatVersion << ", layout "
+  text << "thrustlut check: " << o.table << " (failure set, format " << set.format_version() << ", layout "
        << set.layout.name << ", sha256 " << set.layout_sha256 << ", " << set.generator << "): "
        << set.configurations.size() << " configurations\n";
-  for (const FailureConfiguration& c : set.configurations) {
+  for (size_t k = 0; k < set.configurations.size(); ++k) {
+    const FailureConfiguration& c = set.configurations[k];
     nlohmann::ordered_json cj;
     cj["name"] = c.name;
     if (!c.authority) {
@@ -234,8 +235,23 @@ int RunCheckFailures(const CheckOptions& o, const LoadOptions& load) {
       configs.push_back(cj);
       continue;
     }
-    const std::string title = c.name + " (" + std::to_string(c.table.thrusters()) + " thrusters)";
-    if (o.accuracy) {
+    const std::string title = c.name + " (" + std::to_string(set.working(k)) + " thrusters)";
+    if (set.pieced()) {
+      // A combination set per configuration: each checked as `check` checks a set file (its
+      // tables, zones and sectors; with --accuracy the sub-optimality against the enumeration).
+      SetCheckOptions so;
+      so.seed = o.seed;
+      so.hysteresis = o.hysteresis;
+      if (o.samples > 0 && !o.accuracy) so.table_samples = o.samples;
+      SetCheckReport r = CheckTableSet(c.set, so);
+      if (o.accuracy) {
+        MeasureSetOptimality(c.set, {1.0, 0.3, 0.1, 0.01}, o.samples > 0 ? o.samples : 1000, o.seed, o.hysteresis, &r);
+      }
+      pass = pass && r.pass();
+      cj["report"] = nlohmann::ordered_json::parse(r.ToJson());
+      text << "  " << (r.pass() ? "PASS" : "FAIL") << "  " << title << ", " << c.set.tables.size() << " of "
+           << c.set.enumerated << " combinations\n" << r.ToText();
+    } else if (o.accuracy) {
       // Each configuration's table against the exact optimum of its remaining thrusters, gated as
       // a single table is.
       AccuracyOptions a;
@@ -273,7 +289,7 @@ int RunCheck(const CheckOptions& o) {
     // Not a thrustlut file: LoadTable below says so (with the JSON verdict).
   }
   if (version == kTableSetFormatVersion) return RunCheckSet(o, load);
-  if (version == kFailureSetFormatVersion) return RunCheckFailures(o, load);
+  if (version == kFailureSetFormatVersion || version == kCombinationFailureSetFormatVersion) return RunCheckFailures(o, load);
   Table table;
   try {
     table = LoadTable(o.table, load);

@@ -47,7 +47,7 @@ struct GenerateOptions {
   bool quiet = false;
   bool strict = false;     // --strict: unit slips are errors
   std::string max_memory;  // --max-memory; empty: MemAvailable of /proc/meminfo
-  bool failure_tables = false;  // --failure-tables: a failure set (format 4)
+  bool failure_tables = false;  // --failure-tables: a failure set (format 4; 5 for a pieced layout)
 };
 
 // Progress on stderr: a bar when it is a terminal, a plain line every few seconds otherwise.
@@ -543,14 +543,24 @@ void RunGenerateSet(const GenerateOptions& o, const Layout& layout, const std::v
   std::cout << s.str();
 }
 
-// --failure-tables: the intact table and one per redundancy group failure, in one file (format 4).
+// --failure-tables: the intact table and one per redundancy group failure, in one file (format 4);
+// for a pieced layout a combination set per configuration (format 5).
 void RunGenerateFailures(const GenerateOptions& o, const Layout& layout, const std::string& output) {
   auto progress = std::make_shared<Progress>(o.quiet);
   const BuildOptions options = MakeBuildOptions(o, progress);
   PrepareForWriting(o, OutputPaths(o, layout));
   // The intact table's estimate, for the progress line (each failure table is smaller).
-  const BuildEstimate estimate = EstimateBuild(PlanTable(layout, options), options, true);
-  progress->SetEstimate(estimate.seconds, FormatBytes(estimate.memory.bytes));
+  if (!layout.pieced()) {  // (a combination set's tables are small: no estimate, as for RunGenerateSet)
+    const BuildEstimate estimate = EstimateBuild(PlanTable(layout, options), options, true);
+    progress->SetEstimate(estimate.seconds, FormatBytes(estimate.memory.bytes));
+  }
+  if (layout.pieced() && (!o.cpp.empty() || !o.c_header.empty())) {
+    // Refused before any node is solved; the HDF5 failure set (format 5) serves the runtime through
+    // FailureSet::Runtime() and CombinationConfigurationAllocator.
+    throw InputError(std::string(o.cpp.empty() ? "--c-header" : "--cpp") + ": " + layout.source +
+                     " has forbidden zones or a sector wider than 90 deg: its failure set (combination sets, format 5) "
+                     "has no generated C++ or C header yet; write the HDF5 file only");
+  }
   FailureBuildStats st;
   const FailureSet set = BuildFailureSet(layout, options, &st);
   // The headers are written beside their final names first; every file is committed only after
@@ -573,7 +583,12 @@ void RunGenerateFailures(const GenerateOptions& o, const Layout& layout, const s
     << "): failure set, " << set.configurations.size() << " configurations\n";
   for (const FailureConfiguration& c : set.configurations) {
     s << "  " << std::left << std::setw(18) << c.name;
-    if (c.authority) {
+    if (c.authority && set.pieced()) {
+      long nodes = 0;
+      for (const Table& t : c.set.tables) nodes += t.nodes();
+      s << c.set.thrusters() << " thrusters, " << c.set.tables.size() << " of " << c.set.enumerated
+        << " combinations retained, " << nodes << " nodes" << (c.set.tables.front().is_shells() ? "" : " (box)") << "\n";
+    } else if (c.authority) {
       s << c.table.thrusters() << " thrusters, " << c.table.nodes() << " nodes\n";
     } else {
       s << "no_authority: without it the layout loses " << c.lost << "\n";
@@ -585,7 +600,7 @@ void RunGenerateFailures(const GenerateOptions& o, const Layout& layout, const s
   s << "  worst KKT resid.  " << st.total.worst_kkt_residual << "\n";
   s << "  wall time         " << std::fixed << std::setprecision(2) << st.total.wall_seconds << " s\n";
   s << "  layout sha256     " << set.layout_sha256 << "\n";
-  s << "  wrote             " << output << " (failure set, format " << kFailureSetFormatVersion << ")"
+  s << "  wrote             " << output << " (failure set, format " << set.format_version() << ")"
     << (o.cpp.empty() ? "" : ", " + o.cpp) << (o.c_header.empty() ? "" : ", " + o.c_header) << "\n";
   std::cout << s.str();
 }

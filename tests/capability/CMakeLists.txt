@@ -14,6 +14,10 @@ target_compile_definitions(failure_tables_test PRIVATE
                            MSS_OSV_360_FAILURES_H5="$<TARGET_PROPERTY:mss_osv_360_failures,THRUSTLUT_TABLE_H5>"
                            THRUSTLUT_C_COMPILER="${CMAKE_C_COMPILER}")
 
+# Failure tables of a layout with forbidden zones: combination sets per configuration (format 5).
+thrustlut_add_gtest(combination_failure_test SOURCES combination_failure_test.cpp ${THRUSTLUT_TEST_COMMON_DIR}/alloc_counter.cpp
+                    LIBS thrustlut_solve thrustlut_table_io thrustlut_verify thrustlut_model)
+
 # capability/plot_capability.py: the polar plot in the standard form, its checks, reproducible bytes.
 add_test(NAME plot_capability
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_capability_test.py

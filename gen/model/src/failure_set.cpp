@@ -11,13 +11,23 @@ int FailureSet::Find(const std::string& name) const {
   return -1;
 }
 
+int FailureSet::working(size_t k) const {
+  const FailureConfiguration& c = configurations[k];
+  return pieced() ? c.set.thrusters() : c.table.thrusters();
+}
+
 std::unique_ptr<FailureSetRuntime> FailureSet::Runtime() const {
   auto r = std::make_unique<FailureSetRuntime>();
   const int n = thrusters();
   r->tables.resize(configurations.size());
+  r->sets.resize(configurations.size());
   for (size_t k = 0; k < configurations.size(); ++k) {
     const FailureConfiguration& c = configurations[k];
-    if (c.authority) r->tables[k] = c.table.Data();
+    if (c.authority && !pieced()) r->tables[k] = c.table.Data();
+    if (c.authority && pieced()) {
+      r->set_runtimes.push_back(c.set.Runtime());
+      r->sets[k] = r->set_runtimes.back()->data;
+    }
     r->utilisation.insert(r->utilisation.end(), c.utilisation.begin(), c.utilisation.end());
     r->authority.push_back(c.authority ? 1 : 0);
     for (int i = 0; i < n; ++i) {
@@ -35,6 +45,17 @@ std::unique_ptr<FailureSetRuntime> FailureSet::Runtime() const {
   d.authority_length = r->authority.size();
   d.utilisation = r->utilisation.empty() ? nullptr : r->utilisation.data();
   d.utilisation_length = r->utilisation.size();
+  CombinationConfigurationData& e = r->set_data;
+  e.count = d.count;
+  e.sets = r->sets.data();
+  e.sets_length = r->sets.size();
+  e.thrusters = n;
+  e.active = d.active;
+  e.active_length = d.active_length;
+  e.authority = d.authority;
+  e.authority_length = d.authority_length;
+  e.utilisation = d.utilisation;
+  e.utilisation_length = d.utilisation_length;
   return r;
 }
 

@@ -4,7 +4,9 @@
 #include <memory>
 
 #include "thrustlut/attainability.hpp"
+#include "thrustlut/pieces.hpp"
 #include "thrustlut/table.hpp"
+#include "thrustlut/table_set_builder.hpp"
 
 namespace thrustlut {
 namespace {
@@ -39,10 +41,6 @@ std::vector<double> NodeUtilisation(const Table& table, AttainabilityLp* lp) {
 }  // namespace
 
 FailureSet BuildFailureSet(const Layout& layout, const BuildOptions& options, FailureBuildStats* stats) {
-  if (layout.pieced()) {
-    throw InputError(layout.source + ": failure tables are made for convex layouts only (this one has forbidden zones "
-                     "or a sector wider than 90 deg: its combination set does not take failure tables yet)");
-  }
   const auto t0 = std::chrono::steady_clock::now();
   FailureBuildStats st;
   FailureSet set;
@@ -72,7 +70,19 @@ FailureSet BuildFailureSet(const Layout& layout, const BuildOptions& options, Fa
     } else {
       BuildStats s;
       try {
-        c.table = BuildTable(rest, options, &s);
+        if (layout.pieced()) {
+          SetBuildStats ss;
+          c.set = BuildTableSet(rest, options, &ss);
+          s = ss.total;
+          if (g.thrusters.empty()) {
+            // The intact set may have taken the default box (a combination that cannot push every
+            // way): the file's layout is the grid it was built on, as a combination set's is.
+            set.layout.grid = c.set.layout.grid;
+            set.layout_sha256 = LayoutSha256(set.layout);
+          }
+        } else {
+          c.table = BuildTable(rest, options, &s);
+        }
       } catch (const InputError& e) {
         // An unlimited layout's rank is known only here (AllocationModel refuses rank < 3).
         if (g.thrusters.empty() || std::string(e.what()).find("rank") == std::string::npos) throw;
@@ -81,7 +91,16 @@ FailureSet BuildFailureSet(const Layout& layout, const BuildOptions& options, Fa
         ++st.without_authority;
       }
       Add(s, &st.total);
-      if (c.authority && lp != nullptr && !c.table.is_shells()) c.utilisation = NodeUtilisation(c.table, lp.get());
+      if (c.authority && lp != nullptr && !layout.pieced() && !c.table.is_shells()) {
+        c.utilisation = NodeUtilisation(c.table, lp.get());
+      }
+      // A combination set: each box table's u is its own combination's (a convex set).
+      for (size_t j = 0; c.authority && lp != nullptr && layout.pieced() && j < c.set.tables.size(); ++j) {
+        if (c.set.tables[j].is_shells()) continue;
+        AttainabilityLp piece_lp(CombinationLayout(rest, c.set.combinations[j]));
+        const std::vector<double> u = NodeUtilisation(c.set.tables[j], &piece_lp);
+        c.utilisation.insert(c.utilisation.end(), u.begin(), u.end());
+      }
     }
     set.configurations.push_back(std::move(c));
   }

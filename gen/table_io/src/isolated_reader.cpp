@@ -47,7 +47,8 @@ void WriteAll(int fd, const std::string& text) {
   try {
     const int version = kind == ProbeKind::kAny ? ReadFileVersion(path, options, &image) : 0;
     const bool set = kind == ProbeKind::kSet || version == kTableSetFormatVersion;
-    if (kind == ProbeKind::kFailureSet || version == kFailureSetFormatVersion) {
+    if (kind == ProbeKind::kFailureSet || version == kFailureSetFormatVersion ||
+        version == kCombinationFailureSetFormatVersion) {
       LoadFailureSetFrom(path, options, &image);
     } else if (set) {
       LoadTableSetFrom(path, options, &image);

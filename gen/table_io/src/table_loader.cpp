@@ -56,9 +56,14 @@ long ReadFormatVersion(const FileReader& r) {
     r.Fail("attribute 'format_version'", "is 4: the file is a failure set (the intact table and one per redundancy "
                                          "group failure): read it with LoadFailureSet");
   }
+  if (version == kCombinationFailureSetFormatVersion) {
+    r.Fail("attribute 'format_version'", "is 5: the file is a failure set of combination sets (a layout with forbidden "
+                                         "zones or wide sectors, one set per redundancy group failure): read it with "
+                                         "LoadFailureSet");
+  }
   if (version != 1 && version != kTableFormatVersion) {
     r.Fail("attribute 'format_version'", "is " + std::to_string(version) + ", this thrustlut reads versions 1 and " +
-                                             std::to_string(kTableFormatVersion) + " (and 3, combination sets; 4, failure sets; regenerate the table)");
+                                             std::to_string(kTableFormatVersion) + " (and 3, combination sets; 4 and 5, failure sets; regenerate the table)");
   }
   return version;
 }
@@ -506,8 +511,36 @@ Layout ReadSetLayout(const FileReader& r, const Table& first, const std::string&
 
 }  // namespace
 
-TableSet LoadTableSetFrom(const std::string& path, const LoadOptions& options, const std::string* image) {
+namespace {
+
+// The node utilisation of a combination set's box tables (/tables/<k>/utilisation below the
+// reader's prefix): in every box table or in none, one value >= 0 (or +inf) per node.
+void ReadSetUtilisation(const FileReader& r, const TableSet& set, std::vector<double>* out) {
+  out->clear();
+  int stored = 0, box = 0;
+  for (size_t k = 0; k < set.tables.size(); ++k) {
+    const std::string u = "/tables/" + std::to_string(k) + "/utilisation";
+    const Table& t = set.tables[k];
+    if (!t.is_shells()) ++box;
+    if (!r.Exists(u)) continue;
+    if (t.is_shells()) r.Fail(u, "a shell table takes no utilisation (box tables only)");
+    ++stored;
+    const std::vector<double> v = r.Doubles(u, {static_cast<hsize_t>(t.nodes())}, "one per node of the table", nullptr,
+                                            /*allow_inf=*/true);
+    for (size_t j = 0; j < v.size(); ++j) {
+      if (!(v[j] >= 0.0)) r.Fail(u, "element " + std::to_string(j) + " is " + std::to_string(v[j]) + ": must be >= 0");
+    }
+    out->insert(out->end(), v.begin(), v.end());
+  }
+  if (stored != 0 && stored != box) r.Fail("/tables", "every box table has a utilisation, or none does");
+}
+
+}  // namespace
+
+TableSet LoadTableSetFrom(const std::string& path, const LoadOptions& options, const std::string* image,
+                          const std::string& prefix, std::vector<double>* utilisation) {
   FileReader r(path, options, image);
+  r.SetPrefix(prefix);
   const long version = ReadAnyFormatVersion(r);
   if (version != kTableSetFormatVersion) {
     r.Fail("attribute 'format_version'", "is " + std::to_string(version) + ": not a combination set (version 3): read it with LoadTable");
@@ -526,7 +559,9 @@ TableSet LoadTableSetFrom(const std::string& path, const LoadOptions& options, c
     r.Fail("attribute 'combinations_enumerated'", "is " + std::to_string(set.enumerated) + ", must be in [" +
                                                       std::to_string(count) + ", " + std::to_string(kMaxEnumeratedCombinations) + "]");
   }
-  for (int k = 0; k < count; ++k) set.tables.push_back(LoadTableFrom(path, options, image, "/tables/" + std::to_string(k)));
+  for (int k = 0; k < count; ++k) {
+    set.tables.push_back(LoadTableFrom(path, options, image, prefix + "/tables/" + std::to_string(k)));
+  }
   const hsize_t n = static_cast<hsize_t>(set.tables[0].thrusters());
   set.layout = ReadSetLayout(r, set.tables[0], path);
   set.layout_sha256 = r.StringAttribute("layout_sha256");
@@ -558,15 +593,18 @@ TableSet LoadTableSetFrom(const std::string& path, const LoadOptions& options, c
     }
     set.combinations.push_back(c);
   }
+  if (utilisation != nullptr) ReadSetUtilisation(r, set, utilisation);
   return set;
 }
 
 FailureSet LoadFailureSetFrom(const std::string& path, const LoadOptions& options, const std::string* image) {
   FileReader r(path, options, image);
   const long version = ReadAnyFormatVersion(r);
-  if (version != kFailureSetFormatVersion) {
-    r.Fail("attribute 'format_version'", "is " + std::to_string(version) + ": not a failure set (version 4)");
+  if (version != kFailureSetFormatVersion && version != kCombinationFailureSetFormatVersion) {
+    r.Fail("attribute 'format_version'", "is " + std::to_string(version) + ": not a failure set (version 4 or 5)");
   }
+  // Version 5: each configuration's combination set, as a format-3 file's root holds it.
+  const bool pieced = version == kCombinationFailureSetFormatVersion;
   if (r.StringAttribute("kind") != "failure-set") r.Fail("attribute 'kind'", "must be 'failure-set'");
   FailureSet set;
   set.generator = r.StringAttribute("generator");
@@ -581,11 +619,15 @@ FailureSet LoadFailureSetFrom(const std::string& path, const LoadOptions& option
       r.Integers<std::int8_t>("/configurations/authority", {count}, "one per configuration", H5T_NATIVE_INT8);
   const std::vector<std::string> lost = r.Strings("/configurations/lost", {count}, "one per configuration");
   if (authority[0] != 1) r.Fail("/configurations/authority", "configuration 0 (intact) must have a table");
-  const Table intact = LoadTableFrom(path, options, image, "/tables/0");
-  const hsize_t n = static_cast<hsize_t>(intact.thrusters());
+  std::vector<double> intact_u;
+  const TableSet intact_set = pieced ? LoadTableSetFrom(path, options, image, "/tables/0", &intact_u) : TableSet{};
+  const Table intact = pieced ? Table{} : LoadTableFrom(path, options, image, "/tables/0");
+  const Layout& intact_layout = pieced ? intact_set.layout : intact.layout;
+  const hsize_t n = static_cast<hsize_t>(intact_layout.thrusters.size());
   const std::vector<std::int8_t> active = r.Integers<std::int8_t>(
       "/configurations/active", {count, n}, std::to_string(count) + " configurations, " + PerThruster(n), H5T_NATIVE_INT8);
-  set.layout = intact.layout;
+  set.layout = intact_layout;
+  bool box_u = false, box_without_u = false;  // (format 5) configurations whose box tables have u, and have none
   for (hsize_t k = 0; k < count; ++k) {
     FailureConfiguration c;
     c.name = names[k];
@@ -596,12 +638,27 @@ FailureSet LoadFailureSetFrom(const std::string& path, const LoadOptions& option
       const std::int8_t a = active[k * n + i];
       if (a != 0 && a != 1) r.Fail("/configurations/active", "entries must be 0 or 1");
       if (a == 0) c.failed.push_back(static_cast<int>(i));
-      if (a == 1) working.push_back(intact.layout.thrusters[i].name);
+      if (a == 1) working.push_back(intact_layout.thrusters[i].name);
     }
     if (k == 0 && !c.failed.empty()) r.Fail("/configurations/active", "configuration 0 (intact) must have every thruster");
     if (k > 0 && c.failed.empty()) r.Fail("/configurations/active", "configuration " + std::to_string(k) + " fails no thruster");
     const std::string group = "/tables/" + std::to_string(k);
-    if (c.authority) {
+    if (c.authority && pieced) {
+      if (k == 0) {
+        c.set = intact_set;
+        c.utilisation = intact_u;
+      } else {
+        c.set = LoadTableSetFrom(path, options, image, group, &c.utilisation);
+      }
+      std::vector<std::string> got;
+      for (const Thruster& t : c.set.layout.thrusters) got.push_back(t.name);
+      if (got != working) r.Fail(group, "its thrusters are not configuration " + std::to_string(k) + "'s working ones");
+      bool box = false;
+      for (const Table& t : c.set.tables) box = box || !t.is_shells();
+      box_u = box_u || (box && !c.utilisation.empty());
+      box_without_u = box_without_u || (box && c.utilisation.empty());
+      if (box_u && box_without_u) r.Fail(group, "every box table of the set has a utilisation, or none does");
+    } else if (c.authority) {
       c.table = k == 0 ? intact : LoadTableFrom(path, options, image, group);
       std::vector<std::string> got;
       for (const Thruster& t : c.table.layout.thrusters) got.push_back(t.name);

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "file_reader.hpp"
 #include "thrustlut/table.hpp"
@@ -16,8 +17,11 @@ namespace thrustlut::table_io_internal {
 // `prefix` (a group such as "/tables/2") reads a combination set's table; "" the file's root.
 Table LoadTableFrom(const std::string& path, const LoadOptions& options, const std::string* image,
                     const std::string& prefix = "");
-// A combination-set file (table_loader.cpp).
-TableSet LoadTableSetFrom(const std::string& path, const LoadOptions& options, const std::string* image);
+// A combination-set file (table_loader.cpp), or (prefix a group such as "/tables/1") a combination
+// set stored in a failure set of format 5; `utilisation` (if not null) receives its box tables'
+// stored node utilisation, table after table (empty when none is stored).
+TableSet LoadTableSetFrom(const std::string& path, const LoadOptions& options, const std::string* image,
+                          const std::string& prefix = "", std::vector<double>* utilisation = nullptr);
 
 // A failure-set file (table_loader.cpp).
 FailureSet LoadFailureSetFrom(const std::string& path, const LoadOptions& options, const std::string* image);

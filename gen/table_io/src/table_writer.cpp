@@ -74,6 +74,14 @@ class Writer {
     prefix_ = prefix;
     if (!prefix.empty()) Group("");
   }
+  // Enters `group` below the present prefix (creating it) and returns the prefix to go back to.
+  std::string Enter(const std::string& group) {
+    std::string outer = prefix_;
+    SetPrefix(outer + group);
+    return outer;
+  }
+  // Back to a prefix Enter returned (its group exists).
+  void Leave(const std::string& outer) { prefix_ = outer; }
   std::string Path(const std::string& name) const { return prefix_ + name; }
   // The object a table's root attributes go on: the prefix group, or the file.
   Handle Root() const {
@@ -428,7 +436,7 @@ namespace {
 
 // One table's whole content below `group` (a combination set's or a failure set's /tables/<k>).
 void WriteTableGroup(Writer& w, const std::string& group, const Table& t) {
-  w.SetPrefix(group);
+  const std::string outer = w.Enter(group);
   NodeDatasets nodes(&w);
   WriteHeader(t, w, &nodes);
   TableSlice slice;
@@ -437,18 +445,16 @@ void WriteTableGroup(Writer& w, const std::string& group, const Table& t) {
     nodes.WriteSlice(s, slice);
   }
   nodes.Close();
-  w.SetPrefix("");
+  w.Leave(outer);
 }
 
-}  // namespace
-
-void WriteTableSet(const TableSet& set, const std::string& path) {
+// A combination set's whole content at the writer's prefix (the file's root, or a failure set's
+// /tables/<k>); `utilisation` (may be empty): every box table's node utilisation, table after table.
+void WriteSetGroup(Writer& w, const TableSet& set, const std::vector<double>& utilisation, const std::string& path) {
   const hsize_t n = static_cast<hsize_t>(set.thrusters());
   const hsize_t count = static_cast<hsize_t>(set.tables.size());
   if (count == 0 || set.combinations.size() != count) throw std::runtime_error(path + ": a combination set needs its tables");
-  AtomicOutput out(path);
   {
-    Writer w(out.temp_path(), path);
     {
       const Handle root = w.Root();
       w.StringAttribute(root.get(), "format", kTableFormatName);
@@ -498,7 +504,28 @@ void WriteTableSet(const TableSet& set, const std::string& path) {
       w.Doubles("/set/zone_to", {z}, zone_to.data(), "rad");
     }
     w.Group("/tables");
-    for (size_t k = 0; k < set.tables.size(); ++k) WriteTableGroup(w, "/tables/" + std::to_string(k), set.tables[k]);
+    size_t at = 0;
+    for (size_t k = 0; k < set.tables.size(); ++k) {
+      const std::string group = "/tables/" + std::to_string(k);
+      WriteTableGroup(w, group, set.tables[k]);
+      if (utilisation.empty() || set.tables[k].is_shells()) continue;
+      const size_t nodes = static_cast<size_t>(set.tables[k].nodes());
+      if (at + nodes > utilisation.size()) throw std::runtime_error(path + ": utilisation shorter than the box tables' nodes");
+      w.Dataset((group + "/utilisation").c_str(), H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {static_cast<hsize_t>(nodes)},
+                utilisation.data() + at, nullptr);
+      at += nodes;
+    }
+    if (at != utilisation.size()) throw std::runtime_error(path + ": utilisation longer than the box tables' nodes");
+  }
+}
+
+}  // namespace
+
+void WriteTableSet(const TableSet& set, const std::string& path) {
+  AtomicOutput out(path);
+  {
+    Writer w(out.temp_path(), path);
+    WriteSetGroup(w, set, {}, path);
     w.Close();
   }
   out.Commit();
@@ -516,7 +543,7 @@ void WriteFailureSet(const FailureSet& set, const std::string& path) {
     {
       const Handle root = w.Root();
       w.StringAttribute(root.get(), "format", kTableFormatName);
-      w.IntAttribute(root.get(), "format_version", kFailureSetFormatVersion);
+      w.IntAttribute(root.get(), "format_version", set.format_version());
       w.StringAttribute(root.get(), "kind", "failure-set");
       w.IntAttribute(root.get(), "configurations", static_cast<int>(count));
       w.StringAttribute(root.get(), "layout_name", set.layout.name);
@@ -544,6 +571,13 @@ void WriteFailureSet(const FailureSet& set, const std::string& path) {
     for (size_t k = 0; k < set.configurations.size(); ++k) {
       const FailureConfiguration& c = set.configurations[k];
       if (!c.authority) continue;
+      if (set.pieced()) {
+        // Format 5: the configuration's combination set, as a format-3 file's root holds it.
+        const std::string outer = w.Enter("/tables/" + std::to_string(k));
+        WriteSetGroup(w, c.set, c.utilisation, path);
+        w.Leave(outer);
+        continue;
+      }
       WriteTableGroup(w, "/tables/" + std::to_string(k), c.table);
       if (!c.utilisation.empty()) {
         const std::string name = "/tables/" + std::to_string(k) + "/utilisation";

@@ -92,6 +92,103 @@ struct Consequence {
   double worst_margin = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// Pieces shared by the failure-set allocators (ConfigurationAllocator here, and
+/// CombinationConfigurationAllocator in combination_configuration_allocator.hpp).
+namespace failure_detail {
+
+/// The checks both kinds of failure-set data share: counts, null arrays, lengths and an intact
+/// configuration 0 (every thruster working, with authority). `tables_null`, `tables_length`: the
+/// per-configuration tables' (or sets') array.
+inline ConfigurationError CheckShape(int count, bool tables_null, std::size_t tables_length, int thrusters,
+                                     const std::int8_t* active, std::size_t active_length,
+                                     const std::int8_t* authority, std::size_t authority_length) noexcept {
+  if (count < 1 || count > kMaxConfigurations || thrusters < 2 || thrusters > kMaxThrusters || tables_null ||
+      active == nullptr || authority == nullptr) {
+    return ConfigurationError::kCount;
+  }
+  const std::size_t c = static_cast<std::size_t>(count), n = static_cast<std::size_t>(thrusters);
+  if (tables_length != c || active_length != c * n || authority_length != c) return ConfigurationError::kBufferSize;
+  bool intact = authority[0] == 1;
+  for (std::size_t i = 0; i < n; ++i) intact = intact && active[i] == 1;
+  return intact ? ConfigurationError::kNone : ConfigurationError::kIntact;
+}
+
+/// map[i]: thruster i's index among the working ones of an active row (1: works), -1 when failed.
+/// Returns how many work.
+inline int MapWorking(const std::int8_t* active_row, int n, int* map) noexcept {
+  int working = 0;
+  for (int i = 0; i < n; ++i) map[i] = active_row[i] == 1 ? working++ : -1;
+  return working;
+}
+
+/// The angle a in (-pi, pi].
+inline double WrapPi(double a) noexcept {
+  const double two_pi = 6.283185307179586;
+  a = std::fmod(a, two_pi);
+  if (a > 3.141592653589793) a -= two_pi;
+  if (a <= -3.141592653589793) a += two_pi;
+  return a;
+}
+
+/// The intact layout's commands from a configuration's: thruster i takes sub[map[i]] (and holds
+/// its angle), a failed one (map[i] < 0, or map null: no authority) zero thrust at its held angle.
+inline void MergeCommands(const ThrusterCommand* sub, const int* map, int n, const double* mount, double* held,
+                          ThrusterCommand* commands) noexcept {
+  for (int i = 0; i < n; ++i) {
+    const int j = map != nullptr ? map[i] : -1;
+    if (j >= 0) {
+      commands[i] = sub[j];
+      held[i] = sub[j].theta;
+    } else {
+      commands[i] = ThrusterCommand{};
+      commands[i].theta = held[i];
+      commands[i].azimuth = WrapPi(mount[i] + held[i]);
+      commands[i].held = true;
+    }
+  }
+}
+
+/// The angles table allocators take on a switch: the working thrusters' held ones, in order.
+inline void WorkingAngles(const int* map, int n, const double* held, double* angles) noexcept {
+  for (int i = 0; i < n; ++i) {
+    if (map[i] >= 0) angles[map[i]] = held[i];
+  }
+}
+
+/// Upper bound of u(tau) from a box table's node utilisations u: tau brought into the box by the
+/// largest alpha in (0, 1] (the box holds 0), the trilinear blend of the cell's u there, divided
+/// by alpha. u is a gauge of the (convex) attainable set: convex and homogeneous, so by Jensen the
+/// result bounds u(tau) from above, and 1 or less proves tau attainable. A used corner with
+/// u = infinity gives infinity.
+inline double UtilisationBound(const TableView& v, const double* u, const double tau[3]) noexcept {
+  const double alpha = v.BoxFactor(tau);
+  // A box face at exactly 0 with tau beyond it: the table says nothing that way.
+  if (!(alpha > 0.0)) return std::numeric_limits<double>::infinity();
+  int cell[3];
+  double f[3];
+  for (int a = 0; a < 3; ++a) v.Locate(a, alpha * tau[a], &cell[a], &f[a]);
+  double sum = 0.0;
+  for (int k = 0; k < 8; ++k) {
+    const int bx = (k >> 2) & 1, by = (k >> 1) & 1, bn = k & 1;
+    const double w = (bx ? f[0] : 1.0 - f[0]) * (by ? f[1] : 1.0 - f[1]) * (bn ? f[2] : 1.0 - f[2]);
+    if (w == 0.0) continue;
+    const double uk = u[v.NodeIndex(cell[0] + bx, cell[1] + by, cell[2] + bn)];
+    if (!(uk <= std::numeric_limits<double>::max())) return std::numeric_limits<double>::infinity();
+    sum += w * uk;
+  }
+  return sum / alpha;
+}
+
+/// Whether a utilisation array holds only values >= 0 or +infinity (refuses NaN).
+inline bool UtilisationValues(const double* u, std::size_t length) noexcept {
+  for (std::size_t j = 0; j < length; ++j) {
+    if (!(u[j] >= 0.0)) return false;
+  }
+  return true;
+}
+
+}  // namespace failure_detail
+
 class ConfigurationAllocator {
  public:
   /// An allocator with no set; ready() is false and Allocate() returns kInvalid.
@@ -126,9 +223,7 @@ class ConfigurationAllocator {
     active_ = k;
     if (authority_[k]) {
       double angles[kMaxThrusters];
-      for (int i = 0; i < n_; ++i) {
-        if (map_[k][i] >= 0) angles[map_[k][i]] = held_[i];
-      }
+      failure_detail::WorkingAngles(map_[k], n_, held_, angles);
       alloc_[k].SetAngles(angles);
     }
     return true;
@@ -165,10 +260,8 @@ class ConfigurationAllocator {
       if (finite && authority_[k]) {
         const TableView& v = alloc_[k].view();
         if (utilisation_[k] != nullptr) {
-          // u is a gauge of the (convex) attainable set: convex and homogeneous, so the blend of
-          // the nodes' u at alpha tau, divided by alpha, bounds u(tau) from above (Jensen):
-          // 1 or less proves tau attainable.
-          const double u = UtilisationBound(v, utilisation_[k], tau);
+          // 1 or less proves tau attainable (failure_detail::UtilisationBound).
+          const double u = failure_detail::UtilisationBound(v, utilisation_[k], tau);
           lost = !(u <= 1.0);
           if (k > 0) {
             const double m = 1.0 - u;
@@ -212,51 +305,19 @@ class ConfigurationAllocator {
     } else if (produced != nullptr) {
       produced[0] = produced[1] = produced[2] = 0.0;
     }
-    for (int i = 0; i < n_; ++i) {
-      const int j = authority_[k] ? map_[k][i] : -1;
-      if (j >= 0) {
-        commands[i] = sub[j];
-        held_[i] = sub[j].theta;
-      } else {
-        commands[i] = ThrusterCommand{};
-        commands[i].theta = held_[i];
-        commands[i].azimuth = WrapPi(mount_[i] + held_[i]);
-        commands[i].held = true;
-      }
-    }
+    failure_detail::MergeCommands(sub, authority_[k] ? map_[k] : nullptr, n_, mount_, held_, commands);
     return status;
   }
 
-  static double WrapPi(double a) noexcept {
-    const double two_pi = 6.283185307179586;
-    a = std::fmod(a, two_pi);
-    if (a > 3.141592653589793) a -= two_pi;
-    if (a <= -3.141592653589793) a += two_pi;
-    return a;
-  }
-
   void Validate(const ConfigurationData& d, const AllocatorOptions& options, ConfigurationCheck* c) noexcept {
-    if (d.count < 1 || d.count > kMaxConfigurations || d.thrusters < 2 || d.thrusters > kMaxThrusters ||
-        d.tables == nullptr || d.active == nullptr || d.authority == nullptr) {
-      c->error = ConfigurationError::kCount;
-      return;
-    }
-    const std::size_t count = static_cast<std::size_t>(d.count), n = static_cast<std::size_t>(d.thrusters);
-    if (d.tables_length != count || d.active_length != count * n || d.authority_length != count) {
-      c->error = ConfigurationError::kBufferSize;
-      return;
-    }
-    bool intact = d.authority[0] == 1;
-    for (std::size_t i = 0; i < n; ++i) intact = intact && d.active[i] == 1;
-    if (!intact) {
-      c->error = ConfigurationError::kIntact;
-      return;
-    }
+    c->error = failure_detail::CheckShape(d.count, d.tables == nullptr, d.tables_length, d.thrusters, d.active,
+                                          d.active_length, d.authority, d.authority_length);
+    if (!c->ok()) return;
+    const std::size_t n = static_cast<std::size_t>(d.thrusters);
     count_ = d.count;
     n_ = d.thrusters;
     for (int k = 0; k < count_; ++k) {
-      int working = 0;
-      for (int i = 0; i < n_; ++i) map_[k][i] = d.active[static_cast<std::size_t>(k) * n + static_cast<std::size_t>(i)] == 1 ? working++ : -1;
+      const int working = failure_detail::MapWorking(d.active + static_cast<std::size_t>(k) * n, n_, map_[k]);
       authority_[k] = d.authority[k] == 1;
       if (!authority_[k]) continue;
       const TableView view = TableView::Create(d.tables[k], &c->table_check);
@@ -288,10 +349,7 @@ class ConfigurationAllocator {
       if (alloc_[k].view().shells()) return false;
       total += static_cast<std::size_t>(alloc_[k].view().nodes());
     }
-    if (total != d.utilisation_length) return false;
-    for (std::size_t j = 0; j < total; ++j) {
-      if (!(d.utilisation[j] >= 0.0)) return false;  // (refuses NaN)
-    }
+    if (total != d.utilisation_length || !failure_detail::UtilisationValues(d.utilisation, total)) return false;
     std::size_t at = 0;
     for (int k = 0; k < count_; ++k) {
       if (!authority_[k]) continue;
@@ -299,28 +357,6 @@ class ConfigurationAllocator {
       at += static_cast<std::size_t>(alloc_[k].view().nodes());
     }
     return true;
-  }
-
-  // Upper bound of u(tau) from a box table's node utilisations u: tau brought into the box by the
-  // largest alpha in (0, 1] (the box holds 0), the trilinear blend of the cell's u there, divided
-  // by alpha. A used corner with u = infinity gives infinity.
-  static double UtilisationBound(const TableView& v, const double* u, const double tau[3]) noexcept {
-    const double alpha = v.BoxFactor(tau);
-    // A box face at exactly 0 with tau beyond it: the table says nothing that way.
-    if (!(alpha > 0.0)) return std::numeric_limits<double>::infinity();
-    int cell[3];
-    double f[3];
-    for (int a = 0; a < 3; ++a) v.Locate(a, alpha * tau[a], &cell[a], &f[a]);
-    double sum = 0.0;
-    for (int k = 0; k < 8; ++k) {
-      const int bx = (k >> 2) & 1, by = (k >> 1) & 1, bn = k & 1;
-      const double w = (bx ? f[0] : 1.0 - f[0]) * (by ? f[1] : 1.0 - f[1]) * (bn ? f[2] : 1.0 - f[2]);
-      if (w == 0.0) continue;
-      const double uk = u[v.NodeIndex(cell[0] + bx, cell[1] + by, cell[2] + bn)];
-      if (!(uk <= std::numeric_limits<double>::max())) return std::numeric_limits<double>::infinity();
-      sum += w * uk;
-    }
-    return sum / alpha;
   }
 
   Allocator alloc_[kMaxConfigurations];

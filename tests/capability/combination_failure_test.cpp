@@ -1,0 +1,362 @@
+// Failure tables of a layout with forbidden zones (issue 22 on issue 20's layouts;
+// docs/capability.md#failure-tables): the refit MSS OSV (360-deg stern azimuths with zones facing
+// each other, two bow tunnels) gives a failure set of combination sets (format 5). Each
+// configuration is a certified combination set; the failed thrusters get exactly zero, the working
+// ones never thrust into a zone; switching is heap-free; the consequence analysis never calls an
+// unattainable tau attainable (against the exact attainability LP over the combinations), in kN
+// and with the layout scaled by 1e-3 and 1e5.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "test_util.hpp"
+#include "thrustlut/attainability.hpp"
+#include "thrustlut/combination_configuration_allocator.hpp"
+#include "thrustlut/failure_set_builder.hpp"
+#include "thrustlut/pieces.hpp"
+#include "thrustlut/set_check.hpp"
+#include "thrustlut/table_io.hpp"
+
+namespace thrustlut {
+namespace {
+
+using test::TempDir;
+
+static_assert(noexcept(std::declval<CombinationConfigurationAllocator&>().SetConfiguration(0)));
+static_assert(noexcept(std::declval<CombinationConfigurationAllocator&>().Allocate(nullptr, nullptr, nullptr)));
+static_assert(noexcept(std::declval<const CombinationConfigurationAllocator&>().Analyse(nullptr)));
+static_assert(noexcept(CombinationConfigurationAllocator(std::declval<const CombinationConfigurationData&>())));
+
+const std::string kSource = THRUSTLUT_SOURCE_DIR;
+constexpr std::uint64_t kSeed = 20261224;
+/// Directions may leave the allowed arcs by round-off only.
+constexpr double kAngleTolerance = 1e-9;
+/// Force exact where ok: per axis, relative to the configuration's grid scale.
+constexpr double kForceTolerance = 1e-11;
+/// Thrust limits hold to round-off, relative to the unit's limit.
+constexpr double kLimitTolerance = 1e-12;
+/// The LP's own tolerance on utilisation (relative).
+constexpr double kUtilisationTolerance = 1e-7;
+
+BuildOptions Quiet() {
+  BuildOptions o;
+  o.jobs = 2;
+  return o;
+}
+
+// The refit OSV in units scaled by s (forces and moments x s, positions unchanged); `box`: an 11^3
+// box grid instead of the default capacity shells (its tables then store node utilisation).
+Layout Refit(double s, bool box) {
+  Layout l = LoadLayout(kSource + "/tables/layouts/mss-osv-refit.yaml");
+  for (Thruster& t : l.thrusters) {
+    t.max_thrust *= s;
+    if (t.tunnel()) t.max_reverse_thrust *= s;
+    t.thrust_coefficient *= s;
+  }
+  if (box) {
+    std::string text = test::ReadFile(kSource + "/tables/layouts/mss-osv-refit.yaml");
+    l.grid = ParseLayout(text + "grid:\n  X: {points: 11}\n  Y: {points: 11}\n  N: {points: 11}\n", "refit.yaml").grid;
+  }
+  return l;
+}
+
+const FailureSet& RefitSet(double s, bool box) {
+  static std::vector<std::pair<std::pair<double, bool>, std::unique_ptr<FailureSet>>> built;
+  for (const auto& b : built) {
+    if (b.first.first == s && b.first.second == box) return *b.second;
+  }
+  built.emplace_back(std::make_pair(s, box), std::make_unique<FailureSet>(BuildFailureSet(Refit(s, box), Quiet(), nullptr)));
+  return *built.back().second;
+}
+
+bool Failed(const FailureConfiguration& c, int i) { return std::find(c.failed.begin(), c.failed.end(), i) != c.failed.end(); }
+
+TEST(CombinationFailures, EveryConfigurationIsACertifiedCombinationSet) {
+  for (bool box : {false, true}) {
+    const FailureSet& set = RefitSet(1.0, box);
+    ASSERT_TRUE(set.pieced());
+    EXPECT_EQ(set.format_version(), kCombinationFailureSetFormatVersion);
+    // intact and one per thruster (the refit names no redundancy groups)
+    ASSERT_EQ(set.configurations.size(), 5u);
+    for (size_t k = 0; k < set.configurations.size(); ++k) {
+      const FailureConfiguration& c = set.configurations[k];
+      ASSERT_TRUE(c.authority) << c.name;
+      ASSERT_EQ(set.working(k), set.thrusters() - static_cast<int>(c.failed.size())) << c.name;
+      // A failed stern unit leaves the other's two pieces: 2 combinations; else 2 x 2.
+      const bool stern = c.name == "stern-stbd" || c.name == "stern-port";
+      EXPECT_EQ(c.set.enumerated, stern ? 2 : 4) << c.name;
+      SetCheckOptions o;
+      o.samples = 2000;
+      o.table_samples = 20;
+      o.seed = kSeed + k;
+      const SetCheckReport r = CheckTableSet(c.set, o);
+      EXPECT_TRUE(r.pass()) << c.name << (box ? " (box)" : " (shells)") << "\n" << r.ToText();
+      // Box tables of a limited layout store each node's utilisation, of its own combination.
+      size_t nodes = 0;
+      for (const Table& t : c.set.tables) nodes += t.is_shells() ? 0 : static_cast<size_t>(t.nodes());
+      EXPECT_EQ(c.utilisation.size(), nodes) << c.name;
+      EXPECT_EQ(box, nodes > 0) << c.name;
+    }
+  }
+}
+
+TEST(CombinationFailures, FileRoundTripIsReproducibleAndOtherLoadersRefuseIt) {
+  const FailureSet& set = RefitSet(1.0, true);
+  TempDir dir;
+  const std::string a = dir.path() + "/a.h5", b = dir.path() + "/b.h5";
+  WriteFailureSet(set, a);
+  EXPECT_EQ(TableFileVersion(a), kCombinationFailureSetFormatVersion);
+  const FailureSet loaded = LoadFailureSet(a);
+  ASSERT_EQ(loaded.configurations.size(), set.configurations.size());
+  EXPECT_EQ(loaded.layout_sha256, set.layout_sha256);
+  for (size_t k = 0; k < set.configurations.size(); ++k) {
+    const FailureConfiguration &x = set.configurations[k], &y = loaded.configurations[k];
+    EXPECT_EQ(x.name, y.name);
+    EXPECT_EQ(x.failed, y.failed);
+    EXPECT_EQ(x.utilisation, y.utilisation) << x.name;
+    ASSERT_EQ(x.set.tables.size(), y.set.tables.size()) << x.name;
+    EXPECT_EQ(x.set.combinations, y.set.combinations) << x.name;
+    for (size_t j = 0; j < x.set.tables.size(); ++j) EXPECT_EQ(x.set.tables[j].T, y.set.tables[j].T) << x.name << " " << j;
+  }
+  WriteFailureSet(loaded, b);
+  EXPECT_EQ(test::ReadFile(a), test::ReadFile(b)) << "the same set must give the same bytes";
+  // The table and set loaders say what the file is.
+  try {
+    LoadTable(a);
+    ADD_FAILURE() << "LoadTable read a failure set";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("is 5: the file is a failure set of combination sets"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(LoadTableSet(a), InputError);
+}
+
+// 10,000 seeded tau per configuration inside and beyond capacity, in kN and scaled by 1e-3 and
+// 1e5: failed thrusters exactly zero and held; working ones never in a zone, tunnels' T~y exactly
+// 0, limits held; the force exact where the status is ok; no heap in switching, allocating or
+// analysing.
+TEST(CombinationFailures, FailedThrustersGetZeroNoUnitEntersAZoneAndSwitchingIsHeapFree) {
+  for (double s : {1.0, 1e-3, 1e5}) {
+    const FailureSet& set = RefitSet(s, false);
+    const auto rt = set.Runtime();
+    CombinationConfigurationCheck check;
+    auto a = std::make_unique<CombinationConfigurationAllocator>(rt->set_data, CombinationOptions{}, &check);
+    ASSERT_TRUE(check.ok()) << ToString(check.error);
+    ASSERT_EQ(a->configurations(), 5);
+    std::mt19937_64 rng(kSeed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    ThrusterCommand cmd[kMaxThrusters];
+    long allocations = 0, ok = 0, beyond = 0;
+    const int samples = s == 1.0 ? 10000 : 2000;
+    for (int k = 0; k < a->configurations(); ++k) {
+      const FailureConfiguration& c = set.configurations[static_cast<size_t>(k)];
+      const TableView& v = a->set_allocator(k).table_allocator(0).view();
+      for (int q = 0; q < samples; ++q) {
+        // Up to 1.5 times the grid's scale on each axis: inside and beyond capacity.
+        const double tau[3] = {1.5 * (1.0 / v.inv_scale(0)) * u(rng), 1.5 * (1.0 / v.inv_scale(1)) * u(rng), 1.5 * (1.0 / v.inv_scale(2)) * u(rng)};
+        test::AllocationCounter::Begin();
+        if (q % 50 == 0) a->SetConfiguration(k);
+        double produced[3];
+        const AllocStatus st = a->Allocate(tau, cmd, produced);
+        const Consequence cq = a->Analyse(tau);
+        allocations += test::AllocationCounter::End();
+        ASSERT_NE(st, AllocStatus::kInvalid);
+        EXPECT_EQ(a->configuration(), k);
+        EXPECT_GE(a->combination(), 0);
+        (void)cq;
+        for (int i = 0; i < set.thrusters(); ++i) {
+          const Thruster& t = set.layout.thrusters[static_cast<size_t>(i)];
+          if (Failed(c, i)) {
+            ASSERT_EQ(cmd[i].tx, 0.0);
+            ASSERT_EQ(cmd[i].ty, 0.0);
+            ASSERT_EQ(cmd[i].thrust, 0.0);
+            ASSERT_EQ(cmd[i].speed, 0.0);
+            ASSERT_TRUE(cmd[i].held);
+            continue;
+          }
+          if (t.tunnel()) {
+            ASSERT_EQ(cmd[i].ty, 0.0) << t.name;
+          }
+          const double thrust = std::hypot(cmd[i].tx, cmd[i].ty);
+          ASSERT_LE(thrust, t.max_thrust * (1.0 + kLimitTolerance)) << c.name << " " << t.name;
+          if (thrust > 1e-9 * t.max_thrust && !t.tunnel()) {
+            const double direction = t.mount_angle + std::atan2(cmd[i].ty, cmd[i].tx);
+            ASSERT_TRUE(DirectionAllowed(t, direction, kAngleTolerance))
+                << c.name << ": " << t.name << " thrusts along " << RadToDeg(direction) << " deg, inside its zone";
+          }
+        }
+        if (st == AllocStatus::kOk) {
+          ++ok;
+          for (int ax = 0; ax < 3; ++ax) ASSERT_NEAR(produced[ax], tau[ax], kForceTolerance * (1.0 / v.inv_scale(ax))) << c.name;
+        } else {
+          ++beyond;
+        }
+      }
+    }
+    EXPECT_EQ(allocations, 0) << s;
+    // Both sides of capacity exercised (of 5 x samples).
+    EXPECT_GT(ok, samples / 4) << s;
+    EXPECT_GT(beyond, samples / 4) << s;
+    EXPECT_FALSE(a->SetConfiguration(5));
+    EXPECT_FALSE(a->SetConfiguration(-1));
+  }
+}
+
+// The consequence analysis against the exact attainability LP (the union over combinations): on
+// 10,000 seeded tau per configuration, a configuration not flagged can give tau (never a false
+// "attainable"), and the margin never overstates: worst_margin <= min over failures of 1 - u(tau).
+// Box tables (with stored utilisation) and capacity shells; the disagreements (flagged though
+// attainable) are counted and printed.
+TEST(CombinationFailures, ConsequenceNeverCallsAnUnattainableDemandAttainable) {
+  for (bool box : {false, true}) {
+    for (double s : {1.0, 1e-3, 1e5}) {
+      if (box && s != 1.0) continue;  // the box variant once, in kN
+      const FailureSet& set = RefitSet(s, box);
+      const auto rt = set.Runtime();
+      auto a = std::make_unique<CombinationConfigurationAllocator>(rt->set_data);
+      ASSERT_TRUE(a->ready());
+      std::vector<std::unique_ptr<AttainabilityLp>> lps;
+      for (const FailureConfiguration& c : set.configurations) lps.push_back(std::make_unique<AttainabilityLp>(set.layout, c.failed));
+      const TableView& v = a->set_allocator(0).table_allocator(0).view();
+      std::mt19937_64 rng(kSeed + 7);
+      std::uniform_real_distribution<double> u(-1.0, 1.0);
+      const int samples = s == 1.0 ? 10000 : 2000;
+      std::vector<int> attainable(set.configurations.size()), disagree(set.configurations.size());
+      for (int q = 0; q < samples; ++q) {
+        const double tau[3] = {(1.0 / v.inv_scale(0)) * u(rng), (1.0 / v.inv_scale(1)) * u(rng), (1.0 / v.inv_scale(2)) * u(rng)};
+        const Consequence cq = a->Analyse(tau);
+        ASSERT_FALSE(std::isnan(cq.worst_margin)) << "every failure table gives a margin (shells or utilisation)";
+        double exact_margin = std::numeric_limits<double>::infinity();
+        for (size_t k = 1; k < set.configurations.size(); ++k) {
+          const double uk = lps[k]->Utilisation(Eigen::Vector3d(tau[0], tau[1], tau[2]));
+          exact_margin = std::min(exact_margin, 1.0 - uk);
+          const bool exact = uk <= 1.0 + kUtilisationTolerance;
+          const bool flagged = (cq.lost >> k) & 1U;
+          attainable[k] += exact ? 1 : 0;
+          if (!flagged) {
+            ASSERT_TRUE(exact) << set.configurations[k].name << (box ? " box" : " shells") << " x" << s
+                               << ": shown attainable but the LP's u = " << uk << " at (" << tau[0] << ", " << tau[1]
+                               << ", " << tau[2] << ")";
+          } else if (exact) {
+            ++disagree[k];
+          }
+        }
+        ASSERT_LE(cq.worst_margin, exact_margin + kUtilisationTolerance)
+            << (box ? "box" : "shells") << " x" << s << ": the margin overstates the exact one";
+      }
+      for (size_t k = 1; k < set.configurations.size(); ++k) {
+        std::printf("%s x%g, %s: %d of %d attainable, %d flagged lost though attainable\n", box ? "box" : "shells", s,
+                    set.configurations[k].name.c_str(), attainable[k], samples, disagree[k]);
+        EXPECT_GT(attainable[k], samples / 50) << set.configurations[k].name;
+        EXPECT_LT(attainable[k], samples - samples / 20) << set.configurations[k].name;
+        // Most attainable demands are shown attainable (the interpolated boundary is close).
+        EXPECT_LT(disagree[k], attainable[k] / 2) << set.configurations[k].name;
+      }
+    }
+  }
+}
+
+// Bad descriptions: each refused with its reason, nothing bound.
+TEST(CombinationFailures, RuntimeRefusesBadData) {
+  const FailureSet& set = RefitSet(1.0, true);
+  const auto rt = set.Runtime();
+  CombinationConfigurationCheck check;
+  auto a = std::make_unique<CombinationConfigurationAllocator>(rt->set_data, CombinationOptions{}, &check);
+  ASSERT_TRUE(check.ok()) << ToString(check.error);
+  auto refused = [&](CombinationConfigurationData d) {
+    CombinationConfigurationCheck c;
+    auto b = std::make_unique<CombinationConfigurationAllocator>(d, CombinationOptions{}, &c);
+    EXPECT_FALSE(b->ready());
+    ThrusterCommand cmd[kMaxThrusters];
+    const double tau[3] = {1.0, 0.0, 0.0};
+    EXPECT_EQ(b->Allocate(tau, cmd), AllocStatus::kInvalid);
+    return c;
+  };
+  CombinationConfigurationData d = rt->set_data;
+  d.sets = nullptr;
+  EXPECT_EQ(refused(d).error, ConfigurationError::kCount);
+  d = rt->set_data;
+  d.utilisation_length -= 1;
+  EXPECT_EQ(refused(d).error, ConfigurationError::kUtilisation);
+  d = rt->set_data;
+  std::vector<double> nan_u(rt->set_data.utilisation, rt->set_data.utilisation + rt->set_data.utilisation_length);
+  nan_u[3] = std::nan("");
+  d.utilisation = nan_u.data();
+  EXPECT_EQ(refused(d).error, ConfigurationError::kUtilisation);
+  d = rt->set_data;
+  std::vector<std::int8_t> active(rt->set_data.active, rt->set_data.active + rt->set_data.active_length);
+  active[static_cast<size_t>(set.thrusters()) + 3] = 0;  // configuration 1 loses one more unit than its set has
+  d.active = active.data();
+  const CombinationConfigurationCheck m = refused(d);
+  EXPECT_EQ(m.error, ConfigurationError::kMismatch);
+  EXPECT_EQ(m.configuration, 1);
+  d = rt->set_data;
+  std::vector<TableSetData> sets(rt->sets);
+  sets[2].count = 0;
+  d.sets = sets.data();
+  const CombinationConfigurationCheck t = refused(d);
+  EXPECT_EQ(t.error, ConfigurationError::kTable);
+  EXPECT_EQ(t.configuration, 2);
+  EXPECT_EQ(t.set_check.error, SetError::kCount);
+}
+
+// The command line: generate --failure-tables writes format 5 (headers refused, nothing written);
+// check passes it; allocate --configuration --consequence gives the combination and lost_ columns,
+// the failed units' columns zero.
+TEST(CombinationFailures, CommandLineGeneratesChecksAndAllocates) {
+  TempDir dir;
+  const std::string exe = test::Q(test::Exe());
+  const std::string layout = test::Q(kSource + "/tables/layouts/mss-osv-refit.yaml");
+  const std::string out = dir / "refit.h5";
+  const test::CommandResult refused = test::Run(exe + " generate " + layout + " --failure-tables -o " + test::Q(out) +
+                                                " --cpp " + test::Q(dir / "r.hpp") + " --quiet");
+  EXPECT_EQ(refused.exit_code, 2) << refused.err;
+  EXPECT_NE(refused.err.find("--cpp: mss-osv-refit.yaml has forbidden zones"), std::string::npos) << refused.err;
+  EXPECT_FALSE(std::ifstream(out).good());
+  EXPECT_FALSE(std::ifstream(dir / "r.hpp").good());
+  const test::CommandResult gen = test::Run(exe + " generate " + layout + " --failure-tables -o " + test::Q(out));
+  ASSERT_EQ(gen.exit_code, 0) << gen.err;
+  EXPECT_NE(gen.out.find("stern-port        3 thrusters, 2 of 2 combinations retained"), std::string::npos) << gen.out;
+  EXPECT_NE(gen.out.find("(failure set, format 5)"), std::string::npos) << gen.out;
+  const test::CommandResult chk = test::Run(exe + " check " + test::Q(out));
+  EXPECT_EQ(chk.exit_code, 0) << chk.out;
+  EXPECT_NE(chk.out.find("PASS  stern-stbd (3 thrusters), 2 of 2 combinations"), std::string::npos) << chk.out;
+  const test::CommandResult r = test::Run(exe + " allocate " + test::Q(out) + " --configuration stern-port --consequence",
+                                          "X,Y,N\n100,50,1000\n800,0,0\n0,0,0\n");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(r.out);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::istringstream cs(line);
+    std::string cell;
+    while (std::getline(cs, cell, ',')) cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  ASSERT_EQ(rows.size(), 4u) << r.out;
+  EXPECT_NE(r.out.find(",N_out,combination,lost_bow-tunnel-1,lost_bow-tunnel-2,lost_stern-stbd,lost_stern-port,margin\n"),
+            std::string::npos) << r.out;
+  EXPECT_EQ(rows[1][3], "ok");
+  // stern-port (thruster 4) failed: T4x, T4y, thrust4, speed4 zero.
+  for (size_t col : {19u, 20u, 21u, 23u}) EXPECT_EQ(std::stod(rows[1][col]), 0.0) << rows[0][col];
+  // 800 kN ahead is beyond either stern unit alone: lost after either stern failure.
+  EXPECT_EQ(rows[2][3], "saturated");
+  EXPECT_EQ(rows[2][rows[2].size() - 3], "1");
+  EXPECT_EQ(rows[2][rows[2].size() - 2], "1");
+  EXPECT_EQ(rows[3][rows[3].size() - 1], "1");  // tau = 0: the full margin
+}
+
+}  // namespace
+}  // namespace thrustlut
