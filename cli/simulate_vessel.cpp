@@ -90,11 +90,33 @@ void RunVesselSimulation(const VesselRunOptions& o) {
   std::unique_ptr<FailureSetRuntime> failure_runtime;
   sim::DpPlant plant;
   std::unique_ptr<sim::DpAllocator> allocator;
+  const int table_version = o.table.empty() ? 0 : TableFileVersion(o.table, TableLoadOptions(o.load));
   if (vessel.layout.pieced()) {
     if (o.allocator != "lut") {
       throw InputError("--allocator " + o.allocator + ": layout '" + vessel.layout.name + "' (" + vessel.layout_path +
                        ") has forbidden zones or sectors beyond 90 deg, which only the table's combination set serves");
     }
+  }
+  if (vessel.layout.pieced() && (!scenario.failure.group.empty() || table_version == kCombinationFailureSetFormatVersion)) {
+    // A failure in the loop of a pieced layout: a combination set per configuration.
+    if (!o.table.empty()) {
+      failures = LoadFailureSet(o.table, TableLoadOptions(o.load));
+      check_hash(failures.layout.name, failures.layout_sha256);
+      description = "failure set " + o.table;
+    } else {
+      failures = BuildFailureSet(vessel.layout, build, nullptr);
+      description = "failure set generated from " + vessel.layout_path;
+    }
+    if (!failures.pieced()) throw InputError(o.table + ": a convex layout's failure set, but the vessel's layout is pieced");
+    char what[64];
+    std::snprintf(what, sizeof what, " (combination sets, hysteresis %g)", o.hysteresis);
+    description += what;
+    description += o.no_switch ? " (switching off: the intact set throughout)" : "";
+    failure_runtime = failures.Runtime();
+    plant.layout = failures.configurations[0].set.layout;
+    plant.layout.redundancy_groups = failures.layout.redundancy_groups;
+    allocator = sim::MakeFailureSetAllocator(failures, failure_runtime->set_data, o.hysteresis, !o.no_switch);
+  } else if (vessel.layout.pieced()) {
     if (!o.table.empty()) {
       set = LoadTableSet(o.table, TableLoadOptions(o.load));
       check_hash(set.layout.name, set.layout_sha256);
@@ -110,8 +132,7 @@ void RunVesselSimulation(const VesselRunOptions& o) {
     plant.layout = set.layout;
     allocator = sim::MakeSetAllocator(set_runtime->data, o.hysteresis);
   } else if (o.allocator == "lut" && (!scenario.failure.group.empty() ||
-                                      (!o.table.empty() && TableFileVersion(o.table, TableLoadOptions(o.load)) ==
-                                                               kFailureSetFormatVersion))) {
+                                      table_version == kFailureSetFormatVersion)) {
     // A failure in the loop: the failure set (the intact table and one per group failure).
     if (!o.table.empty()) {
       failures = LoadFailureSet(o.table, TableLoadOptions(o.load));

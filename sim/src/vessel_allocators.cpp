@@ -362,6 +362,47 @@ class FailureLutAllocator final : public DpAllocator {
   bool pinv_;
 };
 
+// A pieced layout's failure set: the intact combination set until told of a failure, then that
+// configuration's set (or, with switching off, the intact set throughout). Combination switches
+// are counted over the whole run.
+class FailureSetLutAllocator final : public DpAllocator {
+ public:
+  FailureSetLutAllocator(const CombinationConfigurationData& data, double hysteresis, std::vector<std::vector<int>> failed,
+                         bool switching)
+      : failed_(std::move(failed)), switching_(switching) {
+    CombinationOptions o;
+    o.hysteresis = hysteresis;
+    CombinationConfigurationCheck check;
+    allocator_ = std::make_unique<CombinationConfigurationAllocator>(data, o, &check);
+    if (!check.ok()) throw InputError(std::string("simulate dp: the failure set is not valid: ") + ToString(check.error));
+  }
+  const char* name() const override { return "lut"; }
+  void Allocate(const double tau[3], const double*, DpCommand* out) override {
+    out->status = allocator_->Allocate(tau, out->thruster, out->produced);
+    out->clipped = false;
+    for (int i = 0; i < allocator_->thrusters(); ++i) out->theta_cmd[i] = out->thruster[i].theta;
+    const int k = allocator_->configuration();
+    if (allocator_->authority(k) && allocator_->set_allocator(k).switched()) ++switches_;
+  }
+  long switches() const override { return switches_; }
+  std::string Fail(const std::vector<int>& failed) override {
+    if (!switching_) return "";
+    for (size_t k = 0; k < failed_.size(); ++k) {
+      if (failed_[k] == failed) {
+        allocator_->SetConfiguration(static_cast<int>(k));
+        return "switched to the failure set without " + std::to_string(failed.size()) + " thruster(s)";
+      }
+    }
+    return "";
+  }
+
+ private:
+  std::unique_ptr<CombinationConfigurationAllocator> allocator_;  // about 0.5 MB: on the heap, made once
+  std::vector<std::vector<int>> failed_;
+  bool switching_;
+  long switches_ = 0;
+};
+
 }  // namespace
 
 std::unique_ptr<DpAllocator> MakeFailureAllocator(const FailureSet& set, const ConfigurationData& data, bool switching,
@@ -373,6 +414,13 @@ std::unique_ptr<DpAllocator> MakeFailureAllocator(const FailureSet& set, const C
     names.push_back(c.name);
   }
   return std::make_unique<FailureLutAllocator>(data, failed, names, switching, pinv);
+}
+
+std::unique_ptr<DpAllocator> MakeFailureSetAllocator(const FailureSet& set, const CombinationConfigurationData& data,
+                                                     double hysteresis, bool switching) {
+  std::vector<std::vector<int>> failed;
+  for (const FailureConfiguration& c : set.configurations) failed.push_back(c.failed);
+  return std::make_unique<FailureSetLutAllocator>(data, hysteresis, failed, switching);
 }
 
 std::unique_ptr<DpAllocator> MakeSetAllocator(const TableSetData& data, double hysteresis) {

@@ -356,6 +356,26 @@ TEST(CombinationFailures, CommandLineGeneratesChecksAndAllocates) {
   EXPECT_EQ(rows[2][rows[2].size() - 3], "1");
   EXPECT_EQ(rows[2][rows[2].size() - 2], "1");
   EXPECT_EQ(rows[3][rows[3].size() - 1], "1");  // tau = 0: the full margin
+  // In the loop (the OSV vessel model with the refit's thrusters, the failure scenario's weather):
+  // after stern-port fails, switching to its set holds position closer than keeping the intact
+  // set, which commands the dead unit; no unit thrusts into a zone either way.
+  double excursion[2] = {0.0, 0.0};
+  for (int no_switch = 0; no_switch < 2; ++no_switch) {
+    const std::string sim = dir / ("sim" + std::to_string(no_switch));
+    const test::CommandResult d = test::Run(
+        exe + " simulate dp --vessel " + test::Q(kSource + "/sim/vessels/mss-osv.yaml") + " --layout " + layout +
+        " --table " + test::Q(out) + " --scenario " + test::Q(kSource + "/sim/scenarios/osv-failure.yaml") +
+        " --fail stern-port@100 --quiet --out " + test::Q(sim) + (no_switch ? " --no-switch" : ""));
+    ASSERT_EQ(d.exit_code, 0) << d.err;
+    const std::string m = test::ReadFile(sim + "/metrics.json");
+    const size_t at = m.find("\"position_excursion_m\": ");
+    ASSERT_NE(at, std::string::npos) << m;
+    excursion[no_switch] = std::stod(m.substr(at + 24));
+    EXPECT_NE(m.find("\"zone_thrust_time_s\": 0.0,"), std::string::npos) << m;
+  }
+  std::printf("stern-port failure: excursion %.3f m switching, %.3f m keeping the intact set\n", excursion[0], excursion[1]);
+  EXPECT_GT(excursion[0], 0.0);
+  EXPECT_LT(excursion[0], excursion[1]);
 }
 
 }  // namespace

@@ -12,9 +12,11 @@ struct FailureBuildStats {
   int without_authority = 0;  ///< configurations stored as no_authority
 };
 
-/// Builds the set of a convex layout (InputError for a pieced one: combination sets do not take
-/// failure tables yet). A failure that leaves rank < 3 (or fewer than 2 thrusters) is stored
-/// without a table, its lost degrees of freedom named. Same layout and options, same set.
+/// Builds the set of a layout: a table per configuration for a convex layout; for a pieced one
+/// (zones, wide sectors) a combination set per configuration (BuildTableSet of the remaining
+/// thrusters), each box table with its own combination's node utilisation when every unit is
+/// limited. A failure that leaves rank < 3 (or fewer than 2 thrusters) is stored without a table,
+/// its lost degrees of freedom named. Same layout and options, same set.
 FailureSet BuildFailureSet(const Layout& layout, const BuildOptions& options, FailureBuildStats* stats);
 
 }  // namespace thrustlut

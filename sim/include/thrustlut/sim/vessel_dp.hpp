@@ -70,6 +70,12 @@ std::unique_ptr<DpAllocator> MakeSetAllocator(const TableSetData& data, double h
 std::unique_ptr<DpAllocator> MakeFailureAllocator(const FailureSet& set, const ConfigurationData& data, bool switching,
                                                   bool pinv = false);
 
+/// "lut" on a pieced layout's failure set (format 5): the intact combination set until the loop
+/// reports a failure, then (with `switching`) that group's set, each with hysteresis `hysteresis`.
+/// `set` and `data` must outlive the allocator.
+std::unique_ptr<DpAllocator> MakeFailureSetAllocator(const FailureSet& set, const CombinationConfigurationData& data,
+                                                     double hysteresis, bool switching);
+
 /// The fixed angles "pinv" holds (rad, relative to each mount; tunnels 0), and the condition
 /// number they give.
 std::vector<double> FixedPinvAngles(const Layout& layout, double* condition_number);
