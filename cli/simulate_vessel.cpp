@@ -91,14 +91,8 @@ void RunVesselSimulation(const VesselRunOptions& o) {
   sim::DpPlant plant;
   std::unique_ptr<sim::DpAllocator> allocator;
   const int table_version = o.table.empty() ? 0 : TableFileVersion(o.table, TableLoadOptions(o.load));
-  if (vessel.layout.pieced()) {
-    if (o.allocator != "lut") {
-      throw InputError("--allocator " + o.allocator + ": layout '" + vessel.layout.name + "' (" + vessel.layout_path +
-                       ") has forbidden zones or sectors beyond 90 deg, which only the table's combination set serves");
-    }
-  }
-  if (vessel.layout.pieced() && (!scenario.failure.group.empty() || table_version == kCombinationFailureSetFormatVersion)) {
-    // A failure in the loop of a pieced layout: a combination set per configuration.
+  // A failure set from --table, or built from the vessel's layout.
+  auto load_failures = [&] {
     if (!o.table.empty()) {
       failures = LoadFailureSet(o.table, TableLoadOptions(o.load));
       check_hash(failures.layout.name, failures.layout_sha256);
@@ -107,6 +101,16 @@ void RunVesselSimulation(const VesselRunOptions& o) {
       failures = BuildFailureSet(vessel.layout, build, nullptr);
       description = "failure set generated from " + vessel.layout_path;
     }
+  };
+  if (vessel.layout.pieced()) {
+    if (o.allocator != "lut") {
+      throw InputError("--allocator " + o.allocator + ": layout '" + vessel.layout.name + "' (" + vessel.layout_path +
+                       ") has forbidden zones or sectors beyond 90 deg, which only the table's combination set serves");
+    }
+  }
+  if (vessel.layout.pieced() && (!scenario.failure.group.empty() || table_version == kCombinationFailureSetFormatVersion)) {
+    // A failure in the loop of a pieced layout: a combination set per configuration.
+    load_failures();
     if (!failures.pieced()) throw InputError(o.table + ": a convex layout's failure set, but the vessel's layout is pieced");
     char what[64];
     std::snprintf(what, sizeof what, " (combination sets, hysteresis %g)", o.hysteresis);
@@ -134,14 +138,7 @@ void RunVesselSimulation(const VesselRunOptions& o) {
   } else if (o.allocator == "lut" && (!scenario.failure.group.empty() ||
                                       table_version == kFailureSetFormatVersion)) {
     // A failure in the loop: the failure set (the intact table and one per group failure).
-    if (!o.table.empty()) {
-      failures = LoadFailureSet(o.table, TableLoadOptions(o.load));
-      check_hash(failures.layout.name, failures.layout_sha256);
-      description = "failure set " + o.table;
-    } else {
-      failures = BuildFailureSet(vessel.layout, build, nullptr);
-      description = "failure set generated from " + vessel.layout_path;
-    }
+    load_failures();
     description += o.no_switch ? " (switching off: the intact table throughout)" : "";
     failure_runtime = failures.Runtime();
     plant.layout = failures.configurations[0].table.layout;

@@ -57,7 +57,8 @@ struct CombinationConfigurationCheck {
   constexpr bool ok() const noexcept { return error == ConfigurationError::kNone; }
 };
 
-class CombinationConfigurationAllocator {
+class CombinationConfigurationAllocator
+    : public failure_detail::ConfiguredAllocatorBase<CombinationConfigurationAllocator> {
  public:
   /// An allocator with no set; ready() is false and Allocate() returns kInvalid.
   CombinationConfigurationAllocator() noexcept = default;
@@ -73,136 +74,42 @@ class CombinationConfigurationAllocator {
     if (!c.ok()) count_ = 0;
   }
 
-  constexpr bool ready() const noexcept { return count_ > 0; }
-  constexpr int configurations() const noexcept { return count_; }
-  constexpr int thrusters() const noexcept { return n_; }
-  /// The active configuration (0: intact).
-  constexpr int configuration() const noexcept { return active_; }
-  /// Configuration k has a set (rank 3 left).
-  constexpr bool authority(int k) const noexcept { return k >= 0 && k < count_ && authority_[k]; }
-  /// Thruster i works in configuration k.
-  constexpr bool working(int k, int i) const noexcept { return k >= 0 && k < count_ && i >= 0 && i < n_ && map_[k][i] >= 0; }
   /// The combination allocator of configuration k (its thrusters are the working ones, in order).
   constexpr const CombinationAllocator& set_allocator(int k) const noexcept { return sets_[k]; }
   /// The combination (table of the active configuration's set) the last Allocate chose; -1 before
   /// the first since the last switch, or without authority.
   int combination() const noexcept { return authority_[active_] ? sets_[active_].combination() : -1; }
 
-  /// Switches to configuration k: the working thrusters keep the angles last commanded, the failed
-  /// ones hold theirs, and the set starts without a current combination (its best answer is taken
-  /// at the next call). O(n), no heap. Returns false (and changes nothing) for a k out of range.
-  bool SetConfiguration(int k) noexcept {
-    if (k < 0 || k >= count_) return false;
-    active_ = k;
-    if (authority_[k]) {
-      double angles[kMaxThrusters];
-      failure_detail::WorkingAngles(map_[k], n_, held_, angles);
-      sets_[k].Reset();
-      sets_[k].SetAngles(angles);
-    }
-    return true;
-  }
-
-  /// Allocation in the active configuration: commands[0 .. thrusters()-1] for the intact layout's
-  /// thrusters in their own mounting frames; a failed thruster gets zero thrust at its held angle
-  /// (held = true). `produced`: the force the commands give (zero without authority).
-  AllocStatus Allocate(const double tau[3], ThrusterCommand* commands, double* produced = nullptr) noexcept {
-    return Run(tau, commands, produced, false);
-  }
-
-  /// The pseudoinverse of the active configuration's remaining thrusters (no sector, no limit), the
-  /// failed ones zero at their held angle. Returns kOk or kInvalid (kSaturated without authority).
-  AllocStatus AllocatePinv(const double tau[3], ThrusterCommand* commands) noexcept {
-    return Run(tau, commands, nullptr, true);
-  }
-
-  /// The consequence analysis of tau (see the file comment): no state changed, bounded time. A
-  /// non-finite tau: every bit set.
-  Consequence Analyse(const double tau[3]) const noexcept {
-    Consequence out;
-    if (!ready()) return out;
-    const bool finite = std::isfinite(tau[0]) && std::isfinite(tau[1]) && std::isfinite(tau[2]);
-    const bool zero = tau[0] == 0.0 && tau[1] == 0.0 && tau[2] == 0.0;
-    bool margins = true;
-    double worst = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < count_; ++k) {
-      bool lost = !finite;
-      if (finite && !authority_[k]) lost = !zero;
-      if (finite && authority_[k]) {
-        bool measured = true;
-        double least = std::numeric_limits<double>::infinity();  // min over tables of u or rho
-        lost = !AnyAttainable(k, tau, &least, &measured);
-        if (k > 0 && measured) {
-          const double m = 1.0 - least;
-          worst = m < worst ? m : worst;
-        }
-        if (k > 0 && !measured) margins = false;
-      }
-      if (k > 0 && !authority_[k] && !zero) worst = -std::numeric_limits<double>::infinity();
-      if (lost) out.lost |= std::uint32_t{1} << k;
-    }
-    if (margins && count_ > 1) out.worst_margin = worst;
-    return out;
-  }
+  // Inherited: ready, configurations, thrusters, configuration, authority, working, Allocate,
+  // AllocatePinv (the active set's first table's pseudoinverse), Analyse (see the file comment) and
+  // SetConfiguration, which here also clears the new set's current combination: its best answer
+  // is taken at the next call.
 
  private:
-  // Whether some table of configuration k shows tau attainable; *least: the smallest blended u or
-  // rho over its tables, *measured false when a table gives neither (a box table without
-  // utilisation, or an invalid shell answer).
-  bool AnyAttainable(int k, const double tau[3], double* least, bool* measured) const noexcept {
-    const CombinationAllocator& set = sets_[k];
+  friend class failure_detail::ConfiguredAllocatorBase<CombinationConfigurationAllocator>;
+
+  void Resume(int k, const double* angles) noexcept {
+    sets_[k].Reset();
+    sets_[k].SetAngles(angles);
+  }
+  AllocStatus AllocateIn(int k, const double tau[3], ThrusterCommand* sub, double* produced, bool pinv) noexcept {
+    return pinv ? sets_[k].AllocatePinv(tau, sub) : sets_[k].Allocate(tau, sub, produced);
+  }
+  // Some table of configuration k shows tau attainable (one combination suffices).
+  bool Attainable(int k, const double tau[3], double* least, bool* measured) const noexcept {
     bool any = false;
-    for (int j = 0; j < set.combinations(); ++j) {
-      const Allocator& a = set.table_allocator(j);
-      const TableView& v = a.view();
-      if (utilisation_[k][j] != nullptr) {
-        const double u = failure_detail::UtilisationBound(v, utilisation_[k][j], tau);
-        any = any || u <= 1.0;
-        *least = u < *least ? u : *least;
-      } else if (v.capacity_shells()) {
-        double rho = 0.0;
-        const int s = capacity_shells::Status(v, tau, &rho);
-        any = any || s == capacity_shells::kOk;
-        if (s == capacity_shells::kInvalid) *measured = false;
-        if (s != capacity_shells::kInvalid) *least = rho < *least ? rho : *least;
-      } else {
-        double t[2 * kMaxThrusters];
-        const AllocStatus s = a.Forces(tau, t);
-        any = any || !(s == AllocStatus::kSaturated || s == AllocStatus::kInfeasible || s == AllocStatus::kInvalid);
-        *measured = false;
-      }
+    for (int j = 0; j < sets_[k].combinations(); ++j) {
+      any = failure_detail::TableAttainable(sets_[k].table_allocator(j), utilisation_[k][j], tau, least, measured) || any;
     }
     return any;
   }
 
-  AllocStatus Run(const double tau[3], ThrusterCommand* commands, double* produced, bool pinv) noexcept {
-    if (!ready()) {
-      if (produced != nullptr) produced[0] = produced[1] = produced[2] = 0.0;
-      return AllocStatus::kInvalid;
-    }
-    const int k = active_;
-    ThrusterCommand sub[kMaxThrusters];
-    AllocStatus status = AllocStatus::kSaturated;
-    if (authority_[k]) {
-      status = pinv ? sets_[k].AllocatePinv(tau, sub) : sets_[k].Allocate(tau, sub, produced);
-    } else if (produced != nullptr) {
-      produced[0] = produced[1] = produced[2] = 0.0;
-    }
-    failure_detail::MergeCommands(sub, authority_[k] ? map_[k] : nullptr, n_, mount_, held_, commands);
-    return status;
-  }
-
   void Validate(const CombinationConfigurationData& d, const CombinationOptions& options,
                 CombinationConfigurationCheck* c) noexcept {
-    c->error = failure_detail::CheckShape(d.count, d.sets == nullptr, d.sets_length, d.thrusters, d.active,
-                                          d.active_length, d.authority, d.authority_length);
+    c->error = Bind(d.count, d.sets == nullptr, d.sets_length, d.thrusters, d.active, d.active_length, d.authority,
+                    d.authority_length);
     if (!c->ok()) return;
-    const std::size_t n = static_cast<std::size_t>(d.thrusters);
-    count_ = d.count;
-    n_ = d.thrusters;
     for (int k = 0; k < count_; ++k) {
-      const int working = failure_detail::MapWorking(d.active + static_cast<std::size_t>(k) * n, n_, map_[k]);
-      authority_[k] = d.authority[k] == 1;
       if (!authority_[k]) continue;
       sets_[k] = CombinationAllocator(d.sets[k], options, &c->set_check);
       if (!sets_[k].ready()) {
@@ -210,7 +117,7 @@ class CombinationConfigurationAllocator {
         c->configuration = k;
         return;
       }
-      if (sets_[k].thrusters() != working) {
+      if (sets_[k].thrusters() != working_[k]) {
         c->error = ConfigurationError::kMismatch;
         c->configuration = k;
         return;
@@ -248,14 +155,7 @@ class CombinationConfigurationAllocator {
   }
 
   CombinationAllocator sets_[kMaxConfigurations];
-  int map_[kMaxConfigurations][kMaxThrusters] = {};  // intact thruster -> its index in configuration k, -1 failed
-  bool authority_[kMaxConfigurations] = {};
   const double* utilisation_[kMaxConfigurations][kMaxCombinationTables] = {};  // box tables' node u, or null
-  double held_[kMaxThrusters] = {};   // last commanded angle per intact thruster (own mounting frame)
-  double mount_[kMaxThrusters] = {};  // the intact layout's own mount angles
-  int count_ = 0;
-  int n_ = 0;
-  int active_ = 0;
 };
 
 }  // namespace thrustlut

@@ -187,34 +187,51 @@ inline bool UtilisationValues(const double* u, std::size_t length) noexcept {
   return true;
 }
 
-}  // namespace failure_detail
-
-class ConfigurationAllocator {
- public:
-  /// An allocator with no set; ready() is false and Allocate() returns kInvalid.
-  ConfigurationAllocator() noexcept = default;
-
-  /// Checks `data` (result in *check when not null) and makes one Allocator per configuration with
-  /// authority, each with `options`. Starts in configuration 0 (intact).
-  explicit ConfigurationAllocator(const ConfigurationData& data, const AllocatorOptions& options = {},
-                                  ConfigurationCheck* check = nullptr) noexcept {
-    ConfigurationCheck c;
-    Validate(data, options, &c);
-    if (check != nullptr) *check = c;
-    if (!c.ok()) count_ = 0;  // held_ starts at 0 (its initialiser)
+/// The consequence rule on one table (its allocator `a`; `u` its stored node utilisation or null):
+/// whether the table shows tau attainable. A box table with u: its blend bound <= 1; a
+/// capacity-shell table: rho <= 1 from one face search (no blend is needed); another box table:
+/// its lookup (Allocator::Forces) does not saturate. *least takes the min of itself and the bound
+/// or rho; *measured is cleared when the table gives neither (a box table without u, or an
+/// invalid shell answer).
+inline bool TableAttainable(const Allocator& a, const double* u, const double tau[3], double* least,
+                            bool* measured) noexcept {
+  const TableView& v = a.view();
+  if (u != nullptr) {
+    const double b = UtilisationBound(v, u, tau);
+    *least = b < *least ? b : *least;
+    return b <= 1.0;
   }
+  if (v.capacity_shells()) {
+    double rho = 0.0;
+    const int s = capacity_shells::Status(v, tau, &rho);
+    if (s == capacity_shells::kInvalid) *measured = false;
+    if (s != capacity_shells::kInvalid) *least = rho < *least ? rho : *least;
+    return s == capacity_shells::kOk;
+  }
+  double t[2 * kMaxThrusters];
+  const AllocStatus s = a.Forces(tau, t);
+  *measured = false;
+  return !(s == AllocStatus::kSaturated || s == AllocStatus::kInfeasible || s == AllocStatus::kInvalid);
+}
 
+/// What both failure-set allocators share (ConfigurationAllocator, CombinationConfigurationAllocator):
+/// the configurations' working maps, the active configuration, the held angles, switching, the
+/// commands of the intact layout and the consequence analysis' bookkeeping. `Derived` provides
+/// Resume(k, angles) (hand the held angles to configuration k's allocator), AllocateIn(k, tau,
+/// sub, produced, pinv) (its allocation of the working units) and Attainable(k, tau, &least,
+/// &measured) (whether configuration k shows tau attainable: TableAttainable over its tables).
+template <class Derived>
+class ConfiguredAllocatorBase {
+ public:
   constexpr bool ready() const noexcept { return count_ > 0; }
   constexpr int configurations() const noexcept { return count_; }
   constexpr int thrusters() const noexcept { return n_; }
   /// The active configuration (0: intact).
   constexpr int configuration() const noexcept { return active_; }
-  /// Configuration k has a table (rank 3 left).
+  /// Configuration k has a table or set (rank 3 left).
   constexpr bool authority(int k) const noexcept { return k >= 0 && k < count_ && authority_[k]; }
   /// Thruster i works in configuration k.
   constexpr bool working(int k, int i) const noexcept { return k >= 0 && k < count_ && i >= 0 && i < n_ && map_[k][i] >= 0; }
-  /// The table allocator of configuration k (its thrusters are the working ones, in order).
-  constexpr const Allocator& table_allocator(int k) const noexcept { return alloc_[k]; }
 
   /// Switches to configuration k: the working thrusters keep the angles last commanded, the
   /// failed ones hold theirs. O(n), no heap. Returns false (and changes nothing) for a k out of range.
@@ -223,8 +240,8 @@ class ConfigurationAllocator {
     active_ = k;
     if (authority_[k]) {
       double angles[kMaxThrusters];
-      failure_detail::WorkingAngles(map_[k], n_, held_, angles);
-      alloc_[k].SetAngles(angles);
+      WorkingAngles(map_[k], n_, held_, angles);
+      static_cast<Derived*>(this)->Resume(k, angles);
     }
     return true;
   }
@@ -243,10 +260,8 @@ class ConfigurationAllocator {
     return Run(tau, commands, nullptr, true);
   }
 
-  /// The consequence analysis of tau: one lookup per configuration, no state changed, bounded
-  /// time: a box table with stored utilisation blends its cell's node utilisations (8 corners); a
-  /// capacity-shell table takes rho from its face search; another box table is looked up as for an
-  /// allocation (Allocator::Forces) and flags where that saturates. A non-finite tau: every bit set.
+  /// The consequence analysis of tau (TableAttainable on each table): no state changed, bounded
+  /// time. A non-finite tau: every bit set. A configuration without authority loses every tau != 0.
   Consequence Analyse(const double tau[3]) const noexcept {
     Consequence out;
     if (!ready()) return out;
@@ -258,31 +273,14 @@ class ConfigurationAllocator {
       bool lost = !finite;
       if (finite && !authority_[k]) lost = !zero;
       if (finite && authority_[k]) {
-        const TableView& v = alloc_[k].view();
-        if (utilisation_[k] != nullptr) {
-          // 1 or less proves tau attainable (failure_detail::UtilisationBound).
-          const double u = failure_detail::UtilisationBound(v, utilisation_[k], tau);
-          lost = !(u <= 1.0);
-          if (k > 0) {
-            const double m = 1.0 - u;
-            worst = m < worst ? m : worst;
-          }
-        } else if (v.capacity_shells()) {
-          // One face search gives the status and the margin 1 - rho (no blend is needed).
-          double rho = 0.0;
-          const int s = capacity_shells::Status(v, tau, &rho);
-          lost = s != capacity_shells::kOk;
-          if (k > 0 && s != capacity_shells::kInvalid) {
-            const double m = 1.0 - rho;
-            worst = m < worst ? m : worst;
-          }
-          if (k > 0 && s == capacity_shells::kInvalid) margins = false;
-        } else {
-          double t[2 * kMaxThrusters];
-          const AllocStatus s = alloc_[k].Forces(tau, t);
-          lost = s == AllocStatus::kSaturated || s == AllocStatus::kInfeasible || s == AllocStatus::kInvalid;
-          if (k > 0) margins = false;
+        bool measured = true;
+        double least = std::numeric_limits<double>::infinity();  // the smallest bound or rho
+        lost = !static_cast<const Derived*>(this)->Attainable(k, tau, &least, &measured);
+        if (k > 0 && measured) {
+          const double m = 1.0 - least;
+          worst = m < worst ? m : worst;
         }
+        if (k > 0 && !measured) margins = false;
       }
       if (k > 0 && !authority_[k] && !zero) worst = -std::numeric_limits<double>::infinity();  // nothing to give it
       if (lost) out.lost |= std::uint32_t{1} << k;
@@ -291,7 +289,22 @@ class ConfigurationAllocator {
     return out;
   }
 
- private:
+ protected:
+  // The shape checks (CheckShape), then the working maps and authority of every configuration.
+  ConfigurationError Bind(int count, bool tables_null, std::size_t tables_length, int thrusters, const std::int8_t* active,
+                          std::size_t active_length, const std::int8_t* authority, std::size_t authority_length) noexcept {
+    const ConfigurationError e = CheckShape(count, tables_null, tables_length, thrusters, active, active_length, authority,
+                                            authority_length);
+    if (e != ConfigurationError::kNone) return e;
+    count_ = count;
+    n_ = thrusters;
+    for (int k = 0; k < count_; ++k) {
+      working_[k] = MapWorking(active + static_cast<std::size_t>(k) * static_cast<std::size_t>(n_), n_, map_[k]);
+      authority_[k] = authority[k] == 1;
+    }
+    return e;
+  }
+
   AllocStatus Run(const double tau[3], ThrusterCommand* commands, double* produced, bool pinv) noexcept {
     if (!ready()) {
       if (produced != nullptr) produced[0] = produced[1] = produced[2] = 0.0;
@@ -301,24 +314,65 @@ class ConfigurationAllocator {
     ThrusterCommand sub[kMaxThrusters];
     AllocStatus status = AllocStatus::kSaturated;
     if (authority_[k]) {
-      status = pinv ? alloc_[k].AllocatePinv(tau, sub) : alloc_[k].Allocate(tau, sub, produced);
+      status = static_cast<Derived*>(this)->AllocateIn(k, tau, sub, produced, pinv);
     } else if (produced != nullptr) {
       produced[0] = produced[1] = produced[2] = 0.0;
     }
-    failure_detail::MergeCommands(sub, authority_[k] ? map_[k] : nullptr, n_, mount_, held_, commands);
+    MergeCommands(sub, authority_[k] ? map_[k] : nullptr, n_, mount_, held_, commands);
     return status;
   }
 
+  int map_[kMaxConfigurations][kMaxThrusters] = {};  // intact thruster -> its index in configuration k, -1 failed
+  int working_[kMaxConfigurations] = {};             // working thrusters of configuration k
+  bool authority_[kMaxConfigurations] = {};
+  double held_[kMaxThrusters] = {};   // last commanded angle per intact thruster
+  double mount_[kMaxThrusters] = {};  // the intact layout's mount angles
+  int count_ = 0;
+  int n_ = 0;
+  int active_ = 0;
+};
+
+}  // namespace failure_detail
+
+class ConfigurationAllocator : public failure_detail::ConfiguredAllocatorBase<ConfigurationAllocator> {
+ public:
+  /// An allocator with no set; ready() is false and Allocate() returns kInvalid.
+  ConfigurationAllocator() noexcept = default;
+
+  /// Checks `data` (result in *check when not null) and makes one Allocator per configuration with
+  /// authority, each with `options`. Starts in configuration 0 (intact).
+  explicit ConfigurationAllocator(const ConfigurationData& data, const AllocatorOptions& options = {},
+                                  ConfigurationCheck* check = nullptr) noexcept {
+    ConfigurationCheck c;
+    Validate(data, options, &c);
+    if (check != nullptr) *check = c;
+    if (!c.ok()) count_ = 0;  // held_ starts at 0 (its initialiser)
+  }
+
+  /// The table allocator of configuration k (its thrusters are the working ones, in order).
+  constexpr const Allocator& table_allocator(int k) const noexcept { return alloc_[k]; }
+
+  // Inherited: ready, configurations, thrusters, configuration, authority, working,
+  // SetConfiguration, Allocate, AllocatePinv and Analyse (one lookup per configuration: a box
+  // table with stored utilisation blends its cell's node utilisations, a capacity-shell table takes
+  // rho from its face search, another box table flags where its lookup saturates).
+
+ private:
+  friend class failure_detail::ConfiguredAllocatorBase<ConfigurationAllocator>;
+
+  void Resume(int k, const double* angles) noexcept { alloc_[k].SetAngles(angles); }
+  AllocStatus AllocateIn(int k, const double tau[3], ThrusterCommand* sub, double* produced, bool pinv) noexcept {
+    return pinv ? alloc_[k].AllocatePinv(tau, sub) : alloc_[k].Allocate(tau, sub, produced);
+  }
+  bool Attainable(int k, const double tau[3], double* least, bool* measured) const noexcept {
+    return failure_detail::TableAttainable(alloc_[k], utilisation_[k], tau, least, measured);
+  }
+
   void Validate(const ConfigurationData& d, const AllocatorOptions& options, ConfigurationCheck* c) noexcept {
-    c->error = failure_detail::CheckShape(d.count, d.tables == nullptr, d.tables_length, d.thrusters, d.active,
-                                          d.active_length, d.authority, d.authority_length);
+    c->error = Bind(d.count, d.tables == nullptr, d.tables_length, d.thrusters, d.active, d.active_length, d.authority,
+                    d.authority_length);
     if (!c->ok()) return;
-    const std::size_t n = static_cast<std::size_t>(d.thrusters);
-    count_ = d.count;
-    n_ = d.thrusters;
     for (int k = 0; k < count_; ++k) {
-      const int working = failure_detail::MapWorking(d.active + static_cast<std::size_t>(k) * n, n_, map_[k]);
-      authority_[k] = d.authority[k] == 1;
       if (!authority_[k]) continue;
       const TableView view = TableView::Create(d.tables[k], &c->table_check);
       if (!c->table_check.ok()) {
@@ -326,7 +380,7 @@ class ConfigurationAllocator {
         c->configuration = k;
         return;
       }
-      if (view.thrusters() != working) {
+      if (view.thrusters() != working_[k]) {
         c->error = ConfigurationError::kMismatch;
         c->configuration = k;
         return;
@@ -360,14 +414,7 @@ class ConfigurationAllocator {
   }
 
   Allocator alloc_[kMaxConfigurations];
-  int map_[kMaxConfigurations][kMaxThrusters] = {};  // intact thruster -> its index in configuration k, -1 failed
-  bool authority_[kMaxConfigurations] = {};
   const double* utilisation_[kMaxConfigurations] = {};  // box tables' node utilisations, or null
-  double held_[kMaxThrusters] = {};   // last commanded angle per intact thruster
-  double mount_[kMaxThrusters] = {};  // the intact layout's mount angles
-  int count_ = 0;
-  int n_ = 0;
-  int active_ = 0;
 };
 
 }  // namespace thrustlut
