@@ -554,13 +554,6 @@ void RunGenerateFailures(const GenerateOptions& o, const Layout& layout, const s
     const BuildEstimate estimate = EstimateBuild(PlanTable(layout, options), options, true);
     progress->SetEstimate(estimate.seconds, FormatBytes(estimate.memory.bytes));
   }
-  if (layout.pieced() && (!o.cpp.empty() || !o.c_header.empty())) {
-    // Refused before any node is solved; the HDF5 failure set (format 5) serves the runtime through
-    // FailureSet::Runtime() and CombinationConfigurationAllocator.
-    throw InputError(std::string(o.cpp.empty() ? "--c-header" : "--cpp") + ": " + layout.source +
-                     " has forbidden zones or a sector wider than 90 deg: its failure set (combination sets, format 5) "
-                     "has no generated C++ or C header yet; write the HDF5 file only");
-  }
   FailureBuildStats st;
   const FailureSet set = BuildFailureSet(layout, options, &st);
   // The headers are written beside their final names first; every file is committed only after

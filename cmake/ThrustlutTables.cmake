@@ -50,7 +50,9 @@ function(thrustlut_add_table NAME)
   # FAILURE_TABLES: the intact table and one per redundancy group failure (a failure set; HDF5, the
   # C++ header, whose kFailureSet serves thrustlut::ConfigurationAllocator, and the C header, whose
   # thrustlut_<name>_failure_set() serves thrustlut_configuration_allocator_init;
-  # docs/formats.md#failure-sets).
+  # docs/formats.md#failure-sets). For a layout with forbidden zones or wide sectors the set holds a
+  # combination set per configuration: kFailureSet serves thrustlut::CombinationConfigurationAllocator
+  # and thrustlut_<name>_failure_set(tables, sets) thrustlut_combination_configuration_allocator_init.
   # (SET itself passes nothing: the generator makes a set of any layout that needs one.)
   if(ARG_FAILURE_TABLES)
     list(APPEND extra --failure-tables)

@@ -30,3 +30,5 @@ thrustlut_add_table(mss_osv_refit LAYOUT layouts/mss-osv-refit.yaml SET)
 # Failure tables (issue 22): the MSS OSV with 360-degree stern azimuths and its redundancy groups,
 # the intact table and one per group failure in one file, with its C++ header (kFailureSet).
 thrustlut_add_table(mss_osv_360_failures LAYOUT layouts/mss-osv-360.yaml FAILURE_TABLES)
+# Failure tables of the refit OSV (forbidden zones): a combination set per configuration (format 5).
+thrustlut_add_table(mss_osv_refit_failures LAYOUT layouts/mss-osv-refit.yaml FAILURE_TABLES)

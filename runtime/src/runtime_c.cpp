@@ -7,6 +7,7 @@
 
 #include "thrustlut/allocator.hpp"
 #include "thrustlut/combination_allocator.hpp"
+#include "thrustlut/combination_configuration_allocator.hpp"
 #include "thrustlut/configuration_allocator.hpp"
 
 namespace {
@@ -38,6 +39,17 @@ static_assert(sizeof(CCombinationAllocator) <= THRUSTLUT_COMBINATION_ALLOCATOR_B
 static_assert(alignof(CCombinationAllocator) <= alignof(double), "C storage alignment too small");
 static_assert(std::is_trivially_destructible_v<CCombinationAllocator>, "C storage is never destroyed");
 static_assert(THRUSTLUT_MAX_COMBINATIONS == thrustlut::kMaxCombinationTables, "C and C++ maxima differ");
+// The failure set of combination sets: its tables' descriptions live here, beside the allocator
+// (whose set allocators keep pointers into them), so the caller's storage holds everything.
+struct CCombinationConfigurationAllocator {
+  thrustlut::CombinationConfigurationAllocator allocator;
+  thrustlut::TableData tables[thrustlut::kMaxConfigurations][thrustlut::kMaxCombinationTables];
+  thrustlut::TableSetData sets[thrustlut::kMaxConfigurations];
+};
+static_assert(sizeof(CCombinationConfigurationAllocator) <= THRUSTLUT_COMBINATION_CONFIGURATION_ALLOCATOR_BYTES,
+              "raise THRUSTLUT_COMBINATION_CONFIGURATION_ALLOCATOR_BYTES");
+static_assert(alignof(CCombinationConfigurationAllocator) <= alignof(double), "C storage alignment too small");
+static_assert(std::is_trivially_destructible_v<CCombinationConfigurationAllocator>, "C storage is never destroyed");
 static_assert(THRUSTLUT_TABLE_FORMAT_VERSION == thrustlut::kTableFormatVersion, "format versions differ");
 static_assert(sizeof(signed char) == sizeof(std::int8_t), "status element size");
 
@@ -123,6 +135,40 @@ bool Options(double idle_fraction, thrustlut::AllocatorOptions* options, const c
 }
 
 }  // namespace
+
+// A C set's description, its tables converted into `tables` [set.count].
+thrustlut::TableSetData ToSetData(const thrustlut_table_set& set, thrustlut::TableData* tables) noexcept {
+  for (int k = 0; k < set.count; ++k) tables[k] = ToData(set.tables[k]);
+  const std::size_t n = set.thrusters > 0 ? static_cast<std::size_t>(set.thrusters) : 0;
+  thrustlut::TableSetData d;
+  d.count = set.count;
+  d.tables = tables;
+  d.tables_length = static_cast<std::size_t>(set.count);
+  d.thrusters = set.thrusters;
+  d.mount_angle = set.mount_angle;
+  d.mount_angle_length = n;
+  d.combination = reinterpret_cast<const std::int8_t*>(set.combination);
+  d.combination_length = static_cast<std::size_t>(set.count) * n;
+  d.weight = set.weight;
+  d.weight_length = set.weight != nullptr ? n : 0;
+  d.swing_weight = set.swing_weight;
+  d.swing_weight_length = set.swing_weight != nullptr ? n : 0;
+  return d;
+}
+
+// idle_fraction and hysteresis as thrustlut_combination_allocator_init takes them; false (and *why)
+// when invalid.
+bool CombinationOptionsOf(double idle_fraction, double hysteresis, thrustlut::CombinationOptions* options,
+                          const char** why) noexcept {
+  if (!Options(idle_fraction, &options->allocator, why)) return false;
+  if (hysteresis >= 0.0 || hysteresis != hysteresis) options->hysteresis = hysteresis;  // NaN: refused below
+  const char* bad = nullptr;
+  if (!options->IsValid(&bad)) {
+    if (why != nullptr) *why = bad;
+    return false;
+  }
+  return true;
+}
 
 extern "C" {
 
@@ -263,29 +309,9 @@ int thrustlut_combination_allocator_init(thrustlut_combination_allocator* alloc,
     return 1;
   }
   thrustlut::TableData tables[thrustlut::kMaxCombinationTables];
-  for (int k = 0; k < set->count; ++k) tables[k] = ToData(set->tables[k]);
-  const std::size_t n = set->thrusters > 0 ? static_cast<std::size_t>(set->thrusters) : 0;
-  thrustlut::TableSetData d;
-  d.count = set->count;
-  d.tables = tables;
-  d.tables_length = static_cast<std::size_t>(set->count);
-  d.thrusters = set->thrusters;
-  d.mount_angle = set->mount_angle;
-  d.mount_angle_length = n;
-  d.combination = reinterpret_cast<const std::int8_t*>(set->combination);
-  d.combination_length = static_cast<std::size_t>(set->count) * n;
-  d.weight = set->weight;
-  d.weight_length = set->weight != nullptr ? n : 0;
-  d.swing_weight = set->swing_weight;
-  d.swing_weight_length = set->swing_weight != nullptr ? n : 0;
+  const thrustlut::TableSetData d = ToSetData(*set, tables);
   thrustlut::CombinationOptions options;
-  if (!Options(idle_fraction, &options.allocator, why)) return 1;
-  if (hysteresis >= 0.0 || hysteresis != hysteresis) options.hysteresis = hysteresis;  // NaN: refused below
-  const char* bad = nullptr;
-  if (!options.IsValid(&bad)) {
-    if (why != nullptr) *why = bad;
-    return 1;
-  }
+  if (!CombinationOptionsOf(idle_fraction, hysteresis, &options, why)) return 1;
   thrustlut::TableSetCheck check;
   state->allocator = thrustlut::CombinationAllocator(d, options, &check);
   if (why != nullptr) *why = check.ok() ? "valid" : check.error == thrustlut::SetError::kTable
@@ -310,6 +336,79 @@ int thrustlut_combination(const thrustlut_combination_allocator* alloc) {
 
 long thrustlut_combination_switches(const thrustlut_combination_allocator* alloc) {
   return std::launder(reinterpret_cast<const CCombinationAllocator*>(alloc->storage_.bytes_))->allocator.switches();
+}
+
+int thrustlut_combination_configuration_allocator_init(thrustlut_combination_configuration_allocator* alloc,
+                                                       const thrustlut_combination_failure_set* set,
+                                                       double idle_fraction, double hysteresis, const char** why) {
+  auto* state = ::new (static_cast<void*>(alloc->storage_.bytes_)) CCombinationConfigurationAllocator{};
+  if (set == nullptr || set->sets == nullptr || set->count < 1 || set->count > THRUSTLUT_MAX_CONFIGURATIONS) {
+    if (why != nullptr) *why = thrustlut::ToString(thrustlut::ConfigurationError::kCount);
+    return 1;
+  }
+  for (int k = 0; k < set->count; ++k) {
+    if (set->authority == nullptr || set->authority[k] != 1) continue;
+    const thrustlut_table_set& one = set->sets[k];
+    if (one.tables == nullptr || one.count < 1 || one.count > THRUSTLUT_MAX_COMBINATIONS) {
+      if (why != nullptr) *why = thrustlut::ToString(thrustlut::SetError::kCount);
+      return 1;
+    }
+    state->sets[k] = ToSetData(one, state->tables[k]);
+  }
+  thrustlut::CombinationConfigurationData d;
+  d.count = set->count;
+  d.sets = state->sets;
+  d.sets_length = static_cast<std::size_t>(set->count);
+  d.thrusters = set->thrusters;
+  d.active = reinterpret_cast<const std::int8_t*>(set->active);
+  d.active_length = set->thrusters > 0 ? static_cast<std::size_t>(set->count) * static_cast<std::size_t>(set->thrusters) : 0;
+  d.authority = reinterpret_cast<const std::int8_t*>(set->authority);
+  d.authority_length = static_cast<std::size_t>(set->count);
+  d.utilisation = set->utilisation;
+  d.utilisation_length = set->utilisation_length;
+  thrustlut::CombinationOptions options;
+  if (!CombinationOptionsOf(idle_fraction, hysteresis, &options, why)) return 1;
+  thrustlut::CombinationConfigurationCheck check;
+  // Built in place (trivially destructible): no 0.5 MB temporary on the caller's stack.
+  ::new (static_cast<void*>(&state->allocator)) thrustlut::CombinationConfigurationAllocator(d, options, &check);
+  if (why != nullptr) {
+    *why = check.ok() ? "valid"
+                      : check.error != thrustlut::ConfigurationError::kTable ? thrustlut::ToString(check.error)
+                      : check.set_check.error == thrustlut::SetError::kTable ? thrustlut::ToString(check.set_check.table_check.error)
+                                                                             : thrustlut::ToString(check.set_check.error);
+  }
+  return check.ok() ? 0 : 1;
+}
+
+int thrustlut_set_combination_configuration(thrustlut_combination_configuration_allocator* alloc, int k) {
+  return std::launder(reinterpret_cast<CCombinationConfigurationAllocator*>(alloc->storage_.bytes_))
+                 ->allocator.SetConfiguration(k)
+             ? 0
+             : 1;
+}
+
+int thrustlut_combination_configuration(const thrustlut_combination_configuration_allocator* alloc) {
+  const auto* state = std::launder(reinterpret_cast<const CCombinationConfigurationAllocator*>(alloc->storage_.bytes_));
+  return state->allocator.ready() ? state->allocator.configuration() : -1;
+}
+
+thrustlut_status thrustlut_allocate_combination_configured(thrustlut_combination_configuration_allocator* alloc,
+                                                           const double tau[3], thrustlut_command* cmd,
+                                                           double produced[3], int* combination) {
+  auto* state = std::launder(reinterpret_cast<CCombinationConfigurationAllocator*>(alloc->storage_.bytes_));
+  thrustlut::ThrusterCommand out[thrustlut::kMaxThrusters];
+  const thrustlut::AllocStatus s = state->allocator.Allocate(tau, out, produced);
+  ToC(out, state->allocator.thrusters(), cmd);
+  if (combination != nullptr) *combination = state->allocator.ready() ? state->allocator.combination() : -1;
+  return static_cast<thrustlut_status>(s);
+}
+
+unsigned long thrustlut_combination_consequence(const thrustlut_combination_configuration_allocator* alloc,
+                                                const double tau[3], double* worst_margin) {
+  const auto* state = std::launder(reinterpret_cast<const CCombinationConfigurationAllocator*>(alloc->storage_.bytes_));
+  const thrustlut::Consequence c = state->allocator.Analyse(tau);
+  if (worst_margin != nullptr) *worst_margin = c.worst_margin;
+  return c.lost;
 }
 
 const char* thrustlut_status_name(thrustlut_status status) {

@@ -16,7 +16,10 @@ target_compile_definitions(failure_tables_test PRIVATE
 
 # Failure tables of a layout with forbidden zones: combination sets per configuration (format 5).
 thrustlut_add_gtest(combination_failure_test SOURCES combination_failure_test.cpp ${THRUSTLUT_TEST_COMMON_DIR}/alloc_counter.cpp
-                    LIBS thrustlut_solve thrustlut_table_io thrustlut_verify thrustlut_model)
+                    LIBS thrustlut_solve thrustlut_table_io thrustlut_verify thrustlut_codegen thrustlut_model
+                         thrustlut_runtime_c mss_osv_refit_failures)
+target_compile_definitions(combination_failure_test PRIVATE
+                           MSS_OSV_REFIT_FAILURES_H5="$<TARGET_PROPERTY:mss_osv_refit_failures,THRUSTLUT_TABLE_H5>")
 
 # capability/plot_capability.py: the polar plot in the standard form, its checks, reproducible bytes.
 add_test(NAME plot_capability
@@ -41,3 +44,14 @@ set_target_properties(failure_set_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQ
 target_compile_options(failure_set_c_test PRIVATE -Wall -Wextra -Wpedantic -Werror)
 target_link_libraries(failure_set_c_test PRIVATE thrustlut_runtime_c mss_osv_360_failures m)
 add_test(NAME failure_set_c_api COMMAND failure_set_c_test)
+
+# The refit OSV's failure set of combination sets through its C99 header and the C API.
+add_test(NAME generated_combination_failure_c_header_standalone
+         COMMAND ${CMAKE_C_COMPILER} -std=c99 -Wall -Wextra -Wpedantic -Werror -fsyntax-only
+                 -I${PROJECT_SOURCE_DIR}/runtime/include
+                 -include $<TARGET_PROPERTY:mss_osv_refit_failures,THRUSTLUT_TABLE_H> -x c /dev/null)
+add_executable(combination_failure_c_test combination_failure_c_test.c)
+set_target_properties(combination_failure_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(combination_failure_c_test PRIVATE -Wall -Wextra -Wpedantic -Werror)
+target_link_libraries(combination_failure_c_test PRIVATE thrustlut_runtime_c mss_osv_refit_failures m)
+add_test(NAME combination_failure_c_api COMMAND combination_failure_c_test)

@@ -21,11 +21,15 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
+#include "c_table.hpp"
+#include "mss_osv_refit_failures.hpp"
 #include "test_util.hpp"
 #include "thrustlut/attainability.hpp"
+#include "thrustlut/codegen.hpp"
 #include "thrustlut/combination_configuration_allocator.hpp"
 #include "thrustlut/failure_set_builder.hpp"
 #include "thrustlut/pieces.hpp"
+#include "thrustlut/runtime.h"
 #include "thrustlut/set_check.hpp"
 #include "thrustlut/table_io.hpp"
 
@@ -311,7 +315,88 @@ TEST(CombinationFailures, RuntimeRefusesBadData) {
   EXPECT_EQ(t.set_check.error, SetError::kCount);
 }
 
-// The command line: generate --failure-tables writes format 5 (headers refused, nothing written);
+// The build's generated headers (tables/CMakeLists.txt: mss_osv_refit_failures) are the loaded
+// set's byte for byte; the C++ header's kFailureSet and the C API over the same arrays give the
+// HDF5 file's commands, combinations and consequence bit for bit in every configuration.
+TEST(CombinationFailures, GeneratedHeadersAndTheCApiServeTheSameSet) {
+  namespace gen = thrustlut::tables::mss_osv_refit_failures;
+  static_assert(gen::kConfigurations == 5 && gen::kThrusters == 4 && gen::kFailureSetFormatVersion == 5);
+  const FailureSet set = LoadFailureSet(MSS_OSV_REFIT_FAILURES_H5);
+  ASSERT_TRUE(set.pieced());
+  EXPECT_EQ(set.layout_sha256, gen::kLayoutSha256);
+  FailureSet named = set;
+  named.layout.source = "mss-osv-refit.yaml";
+  const std::string h5 = MSS_OSV_REFIT_FAILURES_H5;
+  const std::string stem = h5.substr(0, h5.size() - 3);
+  EXPECT_TRUE(GenerateCppFailureHeader(named) == test::ReadFile(stem + ".hpp")) << "C++ header differs";
+  EXPECT_TRUE(GenerateCFailureHeader(named) == test::ReadFile(stem + ".h")) << "C header differs";
+  const auto rt = set.Runtime();
+  CombinationConfigurationCheck check;
+  auto from_header = std::make_unique<CombinationConfigurationAllocator>(gen::kFailureSet, CombinationOptions{}, &check);
+  ASSERT_TRUE(check.ok()) << ToString(check.error);
+  auto from_file = std::make_unique<CombinationConfigurationAllocator>(rt->set_data);
+  ASSERT_TRUE(from_file->ready());
+  // The C API over the file's arrays.
+  std::vector<std::vector<thrustlut_table>> tables(set.configurations.size());
+  std::vector<thrustlut_table_set> sets(set.configurations.size());
+  for (size_t k = 0; k < set.configurations.size(); ++k) {
+    const TableSetData& d = rt->sets[k];
+    for (int j = 0; j < d.count; ++j) tables[k].push_back(test::ToCTable(d.tables[j]));
+    sets[k] = thrustlut_table_set{d.count, tables[k].data(), d.thrusters, d.mount_angle,
+                                  reinterpret_cast<const signed char*>(d.combination), d.weight, d.swing_weight};
+  }
+  const thrustlut_combination_failure_set cset{rt->set_data.count, sets.data(), rt->set_data.thrusters,
+                                               reinterpret_cast<const signed char*>(rt->set_data.active),
+                                               reinterpret_cast<const signed char*>(rt->set_data.authority),
+                                               rt->set_data.utilisation, rt->set_data.utilisation_length};
+  auto c_alloc = std::make_unique<thrustlut_combination_configuration_allocator>();
+  const char* why = nullptr;
+  ASSERT_EQ(thrustlut_combination_configuration_allocator_init(c_alloc.get(), &cset, -1.0, -1.0, &why), 0) << why;
+  std::mt19937_64 rng(kSeed + 11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  ThrusterCommand a[kMaxThrusters], b[kMaxThrusters];
+  thrustlut_command c[kMaxThrusters];
+  long compared = 0;
+  for (int k = 0; k < gen::kConfigurations; ++k) {
+    from_header->SetConfiguration(k);
+    from_file->SetConfiguration(k);
+    ASSERT_EQ(thrustlut_set_combination_configuration(c_alloc.get(), k), 0);
+    for (int q = 0; q < 500; ++q) {
+      const double tau[3] = {1200.0 * u(rng), 800.0 * u(rng), 50000.0 * u(rng)};
+      double pa[3], pb[3], pc[3];
+      int combination = -2;
+      const AllocStatus sa = from_header->Allocate(tau, a, pa), sb = from_file->Allocate(tau, b, pb);
+      const thrustlut_status sc = thrustlut_allocate_combination_configured(c_alloc.get(), tau, c, pc, &combination);
+      ASSERT_EQ(sa, sb);
+      ASSERT_EQ(static_cast<int>(sc), static_cast<int>(sb));
+      ASSERT_EQ(from_header->combination(), from_file->combination());
+      ASSERT_EQ(combination, from_file->combination());
+      for (int i = 0; i < gen::kThrusters; ++i) {
+        ASSERT_EQ(a[i].tx, b[i].tx);
+        ASSERT_EQ(a[i].theta, b[i].theta);
+        ASSERT_EQ(c[i].tx, b[i].tx);
+        ASSERT_EQ(c[i].ty, b[i].ty);
+        ASSERT_EQ(c[i].theta, b[i].theta);
+      }
+      for (int ax = 0; ax < 3; ++ax) ASSERT_EQ(pc[ax], pb[ax]);
+      const Consequence qa = from_header->Analyse(tau), qb = from_file->Analyse(tau);
+      double margin = 0.0;
+      ASSERT_EQ(qa.lost, qb.lost);
+      ASSERT_EQ(thrustlut_combination_consequence(c_alloc.get(), tau, &margin), qb.lost);
+      ASSERT_EQ(margin, qb.worst_margin);
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 5 * 500);
+  EXPECT_NE(thrustlut_set_combination_configuration(c_alloc.get(), 5), 0);
+  // A bad set is refused with its reason.
+  sets[2].count = 0;
+  EXPECT_NE(thrustlut_combination_configuration_allocator_init(c_alloc.get(), &cset, -1.0, -1.0, &why), 0);
+  EXPECT_STREQ(why, ToString(SetError::kCount));
+  EXPECT_EQ(thrustlut_combination_configuration(c_alloc.get()), -1);
+}
+
+// The command line: generate --failure-tables writes format 5;
 // check passes it; allocate --configuration --consequence gives the combination and lost_ columns,
 // the failed units' columns zero.
 TEST(CombinationFailures, CommandLineGeneratesChecksAndAllocates) {
@@ -319,12 +404,6 @@ TEST(CombinationFailures, CommandLineGeneratesChecksAndAllocates) {
   const std::string exe = test::Q(test::Exe());
   const std::string layout = test::Q(kSource + "/tables/layouts/mss-osv-refit.yaml");
   const std::string out = dir / "refit.h5";
-  const test::CommandResult refused = test::Run(exe + " generate " + layout + " --failure-tables -o " + test::Q(out) +
-                                                " --cpp " + test::Q(dir / "r.hpp") + " --quiet");
-  EXPECT_EQ(refused.exit_code, 2) << refused.err;
-  EXPECT_NE(refused.err.find("--cpp: mss-osv-refit.yaml has forbidden zones"), std::string::npos) << refused.err;
-  EXPECT_FALSE(std::ifstream(out).good());
-  EXPECT_FALSE(std::ifstream(dir / "r.hpp").good());
   const test::CommandResult gen = test::Run(exe + " generate " + layout + " --failure-tables -o " + test::Q(out));
   ASSERT_EQ(gen.exit_code, 0) << gen.err;
   EXPECT_NE(gen.out.find("stern-port        3 thrusters, 2 of 2 combinations retained"), std::string::npos) << gen.out;

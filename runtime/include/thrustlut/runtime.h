@@ -35,6 +35,9 @@ extern "C" {
  * state of an allocator over them. */
 #define THRUSTLUT_MAX_COMBINATIONS 16
 #define THRUSTLUT_COMBINATION_ALLOCATOR_BYTES 32768
+/* Failure sets of combination sets (thrustlut/combination_configuration_allocator.hpp): the bytes
+ * of the opaque state of an allocator over them (about 0.6 MB: give it static storage). */
+#define THRUSTLUT_COMBINATION_CONFIGURATION_ALLOCATOR_BYTES 655360
 
 /* Non-owning description of a table; every array row-major, last index fastest. Every array is
  * followed by its buffer's length in elements (`<array>_length`); validation checks the sizes
@@ -236,6 +239,49 @@ thrustlut_status thrustlut_allocate_combination(thrustlut_combination_allocator*
 int thrustlut_combination(const thrustlut_combination_allocator* alloc);
 /* Combination switches since initialisation. */
 long thrustlut_combination_switches(const thrustlut_combination_allocator* alloc);
+
+/* ---- Failure sets of combination sets (docs/capability.md#layouts-with-forbidden-zones-or-wide-sectors):
+ * a layout with forbidden zones or wide sectors, one combination set per configuration. */
+typedef struct thrustlut_combination_failure_set {
+  int count;                       /* configurations, 1..THRUSTLUT_MAX_CONFIGURATIONS */
+  const thrustlut_table_set* sets; /* [count]; ignored where authority is 0 */
+  int thrusters;                   /* n of the intact layout */
+  const signed char* active;       /* [count][n]: 1 when thruster i works in configuration k */
+  const signed char* authority;    /* [count]: 1 when configuration k has a set */
+  /* Optional (NULL: none): the exact utilisation of every node of every box table (shell tables
+   * take none), configuration after configuration, each set's tables in order. */
+  const double* utilisation;
+  size_t utilisation_length;
+} thrustlut_combination_failure_set;
+
+typedef struct thrustlut_combination_configuration_allocator {
+  union {
+    double align_;
+    unsigned char bytes_[THRUSTLUT_COMBINATION_CONFIGURATION_ALLOCATOR_BYTES];
+  } storage_;
+} thrustlut_combination_configuration_allocator;
+
+/* Validates the set and initialises `alloc` in configuration 0; the arrays must outlive it.
+ * idle_fraction and hysteresis as thrustlut_combination_allocator_init's. Returns 0 on success;
+ * otherwise non-zero and *why (if not NULL) a static text. */
+int thrustlut_combination_configuration_allocator_init(thrustlut_combination_configuration_allocator* alloc,
+                                                       const thrustlut_combination_failure_set* set,
+                                                       double idle_fraction, double hysteresis, const char** why);
+/* Switches to configuration k (bounded time, no heap; the new set starts without a current
+ * combination). Returns 0, or non-zero (unchanged) for a k out of range. */
+int thrustlut_set_combination_configuration(thrustlut_combination_configuration_allocator* alloc, int k);
+/* The active configuration (-1 if not initialised). */
+int thrustlut_combination_configuration(const thrustlut_combination_configuration_allocator* alloc);
+/* Allocation in the active configuration: cmd[0 .. n-1] for the intact layout's thrusters in
+ * their own mounting frames, a failed one zero thrust at its held angle; *combination (if not
+ * NULL): the active set's table it was served from (-1: none). */
+thrustlut_status thrustlut_allocate_combination_configured(thrustlut_combination_configuration_allocator* alloc,
+                                                           const double tau[3], thrustlut_command* cmd,
+                                                           double produced[3], int* combination);
+/* Consequence analysis as thrustlut_consequence's: bit k set when no table of configuration k's
+ * set shows tau attainable; *worst_margin (if not NULL) as there. */
+unsigned long thrustlut_combination_consequence(const thrustlut_combination_configuration_allocator* alloc,
+                                                const double tau[3], double* worst_margin);
 
 /* "ok", "scaled", "invalid", "infeasible", "saturated", "deadband". */
 const char* thrustlut_status_name(thrustlut_status status);
