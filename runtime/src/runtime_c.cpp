@@ -136,6 +136,19 @@ bool Options(double idle_fraction, thrustlut::AllocatorOptions* options, const c
 
 }  // namespace
 
+// The fields both failure-set descriptions share, from a C one (thrustlut_failure_set or
+// thrustlut_combination_failure_set) into its C++ one.
+template <class CSet, class Data>
+void FillShape(const CSet& set, Data* d) noexcept {
+  d->thrusters = set.thrusters;
+  d->active = reinterpret_cast<const std::int8_t*>(set.active);
+  d->active_length = set.thrusters > 0 ? static_cast<std::size_t>(set.count) * static_cast<std::size_t>(set.thrusters) : 0;
+  d->authority = reinterpret_cast<const std::int8_t*>(set.authority);
+  d->authority_length = static_cast<std::size_t>(set.count);
+  d->utilisation = set.utilisation;
+  d->utilisation_length = set.utilisation_length;
+}
+
 // A C set's description, its tables converted into `tables` [set.count].
 thrustlut::TableSetData ToSetData(const thrustlut_table_set& set, thrustlut::TableData* tables) noexcept {
   for (int k = 0; k < set.count; ++k) tables[k] = ToData(set.tables[k]);
@@ -258,13 +271,7 @@ int thrustlut_configuration_allocator_init(thrustlut_configuration_allocator* al
   d.count = set->count;
   d.tables = tables;
   d.tables_length = static_cast<std::size_t>(set->count);
-  d.thrusters = set->thrusters;
-  d.active = reinterpret_cast<const std::int8_t*>(set->active);
-  d.active_length = set->thrusters > 0 ? static_cast<std::size_t>(set->count) * static_cast<std::size_t>(set->thrusters) : 0;
-  d.authority = reinterpret_cast<const std::int8_t*>(set->authority);
-  d.authority_length = static_cast<std::size_t>(set->count);
-  d.utilisation = set->utilisation;
-  d.utilisation_length = set->utilisation_length;
+  FillShape(*set, &d);
   thrustlut::AllocatorOptions options;
   if (!Options(idle_fraction, &options, why)) return 1;
   thrustlut::ConfigurationCheck check;
@@ -359,13 +366,7 @@ int thrustlut_combination_configuration_allocator_init(thrustlut_combination_con
   d.count = set->count;
   d.sets = state->sets;
   d.sets_length = static_cast<std::size_t>(set->count);
-  d.thrusters = set->thrusters;
-  d.active = reinterpret_cast<const std::int8_t*>(set->active);
-  d.active_length = set->thrusters > 0 ? static_cast<std::size_t>(set->count) * static_cast<std::size_t>(set->thrusters) : 0;
-  d.authority = reinterpret_cast<const std::int8_t*>(set->authority);
-  d.authority_length = static_cast<std::size_t>(set->count);
-  d.utilisation = set->utilisation;
-  d.utilisation_length = set->utilisation_length;
+  FillShape(*set, &d);
   thrustlut::CombinationOptions options;
   if (!CombinationOptionsOf(idle_fraction, hysteresis, &options, why)) return 1;
   thrustlut::CombinationConfigurationCheck check;

@@ -10,6 +10,7 @@
 
 #include "mss_osv_refit_failures.h"
 #include "thrustlut/runtime.h"
+#include "failure_c_checks.h"
 
 #define COUNT THRUSTLUT_FAILURE_SET_MSS_OSV_REFIT_FAILURES_CONFIGURATIONS
 #define N THRUSTLUT_FAILURE_SET_MSS_OSV_REFIT_FAILURES_THRUSTERS
@@ -25,9 +26,6 @@ static int failures = 0;
       if (++failures > 20) return 1;                                     \
     }                                                                    \
   } while (0)
-
-/* Relative to the demand's scale (the grid's extent): exact up to round-off. */
-static const double kForceTolerance = 1e-9;
 
 static unsigned long long state = 20261224ULL; /* fixed seed */
 static double uniform(void) {                  /* [-1, 1), a 64-bit LCG (Knuth's MMIX constants) */
@@ -47,7 +45,7 @@ int main(void) {
   const double* py;
   const char* why = 0;
   double scale[3];
-  int k, s, i, a, ok_answers = 0, lost_in[COUNT] = {0};
+  int k, s, a, ok_answers = 0, lost_in[COUNT] = {0};
   thrustlut_mss_osv_refit_failures_positions(&px, &py);
   CHECK(set.count == COUNT && set.thrusters == N, "count %d thrusters %d", set.count, set.thrusters);
   CHECK(sets[0].count == THRUSTLUT_FAILURE_SET_MSS_OSV_REFIT_FAILURES_CONFIGURATION_0_COMBINATIONS, "intact: %d tables",
@@ -65,7 +63,7 @@ int main(void) {
     CHECK(thrustlut_set_combination_configuration(&alloc, 0) == 0, "back to intact");
     lost = thrustlut_combination_consequence(&alloc, tau, 0);
     for (k = 0; k < COUNT; ++k) {
-      double produced[3], f[3] = {0.0, 0.0, 0.0};
+      double produced[3];
       int combination = -2;
       thrustlut_status status;
       CHECK(thrustlut_set_combination_configuration(&alloc, k) == 0, "configuration %d", k);
@@ -76,28 +74,10 @@ int main(void) {
             sets[k].count);
       if (status == THRUSTLUT_SATURATED || status == THRUSTLUT_INFEASIBLE) want |= 1UL << k;
       if (status == THRUSTLUT_OK) ++ok_answers;
-      for (i = 0; i < N; ++i) {
-        /* Commands are in each unit's own mounting frame (the layout's mount angles). */
-        const double m = sets[0].mount_angle[i];
-        const double fx = cos(m) * cmd[i].tx - sin(m) * cmd[i].ty;
-        const double fy = sin(m) * cmd[i].tx + cos(m) * cmd[i].ty;
-        f[0] += fx;
-        f[1] += fy;
-        f[2] += -py[i] * fx + px[i] * fy;
-        if (!set.active[k * N + i]) {
-          CHECK(cmd[i].tx == 0.0 && cmd[i].ty == 0.0 && cmd[i].thrust == 0.0 && cmd[i].speed == 0.0 && cmd[i].held == 1,
-                "configuration %d: failed thruster %d commanded (%g, %g), held %d", k, i, cmd[i].tx, cmd[i].ty,
-                cmd[i].held);
-        }
-      }
-      for (a = 0; a < 3; ++a) {
-        CHECK(fabs(f[a] - produced[a]) <= kForceTolerance * scale[a], "configuration %d axis %d: %g vs produced %g", k,
-              a, f[a], produced[a]);
-        if (status == THRUSTLUT_OK) {
-          CHECK(fabs(f[a] - tau[a]) <= kForceTolerance * scale[a], "configuration %d axis %d: %g vs tau %g", k, a, f[a],
-                tau[a]);
-        }
-      }
+      /* Commands are in each unit's own mounting frame (the layout's mount angles). */
+      failures += check_configured_commands("combination_failure_c_test", k, N, cmd, set.active + k * N,
+                                            sets[0].mount_angle, px, py, tau, produced, status, scale);
+      if (failures > 20) return 1;
     }
     for (k = 0; k < COUNT; ++k) lost_in[k] += (int)((lost >> k) & 1UL);
     CHECK((lost & ~want) == 0, "sample %d: consequence %lx, the configurations' own answers %lx", s, lost, want);

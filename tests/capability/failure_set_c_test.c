@@ -9,6 +9,7 @@
 
 #include "mss_osv_360_failures.h"
 #include "thrustlut/runtime.h"
+#include "failure_c_checks.h"
 
 #define COUNT THRUSTLUT_FAILURE_SET_MSS_OSV_360_FAILURES_CONFIGURATIONS
 #define N THRUSTLUT_FAILURE_SET_MSS_OSV_360_FAILURES_THRUSTERS
@@ -23,9 +24,6 @@ static int failures = 0;
       if (++failures > 20) return 1;                              \
     }                                                             \
   } while (0)
-
-/* Relative to the demand's scale (the grid's half-extent): exact up to round-off. */
-static const double kForceTolerance = 1e-9;
 
 static unsigned long long state = 20261218ULL; /* fixed seed */
 static double uniform(void) {                  /* [-1, 1), a 64-bit LCG (Knuth's MMIX constants) */
@@ -42,7 +40,7 @@ int main(void) {
   const double* py;
   const char* why = 0;
   double scale[3];
-  int k, s, i, a, ok_answers = 0, cleared = 0, lost_in[COUNT] = {0};
+  int k, s, a, ok_answers = 0, cleared = 0, lost_in[COUNT] = {0};
   thrustlut_mss_osv_360_failures_positions(&px, &py);
   CHECK(set.count == COUNT && set.thrusters == N, "count %d thrusters %d", set.count, set.thrusters);
   CHECK(set.utilisation != 0 && set.utilisation_length > 0, "the header holds no utilisation");
@@ -65,35 +63,16 @@ int main(void) {
     CHECK(thrustlut_set_configuration(&alloc, 0) == 0, "back to intact");
     lost = thrustlut_consequence(&alloc, tau, 0);
     for (k = 0; k < COUNT; ++k) {
-      double produced[3], f[3] = {0.0, 0.0, 0.0};
+      double produced[3];
       thrustlut_status status;
       CHECK(thrustlut_set_configuration(&alloc, k) == 0, "configuration %d", k);
       CHECK(thrustlut_configuration(&alloc) == k, "active %d, want %d", thrustlut_configuration(&alloc), k);
       status = thrustlut_allocate_configured(&alloc, tau, cmd, produced);
       if (status == THRUSTLUT_SATURATED || status == THRUSTLUT_INFEASIBLE) want |= 1UL << k;
       if (status == THRUSTLUT_OK) ++ok_answers;
-      for (i = 0; i < N; ++i) {
-        const double m = tables[0].mount_angle[i];
-        const double fx = cos(m) * cmd[i].tx - sin(m) * cmd[i].ty;
-        const double fy = sin(m) * cmd[i].tx + cos(m) * cmd[i].ty;
-        f[0] += fx;
-        f[1] += fy;
-        f[2] += -py[i] * fx + px[i] * fy;
-        if (!set.active[k * N + i]) {
-          CHECK(cmd[i].tx == 0.0 && cmd[i].ty == 0.0 && cmd[i].thrust == 0.0 && cmd[i].speed == 0.0 && cmd[i].held == 1,
-                "configuration %d: failed thruster %d commanded (%g, %g), held %d", k, i, cmd[i].tx, cmd[i].ty,
-                cmd[i].held);
-        }
-      }
-      for (a = 0; a < 3; ++a) {
-        /* The commands give `produced`; an unsaturated answer produces tau itself. */
-        CHECK(fabs(f[a] - produced[a]) <= kForceTolerance * scale[a], "configuration %d axis %d: %g vs produced %g", k,
-              a, f[a], produced[a]);
-        if (status == THRUSTLUT_OK) {
-          CHECK(fabs(f[a] - tau[a]) <= kForceTolerance * scale[a], "configuration %d axis %d: %g vs tau %g", k, a, f[a],
-                tau[a]);
-        }
-      }
+      failures += check_configured_commands("failure_set_c_test", k, N, cmd, set.active + k * N, tables[0].mount_angle,
+                                            px, py, tau, produced, status, scale);
+      if (failures > 20) return 1;
     }
     for (k = 0; k < COUNT; ++k) lost_in[k] += (int)((lost >> k) & 1UL);
     CHECK((lost & ~want) == 0, "sample %d: consequence %lx, the configurations' own answers %lx", s, lost, want);

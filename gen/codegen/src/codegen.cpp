@@ -373,6 +373,15 @@ std::string CGuard(const std::string& kind, const std::string& id) {
 
 // One table's `static const` arrays and `static inline thrustlut_table <p>table(void)`, every name
 // prefixed `p` (GenerateCHeader's body; a failure set writes one per configuration).
+// The C names of a generated header for layout `name`: the prefix thrustlut_<id>_, the include
+// guard THRUSTLUT_<KIND>_<ID>_H_ and the macro stem (the guard without _H_).
+struct CNames {
+  std::string prefix, guard, macro;
+  CNames(const std::string& name, const std::string& kind)
+      : prefix("thrustlut_" + CppIdentifier(name) + "_"), guard(CGuard(kind, CppIdentifier(name))),
+        macro(guard.substr(0, guard.size() - 3)) {}
+};
+
 void CTable(std::ostringstream& s, const Table& t, const std::string& p) {
   const Arrays a(t);
   auto hex = [](double v) { return Hex(v); };
@@ -522,10 +531,8 @@ void CSetBody(std::ostringstream& s, const TableSet& set, const std::string& p, 
 }  // namespace
 
 std::string GenerateCSetHeader(const TableSet& set) {
-  const std::string id = CppIdentifier(set.layout.name);
-  const std::string p = "thrustlut_" + id + "_";
-  const std::string guard = CGuard("TABLE_SET", id);
-  const std::string macro = guard.substr(0, guard.size() - 3);
+  const CNames names(set.layout.name, "TABLE_SET");
+  const std::string &p = names.prefix, &guard = names.guard, &macro = names.macro;
   const size_t n = static_cast<size_t>(set.thrusters());
   const size_t count = set.tables.size();
   std::ostringstream s;
@@ -588,10 +595,8 @@ namespace {
 // header writes it, prefixed thrustlut_<name>_configuration_<k>_, then the active, authority and
 // utilisation arrays, the names, and thrustlut_<name>_failure_set(tables, sets).
 std::string CombinationFailureCHeader(const FailureSet& set) {
-  const std::string id = CppIdentifier(set.layout.name);
-  const std::string p = "thrustlut_" + id + "_";
-  const std::string guard = CGuard("FAILURE_SET", id);
-  const std::string macro = guard.substr(0, guard.size() - 3);
+  const CNames names(set.layout.name, "FAILURE_SET");
+  const std::string &p = names.prefix, &guard = names.guard, &macro = names.macro;
   const size_t n = static_cast<size_t>(set.thrusters());
   const size_t count = set.configurations.size();
   size_t total = 0;
@@ -663,10 +668,8 @@ std::string CombinationFailureCHeader(const FailureSet& set) {
 
 std::string GenerateCFailureHeader(const FailureSet& set) {
   if (set.pieced()) return CombinationFailureCHeader(set);
-  const std::string id = CppIdentifier(set.layout.name);
-  const std::string p = "thrustlut_" + id + "_";
-  const std::string guard = CGuard("FAILURE_SET", id);
-  const std::string macro = guard.substr(0, guard.size() - 3);
+  const CNames names(set.layout.name, "FAILURE_SET");
+  const std::string &p = names.prefix, &guard = names.guard, &macro = names.macro;
   const size_t n = static_cast<size_t>(set.thrusters());
   const size_t count = set.configurations.size();
   std::ostringstream s;
