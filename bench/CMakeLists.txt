@@ -6,8 +6,9 @@ target_link_libraries(thrustlut-bench PRIVATE thrustlut_runtime thrustlut_solve 
                       thrustlut_capability thrustlut_table_io benchmark::benchmark thrustlut_warnings)
 target_compile_definitions(thrustlut-bench PRIVATE
   THRUSTLUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  THRUSTLUT_BENCH_OSV_FAILURES_H5="$<TARGET_PROPERTY:mss_osv_360_failures,THRUSTLUT_TABLE_H5>")
-add_dependencies(thrustlut-bench mss_osv_360_failures)
+  THRUSTLUT_BENCH_OSV_FAILURES_H5="$<TARGET_PROPERTY:mss_osv_360_failures,THRUSTLUT_TABLE_H5>"
+  THRUSTLUT_BENCH_REFIT_FAILURES_H5="$<TARGET_PROPERTY:mss_osv_refit_failures,THRUSTLUT_TABLE_H5>")
+add_dependencies(thrustlut-bench mss_osv_360_failures mss_osv_refit_failures)
 
 # The benchmark executable runs (a few iterations each, --quick); its timings are never asserted.
 if(BUILD_TESTING)

@@ -26,6 +26,7 @@
 #include "kajiwara2009_shells.hpp"
 #include "mss_osv_refit.hpp"
 #include "thrustlut/capability/capability.hpp"
+#include "thrustlut/combination_configuration_allocator.hpp"
 #include "thrustlut/configuration_allocator.hpp"
 #include "thrustlut/table_io.hpp"
 #include "thrustlut/combination_allocator.hpp"
@@ -405,6 +406,30 @@ void ConsequenceBench(benchmark::State& state, bool consequence, bool shells = f
     }
   }
 }
+// The refit OSV's failure set of combination sets (forbidden zones): 5 configurations, 16 shell
+// tables; the analysis looks every table up, the allocation every table of the active set (4).
+void RefitConsequenceBench(benchmark::State& state, bool consequence) {
+  static const thrustlut::FailureSet set = thrustlut::LoadFailureSet(THRUSTLUT_BENCH_REFIT_FAILURES_H5);
+  const std::unique_ptr<thrustlut::FailureSetRuntime> rt = set.Runtime();
+  auto alloc = std::make_unique<thrustlut::CombinationConfigurationAllocator>(rt->set_data);
+  std::vector<std::array<double, 3>> demands;
+  for (int k = 0; k < 64; ++k) {
+    const double a = 2.0 * 3.14159265358979323846 * k / 64.0;
+    demands.push_back({400.0 * std::cos(a), 300.0 * std::sin(a), 8000.0 * std::sin(2.0 * a)});
+  }
+  thrustlut::ThrusterCommand cmd[thrustlut::kMaxThrusters];
+  size_t next = 0;
+  for (auto _ : state) {
+    const std::array<double, 3>& tau = demands[next++ & 63];
+    if (consequence) {
+      benchmark::DoNotOptimize(alloc->Analyse(tau.data()).lost);
+    } else {
+      benchmark::DoNotOptimize(alloc->Allocate(tau.data(), cmd));
+    }
+  }
+}
+void BM_consequence_osv_refit(benchmark::State& s) { RefitConsequenceBench(s, true); }
+void BM_lut_osv_refit_failure_set(benchmark::State& s) { RefitConsequenceBench(s, false); }
 void BM_consequence_osv(benchmark::State& s) { ConsequenceBench(s, true); }
 void BM_lut_osv_failure_set(benchmark::State& s) { ConsequenceBench(s, false); }
 void BM_consequence_osv_shells(benchmark::State& s) { ConsequenceBench(s, true, true); }
@@ -480,6 +505,8 @@ BENCHMARK(BM_consequence_osv);
 BENCHMARK(BM_lut_osv_failure_set);
 BENCHMARK(BM_consequence_osv_shells);
 BENCHMARK(BM_lut_osv_shells_failure_set);
+BENCHMARK(BM_consequence_osv_refit);
+BENCHMARK(BM_lut_osv_refit_failure_set);
 BENCHMARK(BM_dp_case2_qp)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_dp_case1_pinv)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_generate_paper_33_continuation)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
