@@ -79,7 +79,8 @@ void RunAttainableOfSet(const AttainableOptions& o, const LoadOptions& load, int
     layout = set.layout;
     const int k = FindConfiguration(set, o.configuration, o.table);
     failed = set.configurations[static_cast<size_t>(k)].failed;
-    if (set.configurations[static_cast<size_t>(k)].authority) take_box(set.configurations[static_cast<size_t>(k)].table);
+    const FailureConfiguration& c = set.configurations[static_cast<size_t>(k)];
+    if (c.authority) take_box(set.pieced() ? c.set.tables.front() : c.table);
   }
   RequireLimited(o, layout);
   AttainabilityLp lp(layout, failed);
@@ -134,7 +135,8 @@ void RunAttainable(const AttainableOptions& o) {
   } catch (const InputError&) {
     // Not a thrustlut file: LoadTable below says so.
   }
-  if (version == kTableSetFormatVersion || version == kFailureSetFormatVersion) {
+  if (version == kTableSetFormatVersion || version == kFailureSetFormatVersion ||
+      version == kCombinationFailureSetFormatVersion) {
     RunAttainableOfSet(o, load, version);
     return;
   }

@@ -13,6 +13,7 @@
 #include "commands.hpp"
 #include "thrustlut/layout.hpp"
 #include "thrustlut/accuracy.hpp"
+#include "thrustlut/utilisation_check.hpp"
 #include "thrustlut/set_check.hpp"
 #include "thrustlut/table_check.hpp"
 #include "thrustlut/table_io.hpp"
@@ -270,6 +271,23 @@ int RunCheckFailures(const CheckOptions& o, const LoadOptions& load) {
       pass = pass && r.pass();
       cj["report"] = nlohmann::ordered_json::parse(r.ToJson());
       text << "  " << (r.pass() ? "PASS" : "FAIL") << "  " << title << "\n" << r.ToText();
+    }
+    // The stored node utilisation the consequence analysis blends (box tables of a limited layout):
+    // against the node statuses, and re-solved on seeded nodes (as many as --samples re-solves).
+    const long resolve = o.samples > 0 && !o.accuracy ? o.samples : 200;
+    const std::vector<CheckItem> utilisation = CheckStoredUtilisation(set, k, resolve, o.seed);
+    if (!utilisation.empty()) {
+      CheckReport u;
+      u.items = utilisation;
+      pass = pass && u.pass();
+      cj["utilisation"] = nlohmann::ordered_json::parse(u.ToJson());
+      for (const CheckItem& i : utilisation) {
+        std::ostringstream line;
+        line.precision(3);
+        line << (i.pass ? "  PASS  " : "  FAIL  ") << c.name << ": " << i.name << ": " << i.value << " (limit " << i.limit
+             << ")  " << i.detail << "\n";
+        text << line.str();
+      }
     }
     configs.push_back(cj);
   }

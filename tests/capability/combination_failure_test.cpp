@@ -14,10 +14,12 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <memory>
 #include <random>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "alloc_counter.hpp"
@@ -32,6 +34,7 @@
 #include "thrustlut/runtime.h"
 #include "thrustlut/set_check.hpp"
 #include "thrustlut/table_io.hpp"
+#include "thrustlut/utilisation_check.hpp"
 
 namespace thrustlut {
 namespace {
@@ -112,6 +115,11 @@ TEST(CombinationFailures, EveryConfigurationIsACertifiedCombinationSet) {
       for (const Table& t : c.set.tables) nodes += t.is_shells() ? 0 : static_cast<size_t>(t.nodes());
       EXPECT_EQ(c.utilisation.size(), nodes) << c.name;
       EXPECT_EQ(box, nodes > 0) << c.name;
+      // check's utilisation items: each table's u against its statuses and re-solved by its own
+      // combination's LP (200 seeded nodes); none for shells.
+      const std::vector<CheckItem> items = CheckStoredUtilisation(set, k, 200, kSeed + k);
+      ASSERT_EQ(items.size(), box ? 2u : 0u) << c.name;
+      for (const CheckItem& i : items) EXPECT_TRUE(i.pass) << c.name << ": " << i.name << " " << i.detail;
     }
   }
 }
@@ -217,11 +225,56 @@ TEST(CombinationFailures, FailedThrustersGetZeroNoUnitEntersAZoneAndSwitchingIsH
   }
 }
 
+// Per (configuration, table, cell): whether some corner of the cell is beyond that table's own
+// combination's attainable set, by the combination's attainability LP (independent of the stored
+// utilisation), and the LPs themselves.
+struct CornerCache {
+  std::map<std::pair<size_t, size_t>, std::unique_ptr<AttainabilityLp>> lps;
+  std::map<std::tuple<size_t, size_t, long>, bool> out;
+};
+
+// A box table shows tau attainable when the blend of its cell's corner utilisations is <= 1, and
+// that blend is <= 1 whenever every corner is attainable by the table's combination. So tau may be
+// flagged lost though attainable only where every table of the configuration either does not
+// cover tau or has a cell with a corner beyond its combination's set (the issue's "cells at the
+// attainable boundary"). Checked here against the LPs at the corners.
+bool EveryTableCellTouchesItsBoundary(const FailureSet& set, size_t k, const double tau[3], CornerCache* cache) {
+  const FailureConfiguration& c = set.configurations[k];
+  for (size_t j = 0; j < c.set.tables.size(); ++j) {
+    const Table& t = c.set.tables[j];
+    const std::vector<double>* axes[3] = {&t.axis_x, &t.axis_y, &t.axis_n};
+    int i[3];
+    bool covered = true;
+    for (int ax = 0; ax < 3; ++ax) {
+      const std::vector<double>& v = *axes[ax];
+      if (tau[ax] < v.front() || tau[ax] > v.back()) covered = false;
+      i[ax] = std::clamp(static_cast<int>(std::upper_bound(v.begin(), v.end(), tau[ax]) - v.begin()) - 1, 0,
+                         static_cast<int>(v.size()) - 2);
+    }
+    if (!covered) continue;
+    const auto key = std::make_tuple(k, j, t.Index(i[0], i[1], i[2]));
+    auto known = cache->out.find(key);
+    if (known == cache->out.end()) {
+      auto& lp = cache->lps[{k, j}];
+      if (!lp) lp = std::make_unique<AttainabilityLp>(CombinationLayout(RemainingLayout(set.layout, c.failed), c.set.combinations[j]));
+      bool out = false;
+      for (int m = 0; m < 8 && !out; ++m) {
+        const Eigen::Vector3d corner(t.axis_x[static_cast<size_t>(i[0] + (m & 1))], t.axis_y[static_cast<size_t>(i[1] + ((m >> 1) & 1))],
+                                     t.axis_n[static_cast<size_t>(i[2] + ((m >> 2) & 1))]);
+        out = lp->Utilisation(corner) > 1.0 + kUtilisationTolerance;
+      }
+      known = cache->out.emplace(key, out).first;
+    }
+    if (!known->second) return false;
+  }
+  return true;
+}
+
 // The consequence analysis against the exact attainability LP (the union over combinations): on
 // 10,000 seeded tau per configuration, a configuration not flagged can give tau (never a false
 // "attainable"), and the margin never overstates: worst_margin <= min over failures of 1 - u(tau).
 // Box tables (with stored utilisation) and capacity shells; the disagreements (flagged though
-// attainable) are counted and printed.
+// attainable) are counted and printed, and on box tables each is in a boundary cell of every table.
 TEST(CombinationFailures, ConsequenceNeverCallsAnUnattainableDemandAttainable) {
   for (bool box : {false, true}) {
     for (double s : {1.0, 1e-3, 1e5}) {
@@ -237,6 +290,7 @@ TEST(CombinationFailures, ConsequenceNeverCallsAnUnattainableDemandAttainable) {
       std::uniform_real_distribution<double> u(-1.0, 1.0);
       const int samples = s == 1.0 ? 10000 : 2000;
       std::vector<int> attainable(set.configurations.size()), disagree(set.configurations.size());
+      CornerCache corner_cache;
       for (int q = 0; q < samples; ++q) {
         const double tau[3] = {(1.0 / v.inv_scale(0)) * u(rng), (1.0 / v.inv_scale(1)) * u(rng), (1.0 / v.inv_scale(2)) * u(rng)};
         const Consequence cq = a->Analyse(tau);
@@ -254,6 +308,11 @@ TEST(CombinationFailures, ConsequenceNeverCallsAnUnattainableDemandAttainable) {
                                << ", " << tau[2] << ")";
           } else if (exact) {
             ++disagree[k];
+            if (box) {
+              ASSERT_TRUE(EveryTableCellTouchesItsBoundary(set, k, tau, &corner_cache))
+                  << set.configurations[k].name << ": flagged lost though attainable at (" << tau[0] << ", " << tau[1]
+                  << ", " << tau[2] << "), where a table's cell has every corner attainable";
+            }
           }
         }
         ASSERT_LE(cq.worst_margin, exact_margin + kUtilisationTolerance)
@@ -435,6 +494,26 @@ TEST(CombinationFailures, CommandLineGeneratesChecksAndAllocates) {
   EXPECT_EQ(rows[2][rows[2].size() - 3], "1");
   EXPECT_EQ(rows[2][rows[2].size() - 2], "1");
   EXPECT_EQ(rows[3][rows[3].size() - 1], "1");  // tau = 0: the full margin
+  // attainable: the slices of a configuration of the set lie on the boundary of its remaining units'
+  // union of combinations (the exact LP just inside attains them, just outside does not).
+  const test::CommandResult att = test::Run(exe + " attainable " + test::Q(out) +
+                                            " --configuration stern-stbd --directions 24 -o " + test::Q(dir / "a.csv"));
+  ASSERT_EQ(att.exit_code, 0) << att.err;
+  {
+    const FailureSet set = LoadFailureSet(out);
+    AttainabilityLp lp(set.layout, set.configurations[static_cast<size_t>(set.Find("stern-stbd"))].failed);
+    int points = 0;
+    const auto csv = test::CsvRows(test::ReadFile(dir / "a.csv"));
+    for (size_t row = 1; row < csv.size(); ++row) {
+      if (csv[row][0] == "box") continue;
+      const Eigen::Vector3d p(std::stod(csv[row][3]), std::stod(csv[row][4]), std::stod(csv[row][5]));
+      if (p.norm() == 0.0) continue;
+      EXPECT_TRUE(lp.Attainable(0.999 * p)) << p.transpose();
+      EXPECT_FALSE(lp.Attainable(1.001 * p)) << p.transpose();
+      ++points;
+    }
+    EXPECT_EQ(points, 2 * 24);  // the N = 0 and Y = 0 slices, every direction a boundary point
+  }
   // In the loop (the OSV vessel model with the refit's thrusters, the failure scenario's weather):
   // after stern-port fails, switching to its set holds position closer than keeping the intact
   // set, which commands the dead unit; no unit thrusts into a zone either way.

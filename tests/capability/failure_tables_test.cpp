@@ -28,6 +28,7 @@
 #include "mss_osv_360_failures.hpp"
 #include "thrustlut/table_check.hpp"
 #include "thrustlut/table_io.hpp"
+#include "thrustlut/utilisation_check.hpp"
 
 namespace thrustlut {
 namespace {
@@ -310,6 +311,48 @@ TEST(FailureTables, FailedThrustersGetExactlyZeroAndSwitchingIsHeapFree) {
   EXPECT_EQ(allocations, 0);
   EXPECT_FALSE(a.SetConfiguration(a.configurations()));
   EXPECT_FALSE(a.SetConfiguration(-1));
+}
+
+// check's item on the stored utilisation: it passes on the built set (every node's u against its
+// status, every node re-solved), and refuses a set whose u disagrees with a status or with the LP,
+// naming the node.
+TEST(FailureTables, CheckRefusesStoredUtilisationThatDisagrees) {
+  FailureSet set = OsvSet();
+  const size_t k = 1;
+  const long nodes = set.configurations[k].table.nodes();
+  for (size_t c = 0; c < set.configurations.size(); ++c) {
+    const std::vector<CheckItem> items = CheckStoredUtilisation(set, c, c == k ? nodes : 100, 7);
+    if (!set.configurations[c].authority) {
+      EXPECT_TRUE(items.empty());
+      continue;
+    }
+    ASSERT_EQ(items.size(), 2u) << set.configurations[c].name;
+    for (const CheckItem& i : items) EXPECT_TRUE(i.pass) << set.configurations[c].name << ": " << i.name << " " << i.detail;
+  }
+  const Table& t = set.configurations[k].table;
+  long saturated = -1, inside = -1;
+  for (long j = 0; j < nodes; ++j) {
+    const bool sat = t.status[static_cast<size_t>(j)] == static_cast<std::int8_t>(NodeStatus::kSaturated);
+    if (sat && saturated < 0) saturated = j;
+    if (!sat && inside < 0 && set.configurations[k].utilisation[static_cast<size_t>(j)] > 0.2) inside = j;
+  }
+  ASSERT_GE(saturated, 0);
+  ASSERT_GE(inside, 0);
+  // A saturated node stored as attainable: the status item fails.
+  FailureSet bad = set;
+  bad.configurations[k].utilisation[static_cast<size_t>(saturated)] = 0.5;
+  std::vector<CheckItem> items = CheckStoredUtilisation(bad, k, 10, 7);
+  ASSERT_EQ(items.size(), 2u);
+  EXPECT_FALSE(items[0].pass);
+  EXPECT_NE(items[0].detail.find("node " + std::to_string(saturated)), std::string::npos) << items[0].detail;
+  // An attainable node's u off by 10 %, still below 1: the status item passes, the re-solve fails.
+  bad = set;
+  bad.configurations[k].utilisation[static_cast<size_t>(inside)] *= 0.9;
+  items = CheckStoredUtilisation(bad, k, nodes, 7);
+  ASSERT_EQ(items.size(), 2u);
+  EXPECT_TRUE(items[0].pass) << items[0].detail;
+  EXPECT_FALSE(items[1].pass);
+  EXPECT_NE(items[1].detail.find("node " + std::to_string(inside)), std::string::npos) << items[1].detail;
 }
 
 // The consequence analysis against the exact attainability LP, 10,000 seeded tau per
