@@ -74,12 +74,15 @@ class Progress {
       const int width = 30;
       const int filled = total > 0 ? static_cast<int>(width * done / total) : width;
       s << "\r[" << std::string(static_cast<size_t>(filled), '#') << std::string(static_cast<size_t>(width - filled), '.')
-        << "] " << done << "/" << total << " nodes  " << rate << "/s  ETA " << eta << " s (est. "
-        << estimate_seconds_ << " s, " << memory_ << ")  ";
+        << "] " << done << "/" << total << " nodes  " << rate << "/s  ETA " << eta << " s";
+      // Combination and failure sets are not estimated before they start: no estimate to show.
+      if (!memory_.empty()) s << " (est. " << estimate_seconds_ << " s, " << memory_ << ")";
+      s << "  ";
       if (last) s << "\n";
     } else {
-      s << "generate: " << done << "/" << total << " nodes, " << rate << " nodes/s, ETA " << eta
-        << " s (estimated before start: " << estimate_seconds_ << " s in total, memory " << memory_ << ")\n";
+      s << "generate: " << done << "/" << total << " nodes, " << rate << " nodes/s, ETA " << eta << " s";
+      if (!memory_.empty()) s << " (estimated before start: " << estimate_seconds_ << " s in total, memory " << memory_ << ")";
+      s << "\n";
     }
     std::cerr << s.str() << std::flush;
   }

@@ -14,8 +14,8 @@
 # Where SIMosv.m differs from osv.m: its K_max = diag([300e3, 300e3, 655e3, 655e3]) and n_max =
 # [140, 140, 150, 150] give both stern units 655 kN; this layout follows osv.m (the plant model).
 # SIMosv.m also bounds the azimuths' normalised u in [-1, 1] (they may reverse), which with +-60 deg
-# is two opposite sectors: a non-convex set this stage cannot describe. Here they push forward only
-# (type azimuth, thrust >= 0); mss-osv-360.yaml has them turning freely instead. So this vessel
+# is two opposite sectors: a non-convex set, a combination set of 4 tables, in mss-osv-simosv.yaml.
+# Here they push forward only (type azimuth, thrust >= 0); mss-osv-360.yaml has them turning freely. So this vessel
 # cannot push astern (attainable X is [~0, 1075] kN: generate and check warn of a lopsided box), and
 # a pure yaw moment falls to the two tunnels 2 m apart (check's amplification up to 28x): both true
 # of the published layout, not slips.

@@ -182,7 +182,7 @@ TEST(Combinations, LayoutKeysAreValidated) {
 }
 
 TEST(Combinations, TodaysLayoutsAreUntouched) {
-  // Every committed layout but the refit is convex: one combination, which is the layout itself.
+  // Every committed layout but the refit and mss-osv-simosv is convex: one combination, the layout itself.
   for (const char* name : {"kajiwara2009", "quad-azimuth", "hexa-drillship-limited", "mss-osv", "mss-osv-360",
                            "kajiwara2009-limited-capacity", "construction-vessel-10-kn"}) {
     const Layout l = LoadLayout(std::string(THRUSTLUT_LAYOUTS) + "/" + name + ".yaml");
@@ -378,6 +378,39 @@ TEST(Combinations, ScaledUnitsGiveTheSameGuarantees) {
     o.table_samples = 20;
     const SetCheckReport r = CheckTableSet(set, o);
     EXPECT_TRUE(r.pass()) << s << "\n" << r.ToText();
+  }
+}
+
+// SIMosv.m's reversible +-60 deg stern azimuths (tables/layouts/mss-osv-simosv.yaml): two opposite
+// 120-deg sectors per unit, 4 combinations. The layout's grid is a 25^3 box (shells do not apply:
+// with both units ahead the set cannot push astern); here a 9^3 box, for time. Every certificate of
+// every table, the acceptance (force exact where ok, no command in a gap, limits held), and astern
+// thrust, which the published forward-only layout cannot give.
+TEST(Combinations, SimOsvReversibleSectorsAsPublished) {
+  Layout l = LoadLayout(std::string(THRUSTLUT_LAYOUTS) + "/mss-osv-simosv.yaml");
+  ASSERT_TRUE(l.pieced());
+  ASSERT_EQ(CombinationCount(l), 4);
+  for (GridAxis* a : {&l.grid.X, &l.grid.Y, &l.grid.N}) a->points = 9;
+  const TableSet set = BuildTableSet(l, Quiet(), nullptr);
+  ASSERT_EQ(set.tables.size(), 4u);
+  const std::unique_ptr<TableSetRuntime> runtime = set.Runtime();
+  ExpectAcceptance(set, runtime->data, 3000, "SIMosv reversible");
+  SetCheckOptions o;
+  o.samples = 3000;
+  o.table_samples = 20;
+  const SetCheckReport r = CheckTableSet(set, o);
+  EXPECT_TRUE(r.pass()) << r.ToText();
+  // Astern: -400 kN surge is attainable (both stern units reversed), exactly, and each stern unit
+  // thrusts within its reversed sector [120, 240] deg.
+  CombinationAllocator alloc(runtime->data);
+  const double tau[3] = {-400.0, 0.0, 0.0};
+  ThrusterCommand cmd[kMaxThrusters];
+  double produced[3];
+  ASSERT_EQ(alloc.Allocate(tau, cmd, produced), AllocStatus::kOk);
+  EXPECT_NEAR(produced[0], -400.0, 1e-9 * 400.0);
+  for (int i = 2; i < 4; ++i) {
+    const double direction = std::atan2(cmd[i].ty, cmd[i].tx);  // mount angle 0
+    EXPECT_GT(std::fabs(direction), 2.0 * kPi / 3.0 - 1e-9) << set.layout.thrusters[static_cast<size_t>(i)].name;
   }
 }
 

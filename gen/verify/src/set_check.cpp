@@ -118,7 +118,10 @@ SetCheckReport CheckTableSet(const TableSet& set, const SetCheckOptions& o) {
   const int n = set.thrusters();
   // Stored nodes: each pieced unit's direction (its piece's mount plus the node's angle) in its
   // own allowed arcs.
-  double node_outside = 0.0;
+  // How far a stored force is outside its arcs, as a force: |T| sin(angle outside), the half-plane
+  // violation, relative to the table's thrust scale (as the feasibility item measures). An angle
+  // alone is ill-posed where T~ is round-off (an idle unit): there it is reported, not gated.
+  double node_outside = 0.0, worst_angle = 0.0, worst_angle_thrust = 0.0;
   long node_commands = 0;
   for (const Table& t : set.tables) {
     const double thrust_scale = std::max({std::fabs(t.axis_x.front()), t.axis_x.back(), std::fabs(t.axis_y.front()), t.axis_y.back()});
@@ -131,14 +134,23 @@ SetCheckReport CheckTableSet(const TableSet& set, const SetCheckOptions& o) {
         if (!own.pieced()) continue;
         const double tx = t.T[static_cast<size_t>(q * 2 * n + 2 * i)];
         const double ty = t.T[static_cast<size_t>(q * 2 * n + 2 * i + 1)];
-        if (!(std::hypot(tx, ty) > 1e-12 * thrust_scale)) continue;  // no thrust: no direction
+        const double thrust = std::hypot(tx, ty);
+        if (!(thrust > 0.0)) continue;  // no thrust: no direction
         ++node_commands;
-        node_outside = std::max(node_outside, OutsideBy(own, t.mount_angle[static_cast<size_t>(i)] + std::atan2(ty, tx)));
+        const double angle = OutsideBy(own, t.mount_angle[static_cast<size_t>(i)] + std::atan2(ty, tx));
+        node_outside = std::max(node_outside, thrust * std::sin(std::min(angle, 0.5 * 3.14159265358979323846)) / thrust_scale);
+        if (angle > worst_angle) worst_angle = angle, worst_angle_thrust = thrust / thrust_scale;
       }
     }
   }
-  rep.set.items.push_back(Item("stored node commands inside their unit's allowed set (rad outside, worst)", node_outside,
-                               kZoneRoundOff, std::to_string(node_commands) + " commands of pieced units"));
+  {
+    std::ostringstream d;
+    d.precision(3);
+    d << node_commands << " commands of pieced units; worst angle outside " << worst_angle << " rad, at a thrust of "
+      << worst_angle_thrust << " of the thrust scale";
+    rep.set.items.push_back(Item("stored node commands inside their unit's allowed set (|T| sin(angle outside) / thrust scale)",
+                                 node_outside, kNodeZoneRoundOff, d.str()));
+  }
 
   // Sampled demands through the set's allocator, as a series (the hysteresis carries).
   const std::unique_ptr<TableSetRuntime> runtime = set.Runtime();

@@ -174,7 +174,8 @@ CheckItem CapacityItem(const Table& t, const AllocationModel& model) {
 
 namespace {
 // Tunnels (docs/allocation.md#thruster-types): T~y is exactly 0 in P, V2 and at every stored node,
-// and T~x lies in [-max_reverse_thrust, max_thrust] (relative to the rating on that side).
+// and T~x lies in [-max_reverse_thrust, max_thrust] (relative to the rating on that side) at every
+// node that is not infeasible.
 void AddTunnelItems(const Table& t, CheckReport* rep) {
   const int w = 2 * t.thrusters();
   double across = 0.0;
@@ -188,6 +189,9 @@ void AddTunnelItems(const Table& t, CheckReport* rep) {
     for (long k = 0; k < t.nodes(); ++k) {
       const double tx = t.T[static_cast<size_t>(k * w + 2 * i)];
       across = std::max(across, std::fabs(t.T[static_cast<size_t>(k * w + 2 * i + 1)]));
+      // An infeasible node stores the least violation (docs/allocation.md): not held to the limits,
+      // as the feasibility item skips it too.
+      if (t.status[static_cast<size_t>(k)] == static_cast<std::int8_t>(NodeStatus::kInfeasible)) continue;
       excess = std::max(excess, tx >= 0.0 ? (tx - th.max_thrust) / th.max_thrust
                                           : (-tx - th.max_reverse_thrust) / th.max_reverse_thrust);
     }
@@ -195,7 +199,7 @@ void AddTunnelItems(const Table& t, CheckReport* rep) {
   rep->items.push_back(Item("tunnels: T~y exactly 0 in P, V2 and every stored node (max |T~y|)", across, 0.0,
                             std::to_string(tunnels) + " tunnels"));
   rep->items.push_back(Item("tunnels: stored T~x within [-max_reverse_thrust, max_thrust] (relative excess)", excess,
-                            qp::Tolerance::kPrimal));
+                            qp::Tolerance::kPrimal, "infeasible nodes (least violation) excluded"));
 }
 }  // namespace
 

@@ -16,6 +16,11 @@ namespace thrustlut {
 
 /// A command's direction may leave its unit's allowed arcs by round-off only (rad).
 inline constexpr double kZoneRoundOff = 1e-9;
+/// A stored node's force may lie outside its unit's allowed arcs by this, as a distance relative to
+/// the table's thrust scale (|T| sin(angle outside)): the feasibility item's tolerance, since each
+/// piece is the half-planes the node was solved in. (Gated as a force, not an angle: an idle unit's
+/// T~ is round-off, and its direction is anything; the runtime clamps commands into the piece.)
+inline constexpr double kNodeZoneRoundOff = 1e-12;
 /// Relative force error allowed where the set's status is ok (per-axis scaled, as check --accuracy).
 inline constexpr double kSetForceTolerance = 1e-9;
 
