@@ -24,6 +24,7 @@
 
 #include "alloc_counter.hpp"
 #include "c_table.hpp"
+#include "cell_corners.hpp"
 #include "mss_osv_refit_failures.hpp"
 #include "test_util.hpp"
 #include "thrustlut/attainability.hpp"
@@ -242,27 +243,19 @@ bool EveryTableCellTouchesItsBoundary(const FailureSet& set, size_t k, const dou
   const FailureConfiguration& c = set.configurations[k];
   for (size_t j = 0; j < c.set.tables.size(); ++j) {
     const Table& t = c.set.tables[j];
-    const std::vector<double>* axes[3] = {&t.axis_x, &t.axis_y, &t.axis_n};
-    int i[3];
-    bool covered = true;
-    for (int ax = 0; ax < 3; ++ax) {
-      const std::vector<double>& v = *axes[ax];
-      if (tau[ax] < v.front() || tau[ax] > v.back()) covered = false;
-      i[ax] = std::clamp(static_cast<int>(std::upper_bound(v.begin(), v.end(), tau[ax]) - v.begin()) - 1, 0,
-                         static_cast<int>(v.size()) - 2);
-    }
+    const bool covered = tau[0] >= t.axis_x.front() && tau[0] <= t.axis_x.back() && tau[1] >= t.axis_y.front() &&
+                         tau[1] <= t.axis_y.back() && tau[2] >= t.axis_n.front() && tau[2] <= t.axis_n.back();
     if (!covered) continue;
-    const auto key = std::make_tuple(k, j, t.Index(i[0], i[1], i[2]));
+    int i[3];
+    const auto key = std::make_tuple(k, j, test::CellOf(t, tau, i));
     auto known = cache->out.find(key);
     if (known == cache->out.end()) {
       auto& lp = cache->lps[{k, j}];
       if (!lp) lp = std::make_unique<AttainabilityLp>(CombinationLayout(RemainingLayout(set.layout, c.failed), c.set.combinations[j]));
-      bool out = false;
-      for (int m = 0; m < 8 && !out; ++m) {
-        const Eigen::Vector3d corner(t.axis_x[static_cast<size_t>(i[0] + (m & 1))], t.axis_y[static_cast<size_t>(i[1] + ((m >> 1) & 1))],
-                                     t.axis_n[static_cast<size_t>(i[2] + ((m >> 2) & 1))]);
-        out = lp->Utilisation(corner) > 1.0 + kUtilisationTolerance;
-      }
+      AttainabilityLp* combination = lp.get();
+      const bool out = test::SomeCorner(t, i, [combination](const Eigen::Vector3d& corner) {
+        return combination->Utilisation(corner) > 1.0 + kUtilisationTolerance;
+      });
       known = cache->out.emplace(key, out).first;
     }
     if (!known->second) return false;

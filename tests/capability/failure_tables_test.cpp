@@ -18,6 +18,7 @@
 
 #include "alloc_counter.hpp"
 #include "c_table.hpp"
+#include "cell_corners.hpp"
 #include "test_util.hpp"
 #include "thrustlut/attainability.hpp"
 #include "thrustlut/codegen.hpp"
@@ -401,22 +402,10 @@ TEST(FailureTables, ConsequenceAgreesWithTheExactAttainabilityTest) {
       } else if (exact) {
         // The cell's corners: one of them must be beyond the attainable set (decided once per cell).
         int i[3];
-        const std::vector<double>* axes[3] = {&t.axis_x, &t.axis_y, &t.axis_n};
-        for (int ax = 0; ax < 3; ++ax) {
-          const std::vector<double>& v = *axes[ax];
-          i[ax] = std::min(static_cast<int>(std::upper_bound(v.begin(), v.end(), tau[ax]) - v.begin()) - 1,
-                           static_cast<int>(v.size()) - 2);
-        }
-        const long cell_index = t.Index(i[0], i[1], i[2]);
+        const long cell_index = test::CellOf(t, tau, i);
         auto known = cell_out.find(cell_index);
         if (known == cell_out.end()) {
-          bool out = false;
-          for (int m = 0; m < 8 && !out; ++m) {
-            const Eigen::Vector3d corner(t.axis_x[static_cast<size_t>(i[0] + (m & 1))],
-                                         t.axis_y[static_cast<size_t>(i[1] + ((m >> 1) & 1))],
-                                         t.axis_n[static_cast<size_t>(i[2] + ((m >> 2) & 1))]);
-            out = !lp.Attainable(corner);
-          }
+          const bool out = test::SomeCorner(t, i, [&lp](const Eigen::Vector3d& corner) { return !lp.Attainable(corner); });
           known = cell_out.emplace(cell_index, out).first;
         }
         const bool corner_out = known->second;

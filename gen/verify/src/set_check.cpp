@@ -19,6 +19,8 @@ CheckItem Item(const std::string& name, double value, double limit, const std::s
 }
 
 // How far (rad) direction a lies outside t's allowed arcs (0 inside).
+constexpr double kHalfPi = 1.57079632679489661923;
+
 double OutsideBy(const Thruster& t, double a) {
   if (DirectionAllowed(t, a, 0.0)) return 0.0;
   double lo = 0.0, hi = 3.2;
@@ -138,8 +140,11 @@ SetCheckReport CheckTableSet(const TableSet& set, const SetCheckOptions& o) {
         if (!(thrust > 0.0)) continue;  // no thrust: no direction
         ++node_commands;
         const double angle = OutsideBy(own, t.mount_angle[static_cast<size_t>(i)] + std::atan2(ty, tx));
-        node_outside = std::max(node_outside, thrust * std::sin(std::min(angle, 0.5 * 3.14159265358979323846)) / thrust_scale);
-        if (angle > worst_angle) worst_angle = angle, worst_angle_thrust = thrust / thrust_scale;
+        node_outside = std::max(node_outside, thrust * std::sin(std::min(angle, kHalfPi)) / thrust_scale);
+        if (angle > worst_angle) {
+          worst_angle = angle;
+          worst_angle_thrust = thrust / thrust_scale;
+        }
       }
     }
   }

@@ -1,7 +1,5 @@
 #include "thrustlut/utilisation_check.hpp"
 
-#include <Eigen/Dense>
-
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -70,10 +68,7 @@ std::vector<CheckItem> CheckStoredUtilisation(const FailureSet& set, size_t k, l
       }
       if (keep < 1.0 && draw(rng) >= keep) continue;
       if (!lp) lp = std::make_unique<AttainabilityLp>(tables[j].layout);
-      const long nn = static_cast<long>(t.axis_n.size()), ny = static_cast<long>(t.axis_y.size());
-      const Eigen::Vector3d tau(t.axis_x[static_cast<size_t>(node / (ny * nn))], t.axis_y[static_cast<size_t>((node / nn) % ny)],
-                                t.axis_n[static_cast<size_t>(node % nn)]);
-      const double exact = lp->Utilisation(tau);
+      const double exact = lp->Utilisation(t.TauAt(node));
       double error = 0.0;
       if (std::isinf(exact) || std::isinf(u)) {
         error = exact == u ? 0.0 : HUGE_VAL;
