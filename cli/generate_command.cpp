@@ -151,7 +151,18 @@ Layout LoadLayoutWithOverrides(const GenerateOptions& o) {
     layout.grid.face_points = o.face_points;
   }
   if (!o.saturation.empty()) {
-    layout.saturation = o.saturation == "yaw-first" ? SaturationPolicy::kYawFirst : SaturationPolicy::kDirection;
+    layout.saturation = o.saturation == "yaw-first"       ? SaturationPolicy::kYawFirst
+                        : o.saturation == "least-squares" ? SaturationPolicy::kLeastSquares
+                                                          : SaturationPolicy::kDirection;
+    if (layout.saturation == SaturationPolicy::kLeastSquares) {
+      if (!layout.all_limited()) {
+        throw InputError("--saturation least-squares needs max_thrust on every thruster of " + layout.source);
+      }
+      if (layout.grid.kind == GridKind::kShells && !layout.grid.defaulted) {
+        throw InputError("--saturation least-squares needs a box grid: " + layout.source + " names shells");
+      }
+      layout = WithLeastSquaresSaturation(layout);
+    }
   }
   return layout;
 }
@@ -585,7 +596,9 @@ void RunGenerateFailures(const GenerateOptions& o, const Layout& layout, const s
       s << c.set.thrusters() << " thrusters, " << c.set.tables.size() << " of " << c.set.enumerated
         << " combinations retained, " << nodes << " nodes" << (c.set.tables.front().is_shells() ? "" : " (box)") << "\n";
     } else if (c.authority) {
-      s << c.table.thrusters() << " thrusters, " << c.table.nodes() << " nodes\n";
+      s << c.table.thrusters() << " thrusters, " << c.table.nodes() << " nodes"
+        << (c.table.layout.saturation == SaturationPolicy::kLeastSquares ? " (box, least-squares saturation)" : "")
+        << "\n";
     } else {
       s << "no_authority: without it the layout loses " << c.lost << "\n";
     }
@@ -671,7 +684,7 @@ void AddGenerateCommand(CLI::App& app, Status* /*status*/) {
   sub->add_option("--face-points", o->face_points, "Shells: points per face coordinate, overriding the layout's")
       ->check(CLI::Range(2, 257));
   sub->add_option("--saturation", o->saturation, "Saturation policy, overriding the layout's (limited layouts)")
-      ->check(CLI::IsMember({"direction", "yaw-first"}));
+      ->check(CLI::IsMember({"direction", "yaw-first", "least-squares"}));
   sub->add_option("--jobs", o->jobs, "Worker processes (default: number of cores)")->check(CLI::Range(1, 256));
   sub->add_flag("--allow-infeasible", o->allow_infeasible,
                 "Store infeasible nodes (status 1, least-violation c) instead of failing");

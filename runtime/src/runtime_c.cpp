@@ -89,7 +89,7 @@ thrustlut::TableData ToData(const thrustlut_table& t) noexcept {
   d.idle_thrust = t.idle_thrust;
   d.idle_thrust_length = t.idle_thrust_length;
   // An out-of-range code must fail validation, not wrap into a valid one.
-  d.saturation = (t.saturation == 0 || t.saturation == 1) ? static_cast<std::int8_t>(t.saturation) : std::int8_t{-1};
+  d.saturation = (t.saturation >= 0 && t.saturation <= 2) ? static_cast<std::int8_t>(t.saturation) : std::int8_t{-1};
   d.grid_kind = (t.grid_kind >= 0 && t.grid_kind <= 3) ? static_cast<std::int8_t>(t.grid_kind) : std::int8_t{-1};
   d.bias_reference = t.bias_reference;
   d.bias_level = t.bias_level;

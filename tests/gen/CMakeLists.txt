@@ -99,3 +99,7 @@ add_test(NAME zone_switching
                  ${PROJECT_SOURCE_DIR}/scripts/zone-switching $<TARGET_FILE:thrustlut>
                  $<TARGET_PROPERTY:mss_osv_refit,THRUSTLUT_TABLE_H5> $<TARGET_PROPERTY:mss_osv,THRUSTLUT_TABLE_H5>
                  ${CMAKE_CURRENT_BINARY_DIR})
+
+# The least-squares saturation policy (issue 32): one-sided layouts against an independent dual bound.
+thrustlut_add_gtest(least_squares_test SOURCES least_squares_test.cpp
+                    LIBS thrustlut_runtime thrustlut_verify thrustlut_solve thrustlut_model)

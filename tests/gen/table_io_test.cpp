@@ -538,7 +538,7 @@ std::vector<Breakage> Breakages() {
                {"/table/status", "element 42 is 2", "needs a thruster with max_thrust"}});
   v.push_back({"UnknownSaturationPolicy",
                [](const std::string& p) { H5File(p).SetStringAttribute("saturation_policy", "sideways"); },
-               {"attribute 'saturation_policy'", "sideways", "direction or yaw-first"}});
+               {"attribute 'saturation_policy'", "sideways", "yaw-first or least-squares"}});
   v.push_back({"InfinityInV2",
                [](const std::string& p) {
                  H5File f(p);

@@ -117,7 +117,9 @@ std::string GenerateCppHeader(const Table& t) {
   s << "inline constexpr char kLayoutSha256[] = \"" << LayoutSha256(t.layout) << "\";\n";
   s << "inline constexpr int kThrusters = " << t.thrusters() << ";\n";
   s << "inline constexpr ::thrustlut::Saturation kSaturation = ::thrustlut::Saturation::"
-    << (t.layout.saturation == SaturationPolicy::kYawFirst ? "kYawFirst" : "kDirection") << ";\n";
+    << (t.layout.saturation == SaturationPolicy::kYawFirst      ? "kYawFirst"
+        : t.layout.saturation == SaturationPolicy::kLeastSquares ? "kLeastSquares"
+                                                                 : "kDirection") << ";\n";
   s << "inline constexpr int kSizeX = " << t.axis_x.size() << ";\n";
   s << "inline constexpr int kSizeY = " << t.axis_y.size() << ";\n";
   s << "inline constexpr int kSizeN = " << t.axis_n.size() << ";\n";

@@ -108,6 +108,7 @@ void AllocationModel::BuildAG(const Layout& layout) {
   null_dim_ = static_cast<int>(free_.size()) - 3;
   limited_ = layout.limited();
   weighted_ = layout.weighted();
+  saturation_weights_ = layout.saturation_weights;
   objective_ = layout.objective.kind;
   k_.resize(n_);
   for (int i = 0; i < n_; ++i) k_(i) = layout.thrusters[static_cast<size_t>(i)].thrust_coefficient;
@@ -209,6 +210,37 @@ Eigen::Vector3d AllocationModel::Support(double sign) const {
     }
   }
   return out;
+}
+
+Eigen::Vector3d AllocationModel::SupportPoint(const Eigen::Vector3d& g) const {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  for (int i = 0; i < n_; ++i) {
+    const Eigen::Vector2d share(g.dot(A_.col(2 * i)), g.dot(A_.col(2 * i + 1)));
+    Eigen::Vector2d best = Eigen::Vector2d::Zero();
+    double value = 0.0;
+    for (const Eigen::Vector2d& v : Vertices(i)) {
+      const double d = share.dot(v);
+      if (d > value) {
+        value = d;
+        best = v;
+      }
+    }
+    p += A_.col(2 * i) * best(0) + A_.col(2 * i + 1) * best(1);
+  }
+  return p;
+}
+
+Eigen::Vector3d AllocationModel::InteriorPoint() const {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  for (int i = 0; i < n_; ++i) {
+    const std::vector<Eigen::Vector2d> vertices = Vertices(i);
+    if (vertices.empty()) continue;
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const Eigen::Vector2d& v : vertices) mean += v;
+    mean /= static_cast<double>(vertices.size());
+    p += A_.col(2 * i) * mean(0) + A_.col(2 * i + 1) * mean(1);
+  }
+  return p;
 }
 
 Eigen::Vector3d AllocationModel::AttainableMax() const { return Support(1.0); }

@@ -311,6 +311,7 @@ const char* ToString(SaturationPolicy policy) {
   switch (policy) {
     case SaturationPolicy::kDirection: return "direction";
     case SaturationPolicy::kYawFirst: return "yaw-first";
+    case SaturationPolicy::kLeastSquares: return "least-squares";
   }
   return "unknown";
 }
@@ -451,17 +452,50 @@ void ParseThrusters(const YamlReader& r, const YAML::Node& root, Layout* layout,
   for (const YAML::Node& item : list) ParseThruster(r, item, index++, layout, lines);
 }
 
+void ParseSaturationWeights(const YamlReader& r, const YAML::Node& w, const std::string& policy, Layout* layout) {
+  std::string text = w.IsScalar() ? w.Scalar() : "";
+  if (w.IsSequence()) {
+    for (size_t a = 0; a < w.size(); ++a) text += (a == 0 ? "[" : ", ") + (w[a].IsScalar() ? w[a].Scalar() : "...");
+    text += "]";
+  }
+  if (layout->saturation != SaturationPolicy::kLeastSquares) {
+    r.Fail(w, "saturation.weights = " + text, "only the least-squares policy takes weights (policy is " + policy + ")");
+  }
+  if (!w.IsSequence() || w.size() != 3) {
+    r.Fail(w, "saturation.weights = " + text, "must be three numbers [w_X, w_Y, w_N], each > 0");
+  }
+  for (size_t a = 0; a < 3; ++a) {
+    const std::string p = "saturation.weights[" + std::to_string(a) + "]";
+    const double v = r.Number(w[a], p);
+    if (!(v > 0.0) || !(v <= 1e6)) {
+      r.Fail(w[a], p + " = " + w[a].Scalar(), "must be > 0 and at most 1e6 (a dimensionless weight of the axis' miss)");
+    }
+    layout->saturation_weights[a] = v;
+  }
+}
+
 void ParseSaturation(const YamlReader& r, const YAML::Node& root, Layout* layout) {
   if (!root["saturation"]) return;
   const YAML::Node sat = root["saturation"];
-  r.CheckKeys(sat, "saturation", {"policy"}, {"policy"});
+  r.CheckKeys(sat, "saturation", {"policy", "weights"}, {"policy"});
   const std::string policy = r.String(sat["policy"], "saturation.policy");
   if (policy == "direction") {
     layout->saturation = SaturationPolicy::kDirection;
   } else if (policy == "yaw-first") {
     layout->saturation = SaturationPolicy::kYawFirst;
+  } else if (policy == "least-squares") {
+    layout->saturation = SaturationPolicy::kLeastSquares;
   } else {
-    r.Fail(sat["policy"], "saturation.policy = '" + policy + "'", "must be one of direction, yaw-first");
+    r.Fail(sat["policy"], "saturation.policy = '" + policy + "'", "must be one of direction, yaw-first, least-squares");
+  }
+  if (sat["weights"]) ParseSaturationWeights(r, sat["weights"], policy, layout);
+  if (layout->saturation != SaturationPolicy::kLeastSquares) return;
+  for (const Thruster& t : layout->thrusters) {
+    if (!t.limited()) {
+      r.Fail(sat["policy"], "saturation.policy = 'least-squares'",
+             "needs max_thrust on every thruster (the nearest attainable force of an unbounded set; \"" + t.name +
+                 "\" has none)");
+    }
   }
 }
 
@@ -663,7 +697,11 @@ void ParseGrid(const YamlReader& r, const YAML::Node& root, Layout* layout, Line
   if (!root["grid"]) {
     // No grid named: a fully limited layout gets capacity-fraction shells (docs/formats.md), any
     // other the default box.
-    if (all_limited) {
+    if (all_limited && layout->saturation == SaturationPolicy::kLeastSquares) {
+      // The least-squares policy's targets are not radial: a box on the attainable set's bounding box.
+      layout->grid.defaulted = true;
+      for (GridAxis* ax : {&layout->grid.X, &layout->grid.Y, &layout->grid.N}) ax->points = kDefaultLeastSquaresBoxPoints;
+    } else if (all_limited) {
       layout->grid.kind = GridKind::kShells;
       layout->grid.radial = Radial::kCapacityFraction;
       layout->grid.defaulted = true;
@@ -676,6 +714,9 @@ void ParseGrid(const YamlReader& r, const YAML::Node& root, Layout* layout, Line
   const YAML::Node grid = root["grid"];
   r.CheckKeys(grid, "grid", {"X", "Y", "N", "kind", "face_points", "shells", "face_spacing", "radial"}, {});
   ParseGridKind(r, grid, layout, lines);
+  if (layout->grid.kind == GridKind::kShells && layout->saturation == SaturationPolicy::kLeastSquares) {
+    r.Fail(grid["kind"], "grid.kind = shells", "the least-squares saturation policy needs a box grid (its targets are not radial)");
+  }
   ParseShellKeys(r, grid, layout, lines);
   for (int a = 0; a < 3; ++a) ParseGridAxis(r, grid, a, layout, lines);
 }
@@ -706,6 +747,24 @@ Layout ParseLayout(const std::string& yaml_text, const std::string& source) {
   ParseGrid(r, root, &layout, &lines);
   ValidateWithLines(layout, lines, source);
   return layout;
+}
+
+Layout WithLeastSquaresSaturation(const Layout& layout) {
+  if (!layout.all_limited()) {
+    throw InputError(layout.source + ": the least-squares saturation policy needs max_thrust on every thruster");
+  }
+  Layout out = layout;
+  out.saturation = SaturationPolicy::kLeastSquares;
+  if (out.grid.kind == GridKind::kShells) {
+    const Grid defaults;
+    out.grid = defaults;
+    out.grid.defaulted = true;
+    for (GridAxis* a : {&out.grid.X, &out.grid.Y, &out.grid.N}) {
+      a->automatic = true;
+      a->points = kDefaultLeastSquaresBoxPoints;
+    }
+  }
+  return out;
 }
 
 Layout LoadLayout(const std::string& path) { return ParseLayout(ReadTextFile(path, "layout file"), path); }

@@ -60,6 +60,10 @@ static std::string CanonicalLayoutHash(const Layout& layout, int version) {
   if (version == 2) {
     AppendU32(&bytes, static_cast<std::uint32_t>(layout.polygon_chords));
     AppendU32(&bytes, static_cast<std::uint32_t>(layout.saturation));
+    // The least-squares policy's weights follow its code (older policies keep their hashes).
+    if (layout.saturation == SaturationPolicy::kLeastSquares) {
+      for (double w : layout.saturation_weights) AppendF64(&bytes, w);
+    }
     // Objectives (issue 12) extend the serialisation only when used, so that every quadratic,
     // unweighted layout keeps the hash it had: a tag, the kind, the level, the given pattern
     // (count, values), then the weights when any is not 1, then the swing weights when any is not 1.

@@ -1,6 +1,8 @@
 #include "thrustlut/failure_set_builder.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <memory>
 
 #include "thrustlut/attainability.hpp"
@@ -38,6 +40,19 @@ std::vector<double> NodeUtilisation(const Table& table, AttainabilityLp* lp) {
   return u;
 }
 
+// The remaining thrusters' attainable set holds a neighbourhood of tau = 0 exactly when its cone is
+// all of R^3, i.e. when every corner direction (+-1, +-1, +-L) of a box has a finite utilisation
+// (the eight rays span every direction by convex combination; any box would do).
+bool SurroundsOrigin(const Layout& rest, AttainabilityLp* lp) {
+  double lever = 1.0;
+  for (const Thruster& t : rest.thrusters) lever = std::max({lever, std::fabs(t.x), std::fabs(t.y)});
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d corner((k & 4) ? 1.0 : -1.0, (k & 2) ? 1.0 : -1.0, (k & 1) ? lever : -lever);
+    if (!std::isfinite(lp->Utilisation(corner))) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 FailureSet BuildFailureSet(const Layout& layout, const BuildOptions& options, FailureBuildStats* stats) {
@@ -68,11 +83,21 @@ FailureSet BuildFailureSet(const Layout& layout, const BuildOptions& options, Fa
       if (c.lost.empty()) c.lost = "some degree of freedom (fewer than 2 thrusters left)";
       ++st.without_authority;
     } else {
+      // A failure that leaves a one-sided attainable set (no neighbourhood of tau = 0: some
+      // direction cannot be pushed at all) is what the analysis exists for: its table saturates by
+      // least squares (docs/allocation.md#least-squares-saturation), so no node is infeasible.
+      const bool one_sided = lp != nullptr && !g.thrusters.empty() && !SurroundsOrigin(rest, lp.get());
+      const Layout use = one_sided && layout.saturation != SaturationPolicy::kLeastSquares
+                             ? WithLeastSquaresSaturation(rest)
+                             : rest;
+      if (one_sided) ++st.least_squares;
+      BuildOptions o = options;
+      o.configuration = c.name;
       BuildStats s;
       try {
         if (layout.pieced()) {
           SetBuildStats ss;
-          c.set = BuildTableSet(rest, options, &ss);
+          c.set = BuildTableSet(use, o, &ss);
           s = ss.total;
           if (g.thrusters.empty()) {
             // The intact set may have taken the default box (a combination that cannot push every
@@ -81,7 +106,7 @@ FailureSet BuildFailureSet(const Layout& layout, const BuildOptions& options, Fa
             set.layout_sha256 = LayoutSha256(set.layout);
           }
         } else {
-          c.table = BuildTable(rest, options, &s);
+          c.table = BuildTable(use, o, &s);
         }
       } catch (const InputError& e) {
         // An unlimited layout's rank is known only here (AllocationModel refuses rank < 3).

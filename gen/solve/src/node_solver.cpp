@@ -211,9 +211,28 @@ NodeSolution NodeSolver::SolveQuadratic(const Eigen::Vector3d& tau, const qp::Ac
       out.iterations += tried + sat.solves;
       return out;
     }
+    if (!sat.attainable) {
+      // No multiple of tau's direction is attainable (proved by the LP and the exact method): the
+      // node is infeasible, with no general solver to try (it would only prove it again, slowly).
+      NodeSolution out = Infeasible(p, tau);
+      out.path = NodePath::kExact;
+      out.iterations = tried + sat.solves;
+      return out;
+    }
   }
   NodeSolution out = SolverPath(p, tau);
   out.iterations += tried;
+  return out;
+}
+
+NodeSolution NodeSolver::Infeasible(const qp::Problem& p, const Eigen::Vector3d& tau) {
+  NodeSolution out;
+  out.target = tau;
+  out.status = NodeStatus::kInfeasible;
+  out.c = qp::LeastViolation(p, &out.max_violation);
+  out.active = qp::ActiveSet();
+  out.objective = out.c.squaredNorm();
+  out.kkt_residual = 0.0;
   return out;
 }
 
@@ -293,15 +312,11 @@ NodeSolution NodeSolver::SolverPath(const qp::Problem& p, const Eigen::Vector3d&
     done.target = tau;
     return done;
   }
-  out.iterations = solver_iterations + res.iterations;
-  out.target = tau;
   if (res.outcome == qp::Outcome::kInfeasible) {
-    out.status = NodeStatus::kInfeasible;
-    out.c = qp::LeastViolation(p, &out.max_violation);
-    out.active = qp::ActiveSet();
-    out.objective = out.c.squaredNorm();
-    out.kkt_residual = 0.0;
-    return out;
+    NodeSolution infeasible = Infeasible(p, tau);
+    infeasible.path = out.path;
+    infeasible.iterations = solver_iterations + res.iterations;
+    return infeasible;
   }
   throw std::runtime_error("no certified solution at " + TauText(tau) + " (" + ToString(kind_) +
                            " and the exact dual active-set method both failed)");

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "thrustlut/least_squares.hpp"
 #include "thrustlut/scales.hpp"
 
 namespace thrustlut {
@@ -201,6 +202,36 @@ bool CertifyBelow(const AllocationModel& model, const Eigen::Vector3d& fixed, co
 
 }  // namespace
 
+void LeastSquaresTarget(const AllocationModel& model, const Eigen::Vector3d& tau, SaturationResult* out) {
+  // The nearest point lies on the attainable set's boundary, where the exact QP may not certify on
+  // round-off: back off towards a relative-interior point (convexity keeps every step attainable)
+  // until it does and the target's miss is still certified nearest.
+  const NearestForce nearest = NearestAttainable(model, tau);
+  const Eigen::Vector3d inside = model.InteriorPoint();
+  qp::Problem p(model, tau);
+  for (const double backoff : kLeastSquaresBackoffs) {
+    const Eigen::Vector3d target = nearest.target + backoff * (inside - nearest.target);
+    p.SetTau(model, target);
+    ++out->solves;
+    qp::Result r = qp::SolveDual(p);
+    if (r.outcome == qp::Outcome::kFailed) {
+      throw std::runtime_error("saturation: the exact dual method failed at the least-squares target of the node " +
+                               TauText(tau));
+    }
+    if (r.outcome != qp::Outcome::kOptimal || LeastSquaresExcess(model, tau, target) > kLeastSquaresExcess) continue;
+    out->target = target;
+    out->scale = 1.0;  // no factor: the target is not a multiple of tau
+    out->infeasible_above = 1.0;
+    out->at_target = std::move(r);
+    out->reachable = true;
+    return;
+  }
+  std::ostringstream why;
+  why << "least-squares saturation: no certified target for the node " << TauText(tau) << " (nearest force "
+      << TauText(nearest.target) << ", excess " << nearest.excess << ")";
+  throw std::runtime_error(why.str());
+}
+
 SaturationResult Saturate(const AllocationModel& model, const Eigen::Vector3d& tau, SaturationPolicy policy,
                           FactorLp* lp_in) {
   std::unique_ptr<FactorLp> own;
@@ -231,6 +262,10 @@ SaturationResult Saturate(const AllocationModel& model, const Eigen::Vector3d& t
     // tau is proved unattainable, so every factor above 1 is too: the back-offs below 1 decide.
   }
   out.attainable = false;
+  if (policy == SaturationPolicy::kLeastSquares) {
+    LeastSquaresTarget(model, tau, &out);
+    return out;
+  }
   Eigen::Vector3d fixed = Eigen::Vector3d::Zero();
   Eigen::Vector3d shrunk = tau;
   FactorLp::Answer use = along;
@@ -274,6 +309,10 @@ SaturationResult SaturateByBisection(const AllocationModel& model, const Eigen::
   };
   if (attainable(tau)) return out;
   out.attainable = false;
+  if (policy == SaturationPolicy::kLeastSquares) {
+    LeastSquaresTarget(model, tau, &out);
+    return out;
+  }
   Eigen::Vector3d fixed = Eigen::Vector3d::Zero();
   Eigen::Vector3d shrunk = tau;
   if (policy == SaturationPolicy::kYawFirst && attainable(Eigen::Vector3d(0.0, 0.0, tau(2)))) {

@@ -222,6 +222,17 @@ Layout ResolveGrid(const Layout& layout, const AllocationModel& model) {
   const char* names[3] = {"X", "Y", "N"};
   for (int a = 0; a < 3; ++a) {
     if (!axes[a]->automatic) continue;
+    if (layout.saturation == SaturationPolicy::kLeastSquares && layout.all_limited()) {
+      // The least-squares policy answers every demand, also those in directions the set does not
+      // reach (a one-sided set): a box symmetric about 0 that holds the attainable set.
+      const double extent = std::max(std::fabs(lo(a)), std::fabs(hi(a)));
+      if (extent > 0.0) {
+        axes[a]->min = -extent;
+        axes[a]->max = extent;
+        axes[a]->automatic = false;
+        continue;
+      }
+    }
     if (!(lo(a) < 0.0 && hi(a) > 0.0)) {
       std::ostringstream s;
       s.precision(17);
@@ -625,11 +636,17 @@ void RequireFeasible(const Table& t, const BuildStats& st, long first_infeasible
   const Eigen::Vector3d bad = t.TauAt(first_infeasible);
   std::ostringstream s;
   s.precision(17);
-  s << t.layout.source << ": " << st.infeasible << " of " << t.nodes()
+  s << t.layout.source << ": ";
+  if (!options.configuration.empty()) s << "configuration '" << options.configuration << "': ";
+  s << st.infeasible << " of " << t.nodes()
     << " grid nodes are infeasible (no allocation within the sectors produces them), e.g. (X, Y, N) = ("
     << bad(0) << ", " << bad(1) << ", " << bad(2)
     << "); widen max_swing_deg, add or turn thrusters, shrink the grid, or pass --allow-infeasible to store "
        "them with status infeasible";
+  if (t.layout.all_limited()) {
+    s << ", or answer them by the nearest attainable force: saturation: {policy: least-squares} "
+         "(docs/allocation.md#least-squares-saturation)";
+  }
   throw InfeasibleLayoutError(s.str());
 }
 

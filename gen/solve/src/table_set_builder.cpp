@@ -1,5 +1,6 @@
 #include "thrustlut/table_set_builder.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -24,12 +25,16 @@ std::vector<Layout> CombinationLayouts(const Layout& layout, std::vector<std::ve
       hi = hi.cwiseMax(model.AttainableMax());
     }
   }
+  // The least-squares policy answers every demand (docs/allocation.md#least-squares-saturation): a
+  // box symmetric about 0 that holds the union, as for a single table.
+  const bool symmetric = layout.saturation == SaturationPolicy::kLeastSquares;
   for (Layout& l : out) {
     GridAxis* axes[3] = {&l.grid.X, &l.grid.Y, &l.grid.N};
     for (int a = 0; a < 3; ++a) {
       if (!axes[a]->automatic) continue;
-      axes[a]->min = lo(a);
-      axes[a]->max = hi(a);
+      const double extent = std::max(std::fabs(lo(a)), std::fabs(hi(a)));
+      axes[a]->min = symmetric ? -extent : lo(a);
+      axes[a]->max = symmetric ? extent : hi(a);
       axes[a]->automatic = false;
     }
   }
@@ -239,7 +244,9 @@ TableSet BuildTableSet(const Layout& layout_in, const BuildOptions& options, Set
   if (!infeasible.empty() && !options.allow_infeasible) {
     std::ostringstream s;
     s.precision(17);
-    s << layout.source << ": no combination of pieces produces the grid node (X, Y, N) = (" << infeasible[0] << ", "
+    s << layout.source << ": ";
+    if (!options.configuration.empty()) s << "configuration '" << options.configuration << "': ";
+    s << "no combination of pieces produces the grid node (X, Y, N) = (" << infeasible[0] << ", "
       << infeasible[1] << ", " << infeasible[2]
       << ") (every table stores it infeasible): widen a sector, narrow a zone, shrink the grid, or pass "
          "--allow-infeasible to store such nodes";

@@ -119,8 +119,17 @@ void ReadPolicies(const FileReader& r, Layout* layout) {
     layout->saturation = SaturationPolicy::kDirection;
   } else if (policy == "yaw-first") {
     layout->saturation = SaturationPolicy::kYawFirst;
+  } else if (policy == "least-squares") {
+    layout->saturation = SaturationPolicy::kLeastSquares;
+    const std::vector<double> w = r.Doubles("/layout/saturation_weights", {3}, "the least-squares policy's (w_X, w_Y, w_N)");
+    for (size_t a = 0; a < 3; ++a) {
+      if (!(w[a] > 0.0 && w[a] <= 1e6)) {
+        r.Fail("/layout/saturation_weights", "element " + std::to_string(a) + " must be in (0, 1e6]");
+      }
+      layout->saturation_weights[a] = w[a];
+    }
   } else {
-    r.Fail("attribute 'saturation_policy'", "is '" + policy + "', must be direction or yaw-first");
+    r.Fail("attribute 'saturation_policy'", "is '" + policy + "', must be direction, yaw-first or least-squares");
   }
   const std::string objective = r.StringAttribute("objective");
   if (objective == "quadratic") {
@@ -207,6 +216,9 @@ hsize_t ReadLayout(const FileReader& r, bool v2, Table* t) {
     t->layout.grid.kind = GridKind::kShells;
   } else if (kind != "box") {
     r.Fail("/grid attribute 'kind'", "is '" + kind + "', must be box, shells or capacity-shells");
+  }
+  if (kind != "box" && t->layout.saturation == SaturationPolicy::kLeastSquares) {
+    r.Fail("/grid attribute 'kind'", "is '" + kind + "': the least-squares saturation policy needs a box grid");
   }
   if (kind == "capacity-shells") {
     const std::string radial = r.StringAttribute("radial", "/grid");

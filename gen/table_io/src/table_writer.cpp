@@ -222,6 +222,10 @@ void WriteLayoutGroup(const Table& t, Writer& w) {
   w.Doubles("/layout/max_thrust", {n}, tmax.data(), "N");
   w.Doubles("/layout/idle_thrust", {n}, idle.data(), "N");
   w.Dataset("/layout/chords", H5T_STD_I32LE, H5T_NATIVE_INT32, {n}, chords.data(), nullptr);
+  // The least-squares policy's weights (docs/formats.md): only with that policy.
+  if (t.layout.saturation == SaturationPolicy::kLeastSquares) {
+    w.Doubles("/layout/saturation_weights", {3}, t.layout.saturation_weights.data(), nullptr);
+  }
   // Objectives (docs/allocation.md#objectives): written only when used, so that a quadratic,
   // unweighted table has the bytes it always had.
   if (t.layout.weighted()) w.Doubles("/layout/weight", {n}, t.weight.data(), nullptr);

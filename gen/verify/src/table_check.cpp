@@ -11,6 +11,7 @@
 #include "thrustlut/node_solver.hpp"
 #include "thrustlut/objective.hpp"
 #include "thrustlut/power.hpp"
+#include "thrustlut/least_squares.hpp"
 #include "thrustlut/scales.hpp"
 
 namespace thrustlut {
@@ -250,6 +251,7 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
   long infeasible = 0;
   long saturated = 0;
   long not_maximal = 0;
+  double worst_ls_excess = 0.0;
   for (long k = 0; k < t.nodes(); ++k) {
     const std::int8_t status = t.status[static_cast<size_t>(k)];
     if (status == static_cast<std::int8_t>(NodeStatus::kInfeasible)) {
@@ -267,7 +269,16 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
       const double limit = t.max_thrust[static_cast<size_t>(i)];
       worst_excess = std::max(worst_excess, (thrust.segment<2>(2 * i).norm() - limit) / limit);
     }
-    if (status == static_cast<std::int8_t>(NodeStatus::kSaturated)) {
+    if (status == static_cast<std::int8_t>(NodeStatus::kSaturated) &&
+        t.layout.saturation == SaturationPolicy::kLeastSquares) {
+      ++saturated;
+      // Stage one of the two-stage problem (docs/allocation.md#least-squares-saturation): the
+      // target's miss is certified nearest by the exact support function, whatever found it (stage
+      // two, the objective's optimum at the target, is the KKT item below).
+      const double excess = LeastSquaresExcess(model, tau, target);
+      worst_ls_excess = std::max(worst_ls_excess, excess);
+      if (!(excess <= kLeastSquaresExcess)) ++not_maximal;
+    } else if (status == static_cast<std::int8_t>(NodeStatus::kSaturated)) {
       ++saturated;
       // Maximal: a factor kMaximalityMargin larger is proved unattainable by the exact method.
       const double f = t.scale[static_cast<size_t>(k)];
@@ -348,9 +359,19 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
   if (t.layout.limited()) {
     rep.items.push_back(Item("no stored thrust above max_thrust ((|T~_i| - T_max) / T_max)", std::max(worst_excess, -1.0),
                              qp::Tolerance::kPrimal));
-    CheckItem maximal = Item("saturated nodes: target = policy, factor + 1e-9 proved unattainable",
-                             static_cast<double>(not_maximal), 0.0, std::to_string(saturated) + " saturated nodes");
-    rep.items.push_back(maximal);
+    if (t.layout.saturation == SaturationPolicy::kLeastSquares) {
+      std::ostringstream d;
+      d << saturated << " saturated nodes, worst excess " << worst_ls_excess << "; " << not_maximal << " above "
+        << kLeastSquaresExcess;
+      rep.items.push_back(Item("saturated nodes: target the nearest attainable force (least-squares excess over the "
+                               "exact support function, relative)",
+                               worst_ls_excess, kLeastSquaresExcess, d.str()));
+      rep.items.back().pass = rep.items.back().pass && not_maximal == 0;
+    } else {
+      CheckItem maximal = Item("saturated nodes: target = policy, factor + 1e-9 proved unattainable",
+                               static_cast<double>(not_maximal), 0.0, std::to_string(saturated) + " saturated nodes");
+      rep.items.push_back(maximal);
+    }
   }
   if (t.is_capacity_shells()) rep.items.push_back(CapacityItem(t, models.front()));
 

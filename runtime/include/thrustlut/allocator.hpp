@@ -272,30 +272,48 @@ class Allocator {
   // box's N range and (X, Y) shrunk by the largest factor that fits). Returns the factor to scale
   // the blended forces back by (1 when none), and whether tau had to be brought in.
   double IntoBox(const double tau[3], double in[3], bool* outside) const noexcept {
+    if (view_.limited() && view_.saturation() == Saturation::kLeastSquares) {
+      // least-squares (docs/allocation.md#least-squares-saturation): the box's nearest point, axis
+      // by axis (the nearest in any diagonal weighting); its nodes hold their own nearest forces.
+      bool clamped = false;
+      for (int a = 0; a < 3; ++a) {
+        const double lo = view_.lower(a), hi = view_.upper(a);
+        in[a] = tau[a] < lo ? lo : (tau[a] > hi ? hi : tau[a]);
+        clamped = clamped || in[a] != tau[a];
+      }
+      *outside = clamped;
+      if (clamped || !view_.zero_at_origin()) return 1.0;
+      return SmallDemand(tau, in);
+    }
     const bool yaw_first = view_.limited() && view_.saturation() == Saturation::kYawFirst &&
                            tau[2] <= view_.upper(2) && tau[2] >= view_.lower(2);
     const double alpha = view_.BoxFactor(tau, yaw_first ? 2 : 3);
     *outside = alpha < 1.0;
     if (!*outside && view_.zero_at_origin()) {
-      // A tiny demand (docs/allocation.md#small-demands): the cell's nodes are ~ a cell wide, so the
-      // blend's round-off, relative to tau, would grow as 1 / |tau|. Blend at beta tau instead and
-      // divide by beta: every allowed set contains 0 and is convex (a cone, or a polygon around the
-      // origin), so T~ / beta stays feasible, and A~ T~ / beta = tau wherever the cell is attainable.
-      double r = 0.0;
-      for (int a = 0; a < 3; ++a) {
-        const double q = (tau[a] < 0.0 ? -tau[a] : tau[a]) * view_.inv_scale(a);
-        r = q > r ? q : r;
-      }
-      const double beta = r > 0.0 && r < kSmallDemand ? kSmallDemand / r : 1.0;
-      if (beta > 1.0 && beta <= std::numeric_limits<double>::max()) {
-        for (int a = 0; a < 3; ++a) in[a] = beta * tau[a];
-        return beta;
-      }
+      const double beta = SmallDemand(tau, in);
+      if (beta > 1.0) return beta;
     }
     in[0] = alpha * tau[0];
     in[1] = alpha * tau[1];
     in[2] = yaw_first ? tau[2] : alpha * tau[2];
     return view_.limited() ? 1.0 : alpha;
+  }
+
+  // A tiny demand (docs/allocation.md#small-demands): the cell's nodes are ~ a cell wide, so the
+  // blend's round-off, relative to tau, would grow as 1 / |tau|. Blend at beta tau instead and
+  // divide by beta: every allowed set contains 0 and is convex (a cone, or a polygon around the
+  // origin), so T~ / beta stays feasible, and A~ T~ / beta = tau wherever the cell is attainable.
+  // Returns beta (in = beta tau) when tau is that small, else 1 (in = tau).
+  double SmallDemand(const double tau[3], double in[3]) const noexcept {
+    double r = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      const double q = (tau[a] < 0.0 ? -tau[a] : tau[a]) * view_.inv_scale(a);
+      r = q > r ? q : r;
+    }
+    const double beta = r > 0.0 && r < kSmallDemand ? kSmallDemand / r : 1.0;
+    const bool use = beta > 1.0 && beta <= std::numeric_limits<double>::max();
+    for (int a = 0; a < 3; ++a) in[a] = use ? beta * tau[a] : tau[a];
+    return use ? beta : 1.0;
   }
 
   template <int N>

@@ -70,7 +70,7 @@ typedef struct thrustlut_table {
   size_t max_thrust_length;
   const double* idle_thrust; /* [n] >= 0 absolute deadband; or NULL (none) */
   size_t idle_thrust_length;
-  int saturation;            /* 0 direction, 1 yaw-first */
+  int saturation;            /* 0 direction, 1 yaw-first, 2 least-squares (box tables) */
   /* Grid kind shells (grid_kind 1): nodes [6][face_points][face_points][shell_count]; size_x/y/n
    * and axis_x/y/n are then not used. Box tables: grid_kind 0 and the rest 0 / NULL. */
   int grid_kind;

@@ -59,6 +59,8 @@ enum class NodeStatus : std::int8_t {
 enum class Saturation : std::int8_t {
   kDirection = 0,  ///< s * tau with the largest attainable s in [0, 1]
   kYawFirst = 1,   ///< keep N if attainable alone, shrink (X, Y) by the largest common factor
+  kLeastSquares = 2,  ///< the attainable force nearest tau in a weighted norm (box tables only;
+                      ///< beyond the box tau is clamped into it, axis by axis)
 };
 
 /// Raw, non-owning description of a table: what a generated header or the HDF5 loader provides.
@@ -177,7 +179,8 @@ constexpr const char* ToString(TableError e) noexcept {
     case TableError::kStatusCode: return "unknown node status code";
     case TableError::kMaxThrust: return "max thrust must be > 0 (+inf for unlimited)";
     case TableError::kIdleThrust: return "idle thrust must be finite and >= 0";
-    case TableError::kSaturationPolicy: return "saturation policy must be 0 (direction) or 1 (yaw-first)";
+    case TableError::kSaturationPolicy:
+      return "saturation policy must be 0 (direction), 1 (yaw-first) or 2 (least-squares, box tables only)";
     case TableError::kSaturatedUnlimited: return "saturated node in a table without thrust limits";
     case TableError::kGridKind: return "grid kind must be 0 (box), 1 (shells), 2 (bias shells) or 3 (capacity shells)";
     case TableError::kFacePoints: return "shells: face points must be at least 2";
@@ -427,7 +430,10 @@ class TableView {
         return fail(TableError::kIdleThrust, "layout/idle_thrust", i);
       }
     }
-    if (d.saturation != 0 && d.saturation != 1) return fail(TableError::kSaturationPolicy, "saturation_policy");
+    // least-squares (2) is defined on box grids only: its targets are not radial.
+    if (d.saturation < 0 || d.saturation > 2 || (d.saturation == 2 && d.grid_kind != 0)) {
+      return fail(TableError::kSaturationPolicy, "saturation_policy");
+    }
     bool limited = false;
     for (int i = 0; i < d.thrusters; ++i) limited = limited || (d.max_thrust != nullptr && d.max_thrust[i] < kInfinity);
     if (limited && d.grid_kind == 2) return fail(TableError::kBiasLimited, "layout/max_thrust");

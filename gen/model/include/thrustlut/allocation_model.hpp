@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -99,6 +100,15 @@ class AllocationModel {
   /// [2n] w_i per component (1 without weights): the objective is sum w |T~ - b B|^2.
   const Eigen::VectorXd& weights() const { return weight_; }
 
+  /// Vertices of the attainable set's face that `g` supports: the p in the set maximising g . p, as a
+  /// sum of each thruster's vertex that maximises its share (the set is the thrusters' polygons'
+  /// Minkowski sum mapped by A~); only meaningful when every thruster is limited.
+  Eigen::Vector3d SupportPoint(const Eigen::Vector3d& g) const;
+  /// A point of the attainable set's relative interior: A~ applied to each polygon's vertex mean.
+  Eigen::Vector3d InteriorPoint() const;
+  /// The layout's least-squares saturation weights (w_X, w_Y, w_N).
+  const std::array<double, 3>& saturation_weights() const { return saturation_weights_; }
+
   /// Singular values below this fraction of the largest count as zero (rank test).
   static constexpr double kRankTolerance = 1e-9;
 
@@ -127,6 +137,7 @@ class AllocationModel {
   bool limited_ = false;
   bool weighted_ = false;
   bool biased_ = false;
+  std::array<double, 3> saturation_weights_{{1.0, 1.0, 1.0}};
 };
 
 }  // namespace thrustlut

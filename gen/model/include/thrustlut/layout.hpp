@@ -1,6 +1,7 @@
 // Thruster layout files (YAML): parsing and validation. docs/allocation.md#frame, docs/formats.md.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
@@ -79,8 +80,12 @@ struct Thruster {
 enum class SaturationPolicy : std::int8_t {
   kDirection = 0,  ///< s * tau with the largest attainable s in [0, 1]
   kYawFirst = 1,   ///< keep N when (0, 0, N) is attainable, shrink (X, Y) by the largest factor
+  /// the attainable force nearest tau in the weighted norm |W (p - tau)| (W = diag(w_a / F_a), F_a
+  /// the attainable set's extent on axis a), then the objective's optimum for it
+  /// (docs/allocation.md#least-squares-saturation); box grids of fully limited layouts only
+  kLeastSquares = 2,
 };
-/// "direction", "yaw-first".
+/// "direction", "yaw-first", "least-squares".
 const char* ToString(SaturationPolicy policy);
 
 /// One grid axis: `points` evenly spaced values from `min` to `max` (min < 0 < max).
@@ -168,6 +173,8 @@ struct RedundancyGroup {
 inline constexpr int kDefaultPolygonChords = 64;  // loses at most 0.12 % of capacity
 inline constexpr int kMinPolygonChords = 8;
 inline constexpr int kMaxPolygonChords = 1024;
+/// Points per axis of the box a least-squares layout without a grid gets (on the attainable box).
+inline constexpr int kDefaultLeastSquaresBoxPoints = 25;
 
 /// A validated layout.
 struct Layout {
@@ -176,6 +183,9 @@ struct Layout {
   std::vector<Thruster> thrusters;
   Grid grid;
   SaturationPolicy saturation = SaturationPolicy::kDirection;
+  /// least-squares: the dimensionless weights (w_X, w_Y, w_N) of each axis' miss, measured in units of
+  /// that axis' attainable extent (YAML saturation.weights; 1 each by default).
+  std::array<double, 3> saturation_weights{{1.0, 1.0, 1.0}};
   /// Chords of the inscribed thrust polygon per full turn (each limited thruster's arc gets
   /// ceil(chords * 2 theta_bar / 2 pi) of them); capacity lost at worst: 1 - cos(pi / chords).
   int polygon_chords = kDefaultPolygonChords;
@@ -273,6 +283,12 @@ Layout ParseLayout(const std::string& yaml_text, const std::string& source);
 /// Checks every range rule of an already built layout (used for layouts read from table files).
 /// Throws InputError naming `source`, the field, the value and the rule.
 void ValidateLayout(const Layout& layout);
+
+/// The layout under the least-squares saturation policy (docs/allocation.md#least-squares-saturation),
+/// its weights kept: a box grid stays; shells give way to the default box (automatic axes,
+/// kDefaultLeastSquaresBoxPoints per axis), since the policy's targets are not radial. Every
+/// thruster must be limited (InputError otherwise).
+Layout WithLeastSquaresSaturation(const Layout& layout);
 
 /// The C++ identifier the layout name becomes ('-' replaced by '_').
 std::string CppIdentifier(const std::string& layout_name);

@@ -85,6 +85,8 @@ class NodeSolver {
   NodeSolution SolveWith(const Eigen::Vector3d& tau, const qp::ActiveSet* guesses, int count, bool known_attainable);
   NodeSolution SolveQuadratic(const Eigen::Vector3d& tau, const qp::ActiveSet* guesses, int count, bool known_attainable);
   NodeSolution SolverPath(const qp::Problem& p, const Eigen::Vector3d& tau);
+  // An infeasible node: status kInfeasible, tau as its target, the least-violation c.
+  static NodeSolution Infeasible(const qp::Problem& p, const Eigen::Vector3d& tau);
 
   const AllocationModel& model_;
   SolverKind kind_;

@@ -64,6 +64,12 @@ class FactorLp {
 SaturationResult Saturate(const AllocationModel& model, const Eigen::Vector3d& tau, SaturationPolicy policy,
                           FactorLp* lp = nullptr);
 
+/// The least-squares policy's target for a tau proved unattainable (docs/allocation.md#least-squares-saturation):
+/// the nearest attainable force (NearestAttainable), backed off towards the set's interior by
+/// kLeastSquaresBackoffs until the exact QP there certifies and its excess stays within
+/// kLeastSquaresExcess; fills target, at_target, scale = 1. Throws std::runtime_error naming the demand.
+void LeastSquaresTarget(const AllocationModel& model, const Eigen::Vector3d& tau, SaturationResult* out);
+
 /// The same policy by exact bisection alone (each of about 45 steps a certified optimum or a proof
 /// of infeasibility): the reference the LP path is tested and benchmarked against.
 SaturationResult SaturateByBisection(const AllocationModel& model, const Eigen::Vector3d& tau, SaturationPolicy policy);

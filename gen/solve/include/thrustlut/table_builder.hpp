@@ -20,6 +20,8 @@ struct BuildOptions {
   bool continuation = true;                ///< false: every node through `solver`
   int jobs = 0;                            ///< worker processes; 0 = number of online cores
   bool allow_infeasible = false;           ///< store infeasible nodes instead of failing
+  /// A failure set's configuration being built ("intact", a group's name): named by every message.
+  std::string configuration;
   /// Called in the parent about every 0.2 s and at the end: nodes done, total.
   std::function<void(long, long)> progress;
 };
