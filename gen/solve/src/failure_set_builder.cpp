@@ -108,12 +108,19 @@ FailureSet BuildFailureSet(const Layout& layout, const BuildOptions& options, Fa
         } else {
           c.table = BuildTable(use, o, &s);
         }
+      } catch (const InfeasibleLayoutError&) {
+        throw;  // names the configuration already
       } catch (const InputError& e) {
         // An unlimited layout's rank is known only here (AllocationModel refuses rank < 3).
-        if (g.thrusters.empty() || std::string(e.what()).find("rank") == std::string::npos) throw;
+        if (g.thrusters.empty() || std::string(e.what()).find("rank") == std::string::npos) {
+          throw InputError("configuration '" + c.name + "': " + e.what());
+        }
         c.authority = false;
         c.lost = e.what();
         ++st.without_authority;
+      } catch (const std::exception& e) {
+        // A solver failure: which configuration's table it was (docs/capability.md#failure-tables).
+        throw std::runtime_error("configuration '" + c.name + "': " + e.what());
       }
       Add(s, &st.total);
       if (c.authority && lp != nullptr && !layout.pieced() && !c.table.is_shells()) {
