@@ -12,11 +12,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "thrustlut/allocator.hpp"
+#include "thrustlut/attainability.hpp"
+#include "thrustlut/configuration_allocator.hpp"
 #include "thrustlut/failure_set_builder.hpp"
 #include "thrustlut/layout.hpp"
 #include "thrustlut/least_squares.hpp"
@@ -348,6 +351,68 @@ grid: {X: {points: 7}, Y: {points: 7}, N: {points: 7}}
     }
   }
   EXPECT_TRUE(bow);
+}
+
+// The consequence analysis on a failure set with a least-squares configuration, and on the quad
+// layout with sectors: it never calls a demand attainable that the exact attainability LP of the
+// remaining thrusters refuses (10,000 seeded tau per configuration over the configuration's box).
+TEST(LeastSquaresFailureSets, ConsequenceNeverCallsAnUnattainableDemandAttainable) {
+  const std::string forward_stern = R"(
+name: forward-stern
+thrusters:
+  - {name: stern-port, type: azimuth, x: -40, y: -6, mount_angle_deg: 0, max_swing_deg: 30, thrust_coefficient: 0.02, max_thrust: 400}
+  - {name: stern-stbd, type: azimuth, x: -40, y: 6, mount_angle_deg: 0, max_swing_deg: 30, thrust_coefficient: 0.02, max_thrust: 400}
+  - {name: bow-azimuth, type: azimuth-360, x: 30, y: 0, mount_angle_deg: 0, thrust_coefficient: 0.02, max_thrust: 300}
+  - {name: bow-tunnel, type: tunnel, x: 35, y: 0, mount_angle_deg: 90, thrust_coefficient: 0.02, max_thrust: 200}
+grid: {X: {points: 9}, Y: {points: 9}, N: {points: 9}}
+)";
+  const std::string quad = R"(
+name: quad-sectors
+thrusters:
+  - {name: aft-port, x: -1.0, y: -0.5, mount_angle_deg: -135, max_swing_deg: 75, thrust_coefficient: 8, max_thrust: 0.6}
+  - {name: aft-starboard, x: -1.0, y: 0.5, mount_angle_deg: 135, max_swing_deg: 75, thrust_coefficient: 8, max_thrust: 0.6}
+  - {name: bow-port, x: 1.0, y: -0.4, mount_angle_deg: -45, max_swing_deg: 75, thrust_coefficient: 5, max_thrust: 0.4}
+  - {name: bow-starboard, x: 1.0, y: 0.4, mount_angle_deg: 45, max_swing_deg: 75, thrust_coefficient: 5, max_thrust: 0.4}
+redundancy_groups:
+  - {name: bow, thrusters: [bow-port, bow-starboard]}
+  - {name: aft-port-room, thrusters: [aft-port]}
+grid: {X: {points: 9}, Y: {points: 9}, N: {points: 9}}
+)";
+  BuildOptions options;
+  options.solver = SolverKind::kActiveSet;
+  options.jobs = 1;
+  for (const std::string& text : {forward_stern, quad}) {
+    const Layout l = ParseLayout(text, "fixture.yaml");
+    SCOPED_TRACE(l.name);
+    FailureBuildStats stats;
+    const FailureSet set = BuildFailureSet(l, options, &stats);
+    const auto rt = set.Runtime();
+    ConfigurationAllocator a(rt->data);
+    ASSERT_TRUE(a.ready());
+    std::mt19937_64 rng(kSeed);
+    for (int k = 1; k < a.configurations(); ++k) {
+      const FailureConfiguration& c = set.configurations[static_cast<size_t>(k)];
+      if (!c.authority) continue;
+      AttainabilityLp lp(set.layout, c.failed);
+      const Table& t = c.table;
+      std::uniform_real_distribution<double> ux(t.axis_x.front(), t.axis_x.back()),
+          uy(t.axis_y.front(), t.axis_y.back()), un(t.axis_n.front(), t.axis_n.back());
+      int attainable = 0, unattainable = 0, overstated = 0;
+      for (int s = 0; s < 10000; ++s) {
+        const double tau[3] = {ux(rng), uy(rng), un(rng)};
+        const bool exact = lp.Attainable(Eigen::Vector3d(tau[0], tau[1], tau[2]));
+        const bool flagged = (a.Analyse(tau).lost >> k) & 1U;
+        attainable += exact ? 1 : 0;
+        unattainable += exact ? 0 : 1;
+        overstated += !flagged && !exact ? 1 : 0;
+      }
+      EXPECT_EQ(overstated, 0) << c.name;
+      EXPECT_GT(attainable, 100) << c.name;  // both answers exercised
+      EXPECT_GT(unattainable, 100) << c.name;
+      std::printf("%s without %s (%s): %d of 10000 attainable\n", l.name.c_str(), c.name.c_str(),
+                  ToString(t.layout.saturation), attainable);
+    }
+  }
 }
 
 // The layout's keys: each rule named with its value.
