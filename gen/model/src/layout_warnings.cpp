@@ -108,6 +108,9 @@ void RadiansRule(const Layout& layout, std::vector<LayoutWarning>* out) {
 }
 
 void BoxRule(const Layout& layout, std::vector<LayoutWarning>* out) {
+  // A least-squares layout may be one-sided on purpose (stern units that only push ahead): the
+  // policy exists for such sets, so their lopsided box is no sign of a unit slip.
+  if (layout.saturation == SaturationPolicy::kLeastSquares) return;
   const char* names[3] = {"X", "Y", "N"};
   double lo[3], hi[3];
   std::string box;
