@@ -103,3 +103,7 @@ add_test(NAME zone_switching
 # The least-squares saturation policy (issue 32): one-sided layouts against an independent dual bound.
 thrustlut_add_gtest(least_squares_test SOURCES least_squares_test.cpp
                     LIBS thrustlut_runtime thrustlut_verify thrustlut_solve thrustlut_model)
+
+# Uniquely determined layouts (null space {0}) and one thrust scale for tunnel ranges (issue 33).
+thrustlut_add_gtest(degenerate_test SOURCES degenerate_test.cpp
+                    LIBS thrustlut_runtime thrustlut_table_io thrustlut_verify thrustlut_solve thrustlut_model)

@@ -10,6 +10,26 @@ namespace {
 constexpr double kHalfPi = 1.57079632679489661923;
 }
 
+std::string LostDegreesOfFreedom(const Eigen::Matrix3d& U, int rank) {
+  const char* axis[3] = {"surge", "sway", "yaw"};
+  bool lost[3] = {false, false, false};
+  for (int j = std::max(rank, 0); j < 3; ++j) {
+    int a = 0;
+    U.col(j).cwiseAbs().maxCoeff(&a);
+    lost[a] = true;
+  }
+  std::string out;
+  const int count = static_cast<int>(lost[0]) + static_cast<int>(lost[1]) + static_cast<int>(lost[2]);
+  int said = 0;
+  for (int a = 0; a < 3; ++a) {
+    if (!lost[a]) continue;
+    if (said > 0) out += said == count - 1 ? " and " : ", ";
+    out += axis[a];
+    ++said;
+  }
+  return out;
+}
+
 AllocationModel::AllocationModel(const Layout& layout) {
   BuildAG(layout);
   // Weights (docs/allocation.md#objectives): with Sigma = diag(w_i^-1/2) per thruster, the SVD of
@@ -25,11 +45,21 @@ AllocationModel::AllocationModel(const Layout& layout) {
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
   sigma_ = svd.singularValues().head<3>();
   if (!(sigma_(2) > kRankTolerance * sigma_(0))) {
+    // Which degree of freedom is lost, from the force columns with the yaw row over the largest
+    // lever arm (comparable components).
+    double lever = 0.0;
+    for (const Thruster& t : layout.thrusters) lever = std::max(lever, std::hypot(t.x, t.y));
+    Eigen::MatrixXd scaled = A;
+    if (lever > 0.0) scaled.row(2) /= lever;
+    const Eigen::JacobiSVD<Eigen::MatrixXd> named(scaled, Eigen::ComputeFullU);
+    int rank = 0;
+    for (int j = 0; j < 3; ++j) rank += named.singularValues()(j) > kRankTolerance * named.singularValues()(0) ? 1 : 0;
     std::ostringstream s;
     s.precision(6);
     s << layout.source << ": the allocation matrix A~ has rank < 3 (singular values " << sigma_(0) << ", "
       << sigma_(1) << ", " << sigma_(2) << "; the smallest must exceed " << kRankTolerance
-      << " x the largest): the thrusters cannot produce every (X, Y, N), e.g. all sit at one point";
+      << " x the largest): the thrusters cannot produce " << LostDegreesOfFreedom(named.matrixU(), rank)
+      << " (add or turn a thruster so that it can)";
     throw InputError(s.str());
   }
   const Eigen::MatrixXd& U = svd.matrixU();

@@ -155,18 +155,7 @@ AttainabilityLp::AttainabilityLp(const Layout& layout, const std::vector<int>& f
     const Eigen::VectorXd sv = svd.singularValues();
     m.rank = 0;
     for (int j = 0; j < sv.size(); ++j) m.rank += sv(j) > AllocationModel::kRankTolerance * sv(0) ? 1 : 0;
-    const char* axis[3] = {"surge", "sway", "yaw"};
-    std::set<int> lost;
-    for (int j = m.rank; j < 3; ++j) {
-      Eigen::Vector3d d = svd.matrixU().col(j).cwiseAbs();
-      int a = 0;
-      d.maxCoeff(&a);
-      lost.insert(a);
-    }
-    for (int a : lost) {
-      if (!m.lost.empty()) m.lost += lost.size() > 1 && a == *lost.rbegin() ? " and " : ", ";
-      m.lost += axis[a];
-    }
+    m.lost = LostDegreesOfFreedom(svd.matrixU(), m.rank);
   }
   if (layout.pieced()) {
     const std::vector<std::vector<int>> combos = EnumerateCombinations(layout);

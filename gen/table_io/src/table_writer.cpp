@@ -136,8 +136,13 @@ class Writer {
     Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
     Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
     Check(H5Pset_obj_track_times(dcpl.get(), 0), name);
-    Check(H5Pset_chunk(dcpl.get(), static_cast<int>(dims.size()), dims.data()), name);
-    Check(H5Pset_fletcher32(dcpl.get()), name);
+    // An empty dataset (V2 and c of a layout whose null space is {0}: docs/formats.md) has no chunk
+    // to checksum: it is stored contiguous, its shape all there is to read.
+    const bool empty = std::find(dims.begin(), dims.end(), hsize_t{0}) != dims.end();
+    if (!empty) {
+      Check(H5Pset_chunk(dcpl.get(), static_cast<int>(dims.size()), dims.data()), name);
+      Check(H5Pset_fletcher32(dcpl.get()), name);
+    }
     Handle ds(H5Dcreate2(file(), name, file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
     Check(ds.ok() ? H5Dwrite(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) : -1, name);
     if (units != nullptr) StringAttribute(ds.get(), "units", units);

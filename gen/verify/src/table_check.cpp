@@ -137,6 +137,7 @@ namespace {
 // max over rows r of |delta_r|_inf / |reference_r|_inf (a zero reference row: |delta_r|_inf itself).
 double RowRelative(const Eigen::MatrixXd& delta, const Eigen::MatrixXd& reference) {
   double worst = 0.0;
+  if (delta.cols() == 0 || reference.cols() == 0) return worst;  // an empty V2 (null space {0})
   for (Eigen::Index r = 0; r < delta.rows(); ++r) {
     const double size = reference.row(r).cwiseAbs().maxCoeff();
     const double d = delta.row(r).cwiseAbs().maxCoeff();
@@ -175,9 +176,11 @@ CheckItem CapacityItem(const Table& t, const AllocationModel& model) {
 
 namespace {
 // Tunnels (docs/allocation.md#thruster-types): T~y is exactly 0 in P, V2 and at every stored node,
-// and T~x lies in [-max_reverse_thrust, max_thrust] (relative to the rating on that side) at every
-// node that is not infeasible.
-void AddTunnelItems(const Table& t, CheckReport* rep) {
+// and T~x lies in [-max_reverse_thrust, max_thrust] at every node that is not infeasible, the
+// excess measured on the node's thrust scale (docs/allocation.md#scales) as the generator's
+// certificate measures it: a reverse rating far below the forward one (1e-9 of it) is then held to
+// the same round-off as any other row, not to round-off relative to its own tiny rating.
+void AddTunnelItems(const Table& t, const AllocationModel& model, CheckReport* rep) {
   const int w = 2 * t.thrusters();
   double across = 0.0;
   double excess = -INFINITY;
@@ -186,20 +189,21 @@ void AddTunnelItems(const Table& t, CheckReport* rep) {
     const Thruster& th = t.layout.thrusters[static_cast<size_t>(i)];
     if (!th.tunnel()) continue;
     ++tunnels;
-    across = std::max({across, t.P.row(2 * i + 1).cwiseAbs().maxCoeff(), t.V2.row(2 * i + 1).cwiseAbs().maxCoeff()});
+    const double v2 = t.V2.cols() > 0 ? t.V2.row(2 * i + 1).cwiseAbs().maxCoeff() : 0.0;  // empty: null space {0}
+    across = std::max({across, t.P.row(2 * i + 1).cwiseAbs().maxCoeff(), v2});
     for (long k = 0; k < t.nodes(); ++k) {
       const double tx = t.T[static_cast<size_t>(k * w + 2 * i)];
       across = std::max(across, std::fabs(t.T[static_cast<size_t>(k * w + 2 * i + 1)]));
       // An infeasible node stores the least violation (docs/allocation.md): not held to the limits,
       // as the feasibility item skips it too.
       if (t.status[static_cast<size_t>(k)] == static_cast<std::int8_t>(NodeStatus::kInfeasible)) continue;
-      excess = std::max(excess, tx >= 0.0 ? (tx - th.max_thrust) / th.max_thrust
-                                          : (-tx - th.max_reverse_thrust) / th.max_reverse_thrust);
+      const double scale = NodeThrustScale(model, Eigen::Vector3d::Map(t.target.data() + 3 * k));
+      excess = std::max(excess, (tx >= 0.0 ? tx - th.max_thrust : -tx - th.max_reverse_thrust) / scale);
     }
   }
   rep->items.push_back(Item("tunnels: T~y exactly 0 in P, V2 and every stored node (max |T~y|)", across, 0.0,
                             std::to_string(tunnels) + " tunnels"));
-  rep->items.push_back(Item("tunnels: stored T~x within [-max_reverse_thrust, max_thrust] (relative excess)", excess,
+  rep->items.push_back(Item("tunnels: stored T~x within [-max_reverse_thrust, max_thrust] (excess / node thrust scale)", excess,
                             qp::Tolerance::kPrimal, "infeasible nodes (least violation) excluded"));
 }
 }  // namespace
@@ -225,9 +229,10 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
                            kMatrixTolerance, same_rows ? "" : "row counts differ"));
   rep.items.push_back(Item("A~ V2 = 0 (per row of A~, relative)", RowRelative(t.A * t.V2, t.A), kMatrixTolerance));
   rep.items.push_back(Item(t.layout.weighted() ? "V2^T W V2 = I" : "V2^T V2 = I",
-                           (t.V2.transpose() * fresh.weights().asDiagonal() * t.V2 - Eigen::MatrixXd::Identity(m, m))
-                               .cwiseAbs()
-                               .maxCoeff(),
+                           m == 0 ? 0.0
+                                  : (t.V2.transpose() * fresh.weights().asDiagonal() * t.V2 - Eigen::MatrixXd::Identity(m, m))
+                                        .cwiseAbs()
+                                        .maxCoeff(),
                            kMatrixTolerance));
   if (!t.bias_pattern.empty()) {
     // The stored bias allocation is the layout's, produces nothing and stays inside the sectors.
@@ -355,7 +360,7 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
                        worst_stationarity, power_objective ? power::Tolerance::kStationarity : qp::Tolerance::kStationarity);
   kkt.pass = kkt.pass && failed == 0;
   rep.items.push_back(kkt);
-  if (t.layout.tunnels() > 0) AddTunnelItems(t, &rep);
+  if (t.layout.tunnels() > 0) AddTunnelItems(t, models.front(), &rep);
   if (t.layout.limited()) {
     rep.items.push_back(Item("no stored thrust above max_thrust ((|T~_i| - T_max) / T_max)", std::max(worst_excess, -1.0),
                              qp::Tolerance::kPrimal));

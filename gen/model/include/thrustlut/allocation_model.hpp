@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "thrustlut/layout.hpp"
@@ -14,6 +15,12 @@
 namespace thrustlut {
 
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// The degrees of freedom a force matrix cannot give, in words ("yaw", "sway and yaw"): the left
+/// singular vectors u_j, j >= rank, each named by its largest component. `U` is the 3x3 left
+/// singular basis of the force columns with the yaw row divided by a lever arm (so that the three
+/// components are comparable), `rank` how many singular values count.
+std::string LostDegreesOfFreedom(const Eigen::Matrix3d& U, int rank);
 
 /// A~ = U [S1 0] [V1 V2]^T and everything derived from it, for one layout.
 class AllocationModel {
