@@ -14,6 +14,10 @@ max_reverse_thrust (tunnel; default max_thrust). It writes
   PREFIX_thrusters.png  per thruster: its absolute angle (mount + theta, deg; not for a tunnel) with
                         the sector mount +- max_swing of an azimuth, and its thrust with its limits
                         (tunnel -max_reverse_thrust..max_thrust; azimuth, azimuth-360 0..max_thrust)
+  PREFIX_forces.png     per axis (X, Y, N) the force the controller demanded (thin) and the force
+                        the allocator's returned commands produce (thick), each run in its colour,
+                        with the failure time of runs that have one (dotted): where they part, the
+                        allocator could not give the demand and says so (anti-windup uses it)
   PREFIX_metrics.md     a markdown table, one row per run (format_cell gives each cell's format)
 The output is deterministic (no dates in the PNGs). Bad input exits 2 with a message.
 Needs Debian's python3-matplotlib, python3-numpy and python3-yaml (run with /usr/bin/python3).
@@ -172,6 +176,30 @@ def plot_response(runs, title, path):
     return path
 
 
+def plot_forces(runs, title, path):
+    fig, axes = plt.subplots(3, 1, figsize=(11, 7.5), sharex=True)
+    for ax, (cmd, prod, unit) in zip(axes, [("X_cmd", "X_prod", "X"), ("Y_cmd", "Y_prod", "Y"),
+                                            ("N_cmd", "N_prod", "N")]):
+        for i, r in enumerate(runs):
+            d = r["data"]
+            if cmd not in d.dtype.names or prod not in d.dtype.names:
+                raise InputError("run %s: timeseries.csv has no %s, %s columns" % (r["label"], cmd, prod))
+            ax.plot(d["t"], d[cmd], color="C%d" % i, lw=0.7, alpha=0.6, label="%s: demanded" % r["label"])
+            ax.plot(d["t"], d[prod], color="C%d" % i, lw=1.6, label="%s: produced" % r["label"])
+            failure = r["metrics"].get("failure") or {}
+            if "t_s" in failure:
+                ax.axvline(failure["t_s"], color="C%d" % i, ls=":", lw=1.0)
+        ax.set_ylabel(unit + " (layout's units)")
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize=7, ncol=2)
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle(title + ": demanded and produced force")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110, metadata=PNG_METADATA)
+    plt.close(fig)
+    return path
+
+
 def plot_thrusters(runs, layout, title, path):
     n = len(layout)
     deg = 180.0 / math.pi
@@ -283,7 +311,7 @@ def main(argv=None):
                     help="a `simulate dp --vessel --out` folder and its label (repeatable)")
     ap.add_argument("--layout", required=True, help="the vessel's layout YAML")
     ap.add_argument("--out", required=True, metavar="PREFIX", help="writes PREFIX_response.png, "
-                    "PREFIX_thrusters.png and PREFIX_metrics.md")
+                    "PREFIX_thrusters.png, PREFIX_forces.png and PREFIX_metrics.md")
     ap.add_argument("--title", help="figure title (default: the vessel and scenario of the first run)")
     a = ap.parse_args(argv)
     try:
@@ -306,6 +334,11 @@ def main(argv=None):
         os.makedirs(folder, exist_ok=True)
     print(plot_response(runs, title, a.out + "_response.png"))
     print(plot_thrusters(runs, layout, title, a.out + "_thrusters.png"))
+    try:
+        print(plot_forces(runs, title, a.out + "_forces.png"))
+    except InputError as e:
+        sys.stderr.write("plot_vessel.py: %s\n" % e)
+        return 2
     print(write_table(runs, a.out + "_metrics.md"))
     return 0
 
