@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """sim/plot_vessel.py on two short MSS SIMosv runs (lut and pinv, 20 s): it writes the response and
-thruster figures as valid PNGs and a metrics table with one row per run whose RMS x is metrics.json's
+thruster figures and the demanded-and-produced forces as valid PNGs and a metrics table with one row per run whose RMS x is metrics.json's
 rms_error.x in the table's format. The runs use a copy of sim/scenarios/simosv.yaml in WORK_DIR with
 the heading event moved from 50 s to 10 s, so that the 20-s runs include it; everything else as
 committed.
@@ -102,7 +102,7 @@ def main():
         print("FAILED")
         return 1
 
-    for suffix in ("_response.png", "_thrusters.png"):
+    for suffix in ("_response.png", "_thrusters.png", "_forces.png"):
         path = prefix + suffix
         if check(os.path.isfile(path), "%s exists" % path):
             with open(path, "rb") as f:
