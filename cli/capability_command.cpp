@@ -13,6 +13,7 @@
 #include "thrustlut/allocator.hpp"
 #include "thrustlut/atomic_file.hpp"
 #include "thrustlut/capability/capability.hpp"
+#include "thrustlut/sim/environment_loads.hpp"
 #include "thrustlut/table_io.hpp"
 
 namespace thrustlut::cli {
@@ -53,7 +54,8 @@ std::string CrossCheckCurve(const std::string& path, const Table& table, const c
   Allocator allocator(view, AllocatorOptions{});
   ThrusterCommand cmd[kMaxThrusters];
   auto saturated = [&](double from, double v) {
-    const Eigen::Vector3d tau = env.Load(from, v);
+    // The table is asked for the thrust that balances the load, not for the load.
+    const Eigen::Vector3d tau = sim::ThrustToBalance(env.Load(from, v));
     const double t[3] = {tau(0), tau(1), tau(2)};
     const AllocStatus s = allocator.Allocate(t, cmd);
     return s == AllocStatus::kSaturated || s == AllocStatus::kInfeasible;

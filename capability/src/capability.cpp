@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "thrustlut/attainability.hpp"
+#include "thrustlut/sim/environment_loads.hpp"
 
 namespace thrustlut::capability {
 namespace {
@@ -23,9 +24,10 @@ struct Search {
   AttainabilityLp* lp;
   const CapabilityEnvironment* env;
   long solves = 0;
+  // The thrusters must produce the load's opposite (thrustlut/sim/environment_loads.hpp).
   bool Attainable(double from_deg, double v) {
     ++solves;
-    return lp->Attainable(env->Load(from_deg, v));
+    return lp->Attainable(sim::ThrustToBalance(env->Load(from_deg, v)));
   }
 };
 
@@ -58,7 +60,7 @@ double Limit(Search* s, double from_deg, bool scan, std::vector<int>* limiting) 
     }
   }
   ++s->solves;
-  s->lp->Utilisation(env.Load(from_deg, lo));
+  s->lp->Utilisation(sim::ThrustToBalance(env.Load(from_deg, lo)));
   *limiting = s->lp->Limiting();
   return lo;
 }

@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "sim_internal.hpp"
+#include "thrustlut/sim/environment_loads.hpp"
 
 namespace thrustlut::sim {
 namespace {
@@ -331,7 +332,7 @@ VesselDpResult RunVesselDp(const Vessel& vessel, const Scenario& sc, const DpPla
     if (sc.controller.wind_feedforward) {
       double w[3];
       WindLoad(vessel, env.wind, meas[2], 0.0, 0.0, w);
-      tau -= Eigen::Vector3d(w[0], w[1], w[2]);
+      tau += ThrustToBalance(Eigen::Vector3d(w[0], w[1], w[2]));
     }
     double tau_cmd[3] = {tau(0), tau(1), tau(2)};
     double theta[kMaxThrusters];

@@ -71,11 +71,11 @@ void CurrentInBody(const Current& c, double psi, double out[2]);
 
 /// Wind load on the vessel in the body frame, force units (X, Y, N), at heading psi moving with
 /// body velocity (u, v): the relative wind's speed and angle through the vessel's wind model.
-/// Zero when the vessel has no wind model.
+/// Zero when the vessel has no wind model. A load on the hull: thrust balances it (environment_loads.hpp).
 void WindLoad(const Vessel& v, const Wind& w, double psi, double u, double v_sway, double tau[3]);
 
-/// The current's load in the body frame from the vessel's current coefficients (force units; zero
-/// without them): q_w = rho_w V_c^2 / 2 at the current's own angle, coming from, from the bow.
+/// The current's load on the hull, body frame (environment_loads.hpp), from the vessel's current
+/// coefficients (force units; zero without them): q_w = rho_w V_c^2 / 2 at its angle, coming from, from the bow.
 void CurrentLoad(const Vessel& v, const Current& c, double psi, double tau[3]);
 
 /// Blendermann's (1994) coefficients (C_X, C_Y, C_N) at relative wind angle gamma (rad, "coming
