@@ -55,3 +55,8 @@ set_target_properties(combination_failure_c_test PROPERTIES C_STANDARD 99 C_STAN
 target_compile_options(combination_failure_c_test PRIVATE -Wall -Wextra -Wpedantic -Werror)
 target_link_libraries(combination_failure_c_test PRIVATE thrustlut_runtime_c mss_osv_refit_failures m)
 add_test(NAME combination_failure_c_api COMMAND combination_failure_c_test)
+
+# The capability analysis against a reference LP written in the test (issue 32): three asymmetric
+# layouts, 36 headings, intact and every group failure.
+thrustlut_add_gtest(capability_reference_test SOURCES capability_reference_test.cpp
+                    LIBS thrustlut_capability thrustlut_model PkgConfig::CLP)

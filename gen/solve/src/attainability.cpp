@@ -19,6 +19,9 @@ namespace {
 constexpr double kLpTolerance = 1e-10;
 // A row multiplier above this (scaled units) marks its thruster as limiting.
 constexpr double kBindingMultiplier = 1e-9;
+// A row may exceed its bounds by this much (scaled units, 10 x Clp's tolerance) in an answer taken
+// as feasible.
+constexpr double kRowCheck = 1e-9;
 
 // One convex piece combination's LP, in the variables T~' = T~ / s (the free components of the
 // remaining thrusters) and u:
@@ -29,7 +32,19 @@ struct ConvexLp {
   ClpSimplex lp;
   std::vector<int> row_thruster;  // thruster of each inequality row (after the three equalities)
   std::vector<bool> row_limit;    // the row scales with u (a thrust limit, not a sector edge)
+  std::vector<int> col_component;  // component of T~ (2 i + 0 along the mount, + 1 across) of each column but u
 };
+
+// The solution Clp returned satisfies every row within kRowCheck.
+bool RowsHold(const ClpSimplex& lp) {
+  const double* activity = lp.getRowActivity();
+  const double* lower = lp.getRowLower();
+  const double* upper = lp.getRowUpper();
+  for (int r = 0; r < lp.getNumRows(); ++r) {
+    if (activity[r] < lower[r] - kRowCheck || activity[r] > upper[r] + kRowCheck) return false;
+  }
+  return true;
+}
 
 void BuildLp(const Layout& layout, const std::vector<bool>& failed, double reserve, double s, double lever,
              ConvexLp* out) {
@@ -42,6 +57,7 @@ void BuildLp(const Layout& layout, const std::vector<bool>& failed, double reser
     if (!failed[static_cast<size_t>(c / 2)]) cols.push_back(c);
   }
   const int nv = static_cast<int>(cols.size());
+  out->col_component = cols;
   std::vector<int> rows;  // rows of G kept: remaining thrusters, not all zero
   for (int r = 0; r < G.rows(); ++r) {
     if (failed[static_cast<size_t>(model.thruster_of_g_row(r))]) continue;
@@ -105,6 +121,8 @@ struct AttainabilityLp::Impl {
   int rank = 0;
   std::string lost;
   std::vector<int> limiting;
+  std::vector<double> rating, reverse_rating;  // per thruster: max_thrust; a tunnel's max_reverse_thrust (else 0)
+  std::vector<double> fraction;                // per thruster at the last finite optimum (ThrustFractions)
 };
 
 AttainabilityLp::AttainabilityLp(const Layout& layout, const std::vector<int>& failed, double thrust_reserve)
@@ -134,6 +152,10 @@ AttainabilityLp::AttainabilityLp(const Layout& layout, const std::vector<int>& f
     m.lever = std::max({m.lever, std::fabs(t.x), std::fabs(t.y)});
   }
   if (!(m.lever > 0.0)) m.lever = 1.0;
+  for (const Thruster& t : layout.thrusters) {
+    m.rating.push_back(t.max_thrust);
+    m.reverse_rating.push_back(t.tunnel() ? t.max_reverse_thrust : 0.0);
+  }
   // The remaining thrusters' authority: the rank of their force columns (yaw row scaled by L).
   Eigen::MatrixXd cols(3, 2 * static_cast<int>(n));
   int k = 0;
@@ -189,19 +211,23 @@ double AttainabilityLp::Utilisation(const Eigen::Vector3d& tau) {
   const double t[3] = {tau(0) / m.s, tau(1) / m.s, tau(2) / (m.s * m.lever)};
   double best = std::numeric_limits<double>::infinity();
   m.limiting.clear();
+  m.fraction.clear();
   for (ConvexLp& c : m.lps) {
     for (int a = 0; a < 3; ++a) {
       c.lp.setRowLower(a, t[a]);
       c.lp.setRowUpper(a, t[a]);
     }
     c.lp.dual(0);
-    if (c.lp.status() != 0) {
+    // The warm-started dual simplex has reported "optimal" at a point that breaks a sector edge by
+    // 1e-4 (scaled), far beyond its tolerance (a small demand a failure cannot produce, issue 32):
+    // every answer is checked against the rows themselves, and one that breaks them is re-solved.
+    if (c.lp.status() != 0 || !RowsHold(c.lp)) {
       // Infeasibility is confirmed (and a stalled or stale basis recovered) by the primal simplex
       // from the slack basis: the dual simplex alone has reported false infeasibility here.
       c.lp.allSlackBasis(true);
       c.lp.primal(0);
     }
-    if (c.lp.status() != 0) continue;  // primal infeasible: no u serves this combination
+    if (c.lp.status() != 0 || !RowsHold(c.lp)) continue;  // primal infeasible: no u serves this combination
     const double u = std::max(0.0, c.lp.objectiveValue());
     if (!(u < best)) continue;
     best = u;
@@ -211,11 +237,24 @@ double AttainabilityLp::Utilisation(const Eigen::Vector3d& tau) {
       if (c.row_limit[r] && std::fabs(dual[3 + r]) > kBindingMultiplier) binding.insert(c.row_thruster[r]);
     }
     m.limiting.assign(binding.begin(), binding.end());
+    // Each thruster's thrust at this optimum over its own rating in the direction it pushes.
+    std::vector<double> along(m.rating.size(), 0.0), across(m.rating.size(), 0.0);
+    const double* x = c.lp.primalColumnSolution();
+    for (size_t j = 0; j < c.col_component.size(); ++j) {
+      const int comp = c.col_component[j];
+      (comp % 2 == 0 ? along : across)[static_cast<size_t>(comp / 2)] = x[j] * m.s;
+    }
+    m.fraction.assign(m.rating.size(), 0.0);
+    for (size_t i = 0; i < m.rating.size(); ++i) {
+      const double rating = along[i] < 0.0 && m.reverse_rating[i] > 0.0 ? m.reverse_rating[i] : m.rating[i];
+      m.fraction[i] = std::hypot(along[i], across[i]) / rating;
+    }
   }
   return best;
 }
 
 const std::vector<int>& AttainabilityLp::Limiting() const { return impl_->limiting; }
+const std::vector<double>& AttainabilityLp::ThrustFractions() const { return impl_->fraction; }
 int AttainabilityLp::rank() const { return impl_->rank; }
 std::string AttainabilityLp::LostAuthority() const { return impl_->lost; }
 

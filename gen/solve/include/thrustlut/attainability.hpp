@@ -43,6 +43,11 @@ class AttainabilityLp {
   /// Thrusters whose limit binds (a positive multiplier) at the last finite Utilisation's optimum,
   /// increasing indices into the layout; empty before the first call or after an infinite one.
   const std::vector<int>& Limiting() const;
+  /// Each thruster's thrust at that same optimum over its rating, |T_i| / max_thrust (a tunnel
+  /// pushing in reverse: / max_reverse_thrust), indexed like the layout's thrusters, 0 for a failed
+  /// one; empty when Limiting() is. Where some limits do not bind the optimum is one of many, so
+  /// the fractions of the thrusters that do not limit are one allocation, not the least one.
+  const std::vector<double>& ThrustFractions() const;
 
   /// Rank of the remaining thrusters' force matrix (3 = authority in surge, sway and yaw).
   int rank() const;
