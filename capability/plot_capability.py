@@ -2,6 +2,10 @@
 """The DP capability plot of a `thrustlut capability` result: limiting wind speed against heading.
 
 usage: /usr/bin/python3 capability/plot_capability.py CAPABILITY_JSON -o OUT.png [--groups]
+                                                      [--utilisation UTILISATION.png]
+
+`thrustlut capability` runs it itself (capability.png, capability_utilisation.png in its --out;
+docs/capability.md#outputs); run it by hand to draw a figure again.
 
 CAPABILITY_JSON is the capability.json written by `thrustlut capability`; its keys read here:
   layout          the layout's name (in the title)
@@ -14,6 +18,9 @@ CAPABILITY_JSON is the capability.json written by `thrustlut capability`; its ke
   max_speed_m_s   the search's cap: a value equal to it means "at least that"; no value exceeds it
   summary.text    the summary line (under the title)
   environment, dynamic_allowance, thrust_reserve   (optional) shown under the plot
+  utilisation     (with --utilisation) a map configuration -> per heading a map thruster -> its
+                  thrust over its rating at the limiting load (a number >= 0, or null where not
+                  even calm is held); "intact" and each group
 A value 0 means the vessel cannot hold at that heading even in calm wind (e.g. current alone).
 It writes OUT.png: a polar plot with the bow (0 deg) at the top and headings increasing clockwise,
 radius the limiting wind speed from 0 m/s; the intact curve solid, the WCSF curve dashed, each closed
@@ -21,8 +28,11 @@ at 360 deg; with --groups also each group's curve, thin, labelled "without GROUP
 +-30 deg shaded; a curve that reaches max_speed_m_s says so in its legend label ("capped at ...").
 OUT.png is written to a temporary file in its folder and then renamed over OUT.png, so a failed run
 leaves an existing OUT.png as it was. The output is deterministic (no dates or versions in the PNG).
+With --utilisation it also writes UTILISATION.png (the same way): one panel per configuration, each
+thruster's utilisation against heading, the thrust limit (1) dashed.
 Bad input exits 2 with a message naming the file, the key and the rule.
-Needs Debian's python3-matplotlib and python3-numpy (run with /usr/bin/python3).
+Needs Debian's python3-matplotlib and python3-numpy (run with /usr/bin/python3); without them it
+exits 3 with a message saying so (`thrustlut capability` then writes no figure and succeeds).
 """
 import argparse
 import json
@@ -32,12 +42,20 @@ import sys
 import tempfile
 import textwrap
 
-import matplotlib
+MISSING_MODULES = 3  # exit code without matplotlib or numpy: `thrustlut capability` then skips the figures
+try:
+    import matplotlib
 
-matplotlib.use("Agg")
-matplotlib.rcParams["svg.hashsalt"] = "thrustlut"  # fixed ids should the figure ever be saved as SVG
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+    matplotlib.use("Agg")
+    matplotlib.rcParams["svg.hashsalt"] = "thrustlut"  # fixed ids should the figure ever be saved as SVG
+    import matplotlib.pyplot as plt  # noqa: E402
+    import numpy as np  # noqa: E402
+except ImportError as _missing:
+    if __name__ != "__main__":
+        raise
+    sys.stderr.write("plot_capability.py: %s: needs python3-matplotlib and python3-numpy (Debian's, run with "
+                     "/usr/bin/python3)\n" % _missing)
+    sys.exit(MISSING_MODULES)
 
 PNG_METADATA = {"Software": None}  # no version or date in the PNG: the same input gives the same bytes
 BOW_SECTOR_DEG = 30.0
@@ -134,7 +152,83 @@ def load(path):
         elif _is_number(v) and math.isfinite(v):
             notes.append("%s %g" % (key.replace("_", " "), v))
     return {"layout": doc["layout"], "headings": np.array(headings, dtype=float), "intact": intact,
-            "wcsf": wcsf, "groups": groups, "cap": cap, "text": summary["text"], "notes": notes}
+            "wcsf": wcsf, "groups": groups, "cap": cap, "text": summary["text"], "notes": notes,
+            "utilisation": doc.get("utilisation")}
+
+
+def utilisation(path, c):
+    """The utilisation key as [(configuration, [(thruster, values per heading, nan for null)])]: "intact"
+    and each group, in the file's order."""
+    u = c["utilisation"]
+    if not isinstance(u, dict):
+        raise InputError("%s: key 'utilisation': missing, or not a map of configuration -> list per heading" % path)
+    n = len(c["headings"])
+    out = []
+    for name in ["intact"] + [g for g, _ in c["groups"]]:
+        rows = u.get(name)
+        key = "utilisation.%s" % name
+        if not isinstance(rows, list) or len(rows) != n:
+            raise InputError("%s: key '%s': must be a list with one map per heading (%d)" % (path, key, n))
+        names = []
+        for i, row in enumerate(rows):
+            if not isinstance(row, dict):
+                raise InputError("%s: key '%s[%d]': must be a map thruster -> utilisation" % (path, key, i))
+            for t in row:
+                if t not in names:
+                    names.append(t)
+        series = []
+        for t in names:
+            v = []
+            for i, row in enumerate(rows):
+                x = row.get(t)
+                if x is not None and (not _is_number(x) or not math.isfinite(x) or x < 0):
+                    raise InputError("%s: key '%s[%d].%s' = %r: must be a finite number >= 0 or null" % (
+                        path, key, i, t, x))
+                v.append(math.nan if x is None else float(x))
+            series.append((t, np.array(v)))
+        out.append((name, series))
+    return out
+
+
+def utilisation_figure(cap_doc, configurations):
+    """Each configuration's panel: every thruster's utilisation against heading (not saved)."""
+    c = cap_doc
+    cols = 2
+    rows = (len(configurations) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(11.0, 1.2 + 2.5 * rows), squeeze=False, sharex=True, sharey=True)
+    colours = {}
+    for name, series in configurations:
+        for t, _ in series:
+            colours.setdefault(t, "C%d" % (len(colours) % 10))
+    top = max([1.0] + [float(np.nanmax(v)) for _, s in configurations for _, v in s if np.any(np.isfinite(v))])
+    for k, (name, series) in enumerate(configurations):
+        ax = axes[k // cols][k % cols]
+        ax.axvspan(0, BOW_SECTOR_DEG, color="0.55", alpha=0.15, lw=0)
+        ax.axvspan(360 - BOW_SECTOR_DEG, 360, color="0.55", alpha=0.15, lw=0)
+        ax.axhline(1.0, color="0.3", lw=0.8, ls="--")
+        for t, v in series:
+            h, y = np.append(c["headings"], c["headings"][0] + 360.0), np.append(v, v[0])
+            ax.plot(h, y, color=colours[t], lw=1.4, marker=".", ms=3, label=t)
+        ax.set_title("intact" if name == "intact" else "without %s" % name, fontsize=9, loc="left")
+        ax.set_xlim(0, 360)
+        ax.set_ylim(0, top * 1.08)
+        ax.set_xticks(np.arange(0, 361, 45))
+        ax.grid(alpha=0.3)
+        ax.tick_params(labelsize=8)
+    for k in range(len(configurations), rows * cols):
+        axes[k // cols][k % cols].axis("off")
+    for ax in axes[-1]:
+        ax.set_xlabel("direction the weather comes from [deg, clockwise from the bow]", fontsize=8)
+    for row in axes:
+        row[0].set_ylabel("thrust / rating", fontsize=8)
+    handles = [plt.Line2D([], [], color=col, lw=1.4, label=t) for t, col in colours.items()]
+    legend = fig.legend(handles=handles, loc="upper right", fontsize=8, frameon=False, ncol=min(4, len(handles)))
+    for t in legend.get_texts():
+        t.set_parse_math(False)
+    fig.suptitle("Thruster utilisation at the limiting load: %s" % c["layout"], fontsize=12, x=0.02, ha="left",
+                 parse_math=False)
+    fig.tight_layout(rect=(0, 0, 1, 0.94))
+    return fig
 
 
 # ---------------------------------------------------------------------------- figure
@@ -230,21 +324,28 @@ def main(argv=None):
     ap.add_argument("capability", metavar="CAPABILITY_JSON", help="a `thrustlut capability` capability.json")
     ap.add_argument("-o", "--out", required=True, metavar="OUT.png", help="the PNG to write")
     ap.add_argument("--groups", action="store_true", help="also draw each redundancy group failure's curve")
+    ap.add_argument("--utilisation", metavar="UTILISATION.png",
+                    help="also draw each thruster's utilisation at the limiting load, per configuration")
     a = ap.parse_args(argv)
     try:
         c = load(a.capability)
+        configurations = utilisation(a.capability, c) if a.utilisation else None
     except InputError as e:
         sys.stderr.write("%s: %s\n" % (PROG, e))
         return 2
-    fig = figure(c, a.groups)
+    figures = [(figure(c, a.groups), a.out)]
+    if configurations is not None:
+        figures.append((utilisation_figure(c, configurations), a.utilisation))
     try:
-        write_png(fig, a.out)
+        for fig, out in figures:
+            write_png(fig, out)
+            print(out)
     except OSError as e:
-        sys.stderr.write("%s: %s: cannot write: %s\n" % (PROG, a.out, e.strerror or e))
+        sys.stderr.write("%s: %s: cannot write: %s\n" % (PROG, out, e.strerror or e))
         return 2
     finally:
-        plt.close(fig)
-    print(a.out)
+        for fig, _ in figures:
+            plt.close(fig)
     return 0
 
 

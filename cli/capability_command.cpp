@@ -1,13 +1,19 @@
 // `thrustlut capability LAYOUT.yaml --environment ENV.yaml --out DIR` (docs/capability.md): the DP
 // capability plot's numbers, intact and after each redundancy group's failure, as capability.json
-// and capability.csv; with --table, the cross-check of a generated table at the limiting loads.
+// and capability.csv, and its figures; with --table, the cross-check of a generated table at the
+// limiting loads.
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "thrustlut/allocator.hpp"
@@ -22,7 +28,13 @@ namespace {
 struct CapabilityOptions {
   std::string layout, environment, out, table;
   TableLoadFlags load;
+  bool no_plot = false;
 };
+
+// plot_capability.py's exit code when matplotlib or numpy cannot be imported.
+constexpr int kPlotMissingModules = 3;
+// The child's exit code when the interpreter cannot be started.
+constexpr int kExecFailed = 127;
 
 // The cross-check's bracket on the table's own limiting speed.
 constexpr double kCrossCheckResolution = 0.01;  // m/s
@@ -122,6 +134,66 @@ std::string CrossCheck(const std::string& path, const TableLoadFlags& flags, con
   return out + "}}";
 }
 
+// capability/plot_capability.py where it is installed beside the executable (BINDIR/../share/
+// thrustlut/capability/ in an install; the build copies it to the same place under its tree), so
+// that one rule serves both.
+std::string PlotScript() {
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) return std::string();
+  return (exe.parent_path() / THRUSTLUT_DATA_FROM_BIN / "thrustlut/capability/plot_capability.py")
+      .lexically_normal()
+      .string();
+}
+
+// Runs the interpreter on `args` (no shell: the paths need no quoting); its exit code, or
+// kExecFailed when it cannot be started.
+int RunPython(const std::string& python, const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(python.c_str()));
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  std::cout.flush();
+  const pid_t pid = fork();
+  if (pid < 0) return kExecFailed;
+  if (pid == 0) {
+    execvp(argv[0], argv.data());
+    _exit(kExecFailed);
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : kExecFailed;
+}
+
+// The polar figure and the utilisation figure beside it, by plot_capability.py. A machine without
+// the script, Python or matplotlib still has the JSON and CSV: a message says why there is no
+// figure, and the run succeeds. A failure of the script itself is an error.
+void DrawFigures(const std::string& out) {
+  const char* env_python = std::getenv("THRUSTLUT_PYTHON");
+  const std::string python = env_python != nullptr && *env_python != '\0' ? env_python : "/usr/bin/python3";
+  const std::string script = PlotScript();
+  const std::string skipped = "thrustlut capability: no figure drawn (capability.json and capability.csv are written; "
+                              "--no-plot skips the figure): ";
+  if (script.empty() || !std::filesystem::is_regular_file(script)) {
+    std::cerr << skipped << "plot_capability.py is not at " << (script.empty() ? "(no executable path)" : script) << "\n";
+    return;
+  }
+  const int rc = RunPython(python, {script, out + "/capability.json", "-o", out + "/capability.png", "--groups",
+                                    "--utilisation", out + "/capability_utilisation.png"});
+  if (rc == kPlotMissingModules || rc == kExecFailed) {
+    std::cerr << skipped
+              << (rc == kExecFailed ? "cannot run " + python + " (THRUSTLUT_PYTHON names another interpreter)"
+                                    : python + " has no matplotlib or numpy (Debian: python3-matplotlib python3-numpy)")
+              << "\n";
+    return;
+  }
+  if (rc != 0) {
+    throw std::runtime_error(script + " failed (exit " + std::to_string(rc) +
+                             "): capability.json and capability.csv are written, the figures not");
+  }
+}
+
 void RunCapability(const CapabilityOptions& o) {
   const Layout layout = LoadLayout(o.layout);
   const capability::CapabilityEnvironment env = capability::LoadCapabilityEnvironment(o.environment);
@@ -144,6 +216,7 @@ void RunCapability(const CapabilityOptions& o) {
       std::cout << "thrustlut capability: without " << c.name << " the layout has no authority in " << c.lost << "\n";
     }
   }
+  if (!o.no_plot) DrawFigures(o.out);
 }
 
 }  // namespace
@@ -155,10 +228,15 @@ void AddCapabilityCommand(CLI::App& app, Status* /*status*/) {
   sub->add_option("layout", o->layout, "layout file (YAML) whose every thruster has max_thrust")->required();
   sub->add_option("--environment", o->environment, "capability environment file (YAML, docs/capability.md)")
       ->required();
-  sub->add_option("--out", o->out, "folder for capability.json and capability.csv")->required();
+  sub->add_option("--out", o->out,
+                  "folder for capability.json, capability.csv and the figures capability.png and "
+                  "capability_utilisation.png")
+      ->required();
   sub->add_option("--table", o->table,
                   "a table of the same layout (the intact curve) or its failure set (every curve): cross-check where "
                   "its allocator saturates");
+  sub->add_flag("--no-plot", o->no_plot,
+                "write no figures (they need /usr/bin/python3 with matplotlib, or the interpreter THRUSTLUT_PYTHON names)");
   AddTableLoadOptions(sub, &o->load);
   sub->callback([o] { RunCapability(*o); });
 }

@@ -284,7 +284,6 @@ def main():
         "--layout tables/layouts/mss-osv-360.yaml --out %s/vessel/simosv" % runs,
         "thrustlut capability tables/layouts/mss-osv-360.yaml --environment capability/environments/osv-dnv-level1.yaml "
         "--table %s/osv-360.h5 --out %s/capability" % (runs, runs),
-        "/usr/bin/python3 capability/plot_capability.py %s/capability/capability.json -o ... --groups" % runs,
         "thrustlut generate tables/layouts/mss-osv-360.yaml --failure-tables -o %s/osv-failures.h5 --quiet" % runs,
         "thrustlut simulate dp --vessel sim/vessels/mss-osv.yaml --scenario sim/scenarios/osv-failure.yaml "
         "--allocator lut|pinv|qp [--no-switch] --table ... --out %s/failure/..." % runs,

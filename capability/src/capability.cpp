@@ -32,10 +32,12 @@ struct Search {
 };
 
 // The limiting speed at one heading: the largest speed proved attainable with the next one
-// `resolution` above it proved not (or max_wind_speed, or 0 when not even calm is held).
-double Limit(Search* s, double from_deg, bool scan, std::vector<int>* limiting) {
+// `resolution` above it proved not (or max_wind_speed, or 0 when not even calm is held); with the
+// limiting thrusters and every thruster's utilisation at that speed's load.
+double Limit(Search* s, double from_deg, bool scan, std::vector<int>* limiting, std::vector<double>* utilisation) {
   const CapabilityEnvironment& env = *s->env;
   limiting->clear();
+  utilisation->clear();
   double lo = 0.0, hi = env.max_wind_speed;
   if (!s->Attainable(from_deg, 0.0)) {
     *limiting = s->lp->Limiting();
@@ -52,6 +54,7 @@ double Limit(Search* s, double from_deg, bool scan, std::vector<int>* limiting) 
     }
   }
   if (hi == env.max_wind_speed && s->Attainable(from_deg, hi)) {
+    *utilisation = s->lp->ThrustFractions();  // of that last solve, at the ceiling's load
     return hi;  // held at the ceiling: nothing limits within the search
   } else {
     while (hi - lo > env.resolution) {
@@ -62,6 +65,7 @@ double Limit(Search* s, double from_deg, bool scan, std::vector<int>* limiting) 
   ++s->solves;
   s->lp->Utilisation(sim::ThrustToBalance(env.Load(from_deg, lo)));
   *limiting = s->lp->Limiting();
+  *utilisation = s->lp->ThrustFractions();
   return lo;
 }
 
@@ -76,8 +80,10 @@ Curve Run(const Layout& layout, const CapabilityEnvironment& env, const std::vec
   Search s{&lp, &env};
   for (double h : headings) {
     std::vector<int> lim;
-    c.speed.push_back(Limit(&s, h, scan, &lim));
+    std::vector<double> use;
+    c.speed.push_back(Limit(&s, h, scan, &lim, &use));
     c.limiting.push_back(lim);
+    c.utilisation.push_back(use);
   }
   *solves += s.solves;
   return c;
@@ -185,6 +191,24 @@ std::string ToJson(const Layout& layout, const CapabilityEnvironment& env, const
   j["wcsf_group"] = wg;
   limiting["wcsf"] = names(wl);
   j["limiting_thrusters"] = limiting;
+  // Per configuration, per heading: each working thruster's name -> its utilisation (null where not
+  // even calm is held).
+  auto use = [&layout](const Curve& c) {
+    Json out = Json::array();
+    for (const std::vector<double>& u : c.utilisation) {
+      Json row = Json::object();
+      for (size_t i = 0; i < layout.thrusters.size(); ++i) {
+        if (std::find(c.failed.begin(), c.failed.end(), static_cast<int>(i)) != c.failed.end()) continue;
+        row[layout.thrusters[i].name] = u.empty() ? Json(nullptr) : Json(u[i]);
+      }
+      out.push_back(row);
+    }
+    return out;
+  };
+  Json utilisation = Json::object();
+  utilisation["intact"] = use(r.intact);
+  for (const Curve& c : r.groups) utilisation[c.name] = use(c);
+  j["utilisation"] = utilisation;
   j["group_members"] = members;
   j["no_authority"] = authority;
   Json s;
@@ -202,7 +226,20 @@ std::string ToCsv(const Layout& layout, const CapabilityResult& r) {
   std::ostringstream csv;
   csv << "heading_deg,intact";
   for (const Curve& c : r.groups) csv << ",without_" << c.name;
-  csv << ",wcsf,wcsf_group,intact_limiting,wcsf_limiting\n";
+  csv << ",wcsf,wcsf_group,intact_limiting,wcsf_limiting";
+  // Then per thruster its utilisation intact and in the WCSF configuration (empty where it failed
+  // or not even calm is held).
+  for (const Thruster& t : layout.thrusters) csv << ",intact_utilisation_" << t.name;
+  for (const Thruster& t : layout.thrusters) csv << ",wcsf_utilisation_" << t.name;
+  csv << "\n";
+  auto use = [&layout](const Curve& c, size_t h) {
+    std::string s;
+    for (size_t i = 0; i < layout.thrusters.size(); ++i) {
+      const bool failed = std::find(c.failed.begin(), c.failed.end(), static_cast<int>(i)) != c.failed.end();
+      s += "," + (failed || c.utilisation[h].empty() ? std::string() : Fixed(c.utilisation[h][i], 4));
+    }
+    return s;
+  };
   auto joined = [&layout](const std::vector<int>& ids) {
     std::string s;
     for (int i : ids) s += (s.empty() ? "" : " ") + layout.thrusters[static_cast<size_t>(i)].name;
@@ -213,7 +250,7 @@ std::string ToCsv(const Layout& layout, const CapabilityResult& r) {
     for (const Curve& c : r.groups) csv << "," << Fixed(c.speed[h], 3);
     const Curve& w = r.groups[static_cast<size_t>(r.wcsf_group[h])];
     csv << "," << Fixed(r.wcsf[h], 3) << "," << w.name << "," << joined(r.intact.limiting[h]) << ","
-        << joined(w.limiting[h]) << "\n";
+        << joined(w.limiting[h]) << use(r.intact, h) << use(w, h) << "\n";
   }
   return csv.str();
 }

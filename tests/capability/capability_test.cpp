@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <random>
 #include <string>
 #include <vector>
@@ -290,7 +291,7 @@ TEST(CapabilityCli, WritesReproducibleOutputsAndRefusesBadInput) {
   TempDir dir;
   const std::string cmd = test::Q(test::Exe()) + " capability " + test::Q(kSource + "/tables/layouts/mss-osv-360.yaml") +
                           " --environment " + test::Q(kSource + "/capability/environments/osv-dnv-level1.yaml") +
-                          " --out " + test::Q(dir / "out") + " --table " + test::Q(MSS_OSV_360_H5);
+                          " --out " + test::Q(dir / "out") + " --table " + test::Q(MSS_OSV_360_H5) + " --no-plot";
   const test::CommandResult a = test::Run(cmd);
   ASSERT_EQ(a.exit_code, 0) << a.err;
   EXPECT_NE(a.out.find("WCSF"), std::string::npos) << a.out;
@@ -305,12 +306,15 @@ TEST(CapabilityCli, WritesReproducibleOutputsAndRefusesBadInput) {
   EXPECT_EQ(j["cross_check"]["headings_saturated_late"].get<int>(), 0);
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "heading_deg,intact,without_bow,without_stern-stbd-room,without_stern-port-room,wcsf,wcsf_group,"
-            "intact_limiting,wcsf_limiting");
+            "intact_limiting,wcsf_limiting,intact_utilisation_bow-tunnel-1,intact_utilisation_bow-tunnel-2,"
+            "intact_utilisation_stern-stbd,intact_utilisation_stern-port,wcsf_utilisation_bow-tunnel-1,"
+            "wcsf_utilisation_bow-tunnel-2,wcsf_utilisation_stern-stbd,wcsf_utilisation_stern-port");
   // A failure set: every configuration's table against its own curve, none saturating late.
   const test::CommandResult f = test::Run(test::Q(test::Exe()) + " capability " +
                                           test::Q(kSource + "/tables/layouts/mss-osv-360.yaml") + " --environment " +
                                           test::Q(kSource + "/capability/environments/osv-dnv-level1.yaml") + " --out " +
-                                          test::Q(dir / "failures") + " --table " + test::Q(MSS_OSV_360_FAILURES_H5));
+                                          test::Q(dir / "failures") + " --table " + test::Q(MSS_OSV_360_FAILURES_H5) +
+                                          " --no-plot");
   ASSERT_EQ(f.exit_code, 0) << f.err;
   const nlohmann::json jf = nlohmann::json::parse(test::ReadFile(dir / "failures/capability.json"));
   ASSERT_EQ(jf["cross_check"]["configurations"].size(), 4u);
@@ -335,6 +339,62 @@ TEST(CapabilityCli, WritesReproducibleOutputsAndRefusesBadInput) {
                                           " --out " + test::Q(dir / "out2"));
   EXPECT_EQ(c.exit_code, 2);
   EXPECT_NE(c.err.find("thruster 'a' has no max_thrust"), std::string::npos) << c.err;
+}
+
+// The command draws its figures into --out (issue 32), and the JSON gives every working thruster's
+// utilisation at the limiting load: the limiting ones at their limit there, none beyond it. Without
+// matplotlib it says so and succeeds with the JSON and CSV; --no-plot draws nothing.
+TEST(CapabilityCli, DrawsItsFiguresAndRecordsTheUtilisationAtTheLimit) {
+  TempDir dir;
+  const std::string args = " capability " + test::Q(kSource + "/examples/capability/forward-azimuths.yaml") +
+                           " --environment " + test::Q(kSource + "/capability/environments/forward-azimuths-wind.yaml");
+  const test::CommandResult a = test::Run(test::Q(test::Exe()) + args + " --out " + test::Q(dir / "out"));
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  for (const char* png : {"capability.png", "capability_utilisation.png"}) {
+    const std::string bytes = test::ReadFile(dir / (std::string("out/") + png));
+    EXPECT_GT(bytes.size(), 10000u) << png;
+    EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << png;
+  }
+  const nlohmann::json j = nlohmann::json::parse(test::ReadFile(dir / "out/capability.json"));
+  const double cap = j["max_speed_m_s"], res = j["resolution_m_s"];
+  // A limiting unit at V* pushes at least on a chord's middle (64 chords a turn): cos(pi / 64) of
+  // its rating; at the reported speed, less than one resolution below V*, by (V / (V + res))^2.
+  const double chord = std::cos(3.14159265358979323846 / 64.0);
+  constexpr double kRoundOff = 1e-6;  // the LP's tolerance on a fraction of order 1
+  int checked = 0;
+  for (const auto& [config, rows] : j["utilisation"].items()) {
+    const nlohmann::json& speeds = config == "intact" ? j["intact"] : j["groups"][config];
+    ASSERT_EQ(rows.size(), 36u) << config;
+    ASSERT_EQ(rows[0].size(), config == "intact" ? 3u : 2u) << config;  // the working units
+    for (size_t h = 0; h < rows.size(); ++h) {
+      for (const auto& [name, u] : rows[h].items()) EXPECT_LE(u.get<double>(), 1.0 + kRoundOff) << config << " " << name;
+      const double v = speeds[h];
+      if (v <= 0.0 || v >= cap) continue;
+      for (const auto& name : j["limiting_thrusters"][config][h]) {
+        EXPECT_GE(rows[h][name.get<std::string>()].get<double>(), chord * (v / (v + res)) * (v / (v + res)) - kRoundOff)
+            << config << " at heading " << h << ": " << name;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GE(checked, 20);  // 28 limiting units at headings inside the search
+  // Python without matplotlib (site-packages off): a message, exit 0, the JSON and CSV written.
+  test::WriteFile(dir / "python", "#!/bin/sh\nexec /usr/bin/python3 -S \"$@\"\n");
+  std::filesystem::permissions(dir / "python", std::filesystem::perms::owner_all);
+  const test::CommandResult b =
+      test::Run("THRUSTLUT_PYTHON=" + test::Q(dir / "python") + " " + test::Q(test::Exe()) + args + " --out " +
+                test::Q(dir / "bare"));
+  EXPECT_EQ(b.exit_code, 0) << b.err;
+  EXPECT_NE(b.err.find("no figure drawn"), std::string::npos) << b.err;
+  EXPECT_NE(b.err.find("has no matplotlib"), std::string::npos) << b.err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "bare/capability.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "bare/capability.csv"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "bare/capability.png"));
+  const test::CommandResult c = test::Run(test::Q(test::Exe()) + args + " --out " + test::Q(dir / "plain") + " --no-plot");
+  EXPECT_EQ(c.exit_code, 0) << c.err;
+  EXPECT_EQ(c.err, "");
+  EXPECT_FALSE(std::filesystem::exists(dir / "plain/capability.png"));
+  EXPECT_EQ(test::ReadFile(dir / "plain/capability.json"), test::ReadFile(dir / "out/capability.json"));
 }
 
 }  // namespace

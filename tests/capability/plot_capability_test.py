@@ -6,6 +6,8 @@ negative or non-finite speed, a heading 360 or out of order) exits 2 naming the 
 nothing and leaves an existing output byte for byte as it was; the plot's orientation is the DP
 convention (a curve that is 0 except at 90 deg, weather from starboard, is drawn right of one that is
 0 except at 270 deg; 0 deg above 180 deg); a curve that reaches max_speed_m_s says so in its label.
+With --utilisation it also writes the utilisation figure (valid, reproducible; bad utilisation exits
+2 naming the key and writes neither figure); without matplotlib it exits 3.
 
 usage: /usr/bin/python3 tests/capability/plot_capability_test.py --script PATH/plot_capability.py [--out WORK_DIR]
                                                                  [unittest arguments]
@@ -293,6 +295,65 @@ class PlotCapabilityTest(unittest.TestCase):
         self.assertGreater(int(changed.sum()), 500, "a circle and a single spike differ in many pixels")
 
     # ------------------------------------------------------------------ labels
+    # ------------------------------------------------------------------ utilisation (issue 32)
+    def with_utilisation(self):
+        """synthetic() with a utilisation key: four units, one failed in each group, null at one heading."""
+        doc = synthetic()
+        units = ["bow-tunnel-1", "bow-tunnel-2", "stern-stbd", "stern-port"]
+        failed = {"intact": [], "bow": ["bow-tunnel-1", "bow-tunnel-2"], "stern-port": ["stern-port"]}
+        doc["utilisation"] = {
+            c: [{u: round(0.5 + 0.5 * math.cos(math.radians(h + 40 * k)) ** 2, 4) for k, u in enumerate(units)
+                 if u not in f} for h in HEADINGS] for c, f in failed.items()}
+        doc["utilisation"]["bow"][9] = {u: None for u in ("stern-stbd", "stern-port")}  # not even calm held
+        return doc
+
+    def test_utilisation_figure(self):
+        src = self.write_json(self.with_utilisation())
+        polar = os.path.join(self.dir, "polar.png")
+        a = os.path.join(self.dir, "a.png")
+        b = os.path.join(self.dir, "b.png")
+        self.plot_ok(src, polar, "--utilisation", a)
+        self.plot_ok(src, os.path.join(self.dir, "polar2.png"), "--utilisation", b)
+        self.assert_plausible_png(a)
+        self.assert_plausible_png(polar)
+        self.assertEqual(read_bytes(a), read_bytes(b), "two runs give the same bytes")
+        self.assertNotEqual(read_bytes(a), read_bytes(polar), "the utilisation figure is not the polar")
+        self.no_temporaries(self.dir)
+
+    def test_bad_utilisation_exits_2_and_writes_nothing(self):
+        cases = []
+        doc = self.with_utilisation()
+        del doc["utilisation"]["stern-port"]
+        cases.append((doc, "utilisation.stern-port"))
+        doc = self.with_utilisation()
+        doc["utilisation"]["intact"][3]["stern-stbd"] = -0.1
+        cases.append((doc, "utilisation.intact[3].stern-stbd"))
+        doc = self.with_utilisation()
+        doc["utilisation"]["bow"] = doc["utilisation"]["bow"][:5]
+        cases.append((doc, "utilisation.bow"))
+        doc = synthetic()
+        cases.append((doc, "utilisation"))
+        pc = load_module()
+        for k, (doc, key) in enumerate(cases):  # in-process: matplotlib is imported once
+            src = self.write_json(doc, "bad%d.json" % k)
+            with self.assertRaises(pc.InputError, msg=key) as e:
+                pc.utilisation(src, pc.load(src))
+            self.assertIn("'%s'" % key, str(e.exception))
+        out = os.path.join(self.dir, "bad.png")  # and one through the command: exit 2, no figure at all
+        p = self.plot(src, out + ".polar.png", "--utilisation", out)
+        self.assertEqual(p.returncode, 2, p.stderr)
+        self.assertIn("'utilisation'", p.stderr)
+        self.assertFalse(os.path.exists(out) or os.path.exists(out + ".polar.png"), "nothing written")
+
+    def test_without_matplotlib_exits_3(self):
+        # -S leaves out site-packages, where Debian's matplotlib and numpy are.
+        src = self.write_json(synthetic())
+        out = os.path.join(self.dir, "none.png")
+        p = subprocess.run([sys.executable, "-S", SCRIPT, src, "-o", out], capture_output=True, text=True, timeout=60)
+        self.assertEqual(p.returncode, 3, p.stderr)
+        self.assertIn("needs python3-matplotlib and python3-numpy", p.stderr)
+        self.assertFalse(os.path.exists(out))
+
     def test_capped_label(self):
         pc = load_module()
         doc = pc.load(self.write_json(synthetic()))

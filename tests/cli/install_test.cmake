@@ -77,6 +77,16 @@ foreach(f include/thrustlut/allocator.hpp include/thrustlut/runtime.h include/th
   endif()
 endforeach()
 
+# The installed `capability` finds its plot script where the install put it (share/thrustlut/
+# capability/, relative to bin/) and draws both figures from the installed layout and environment.
+run("${prefix}/bin/thrustlut" capability "${prefix}/share/thrustlut/tables/layouts/mss-osv-360.yaml"
+    --environment "${prefix}/share/thrustlut/capability/environments/osv-dnv-level1.yaml" --out "${WORK_DIR}/capability")
+foreach(f capability.json capability.csv capability.png capability_utilisation.png)
+  if(NOT EXISTS "${WORK_DIR}/capability/${f}")
+    message(FATAL_ERROR "installed thrustlut capability wrote no ${f}:\n${last_output}")
+  endif()
+endforeach()
+
 # The version, kept in one place (project() in the top-level CMakeLists.txt, EXPECTED_VERSION): the
 # installed executable and the package version file say it.
 if(EXPECTED_VERSION)

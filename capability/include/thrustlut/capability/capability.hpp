@@ -71,6 +71,11 @@ struct Curve {
   std::vector<int> failed;          ///< failed thrusters
   std::vector<double> speed;        ///< m/s per heading (max_wind_speed: at least that; 0: not even calm)
   std::vector<std::vector<int>> limiting;  ///< per heading: the thrusters at their limit there
+  /// Per heading, per thruster of the layout: its thrust over its rating in the LP's allocation of
+  /// the thrust that balances the limiting load (AttainabilityLp::ThrustFractions; at the ceiling
+  /// the load at max_wind_speed), 0 for a failed thruster; empty at a heading where not even calm
+  /// is held.
+  std::vector<std::vector<double>> utilisation;
   int rank = 3;                     ///< authority left (3: surge, sway, yaw)
   std::string lost;                 ///< below rank 3: the lost degrees of freedom
 };
