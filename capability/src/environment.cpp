@@ -233,7 +233,9 @@ CapabilityEnvironment ParseCapabilityEnvironment(const std::string& yaml_text, c
   if (root["vessel"]) {
     const std::string rel = r.String(root["vessel"], "vessel");
     env.vessel = !rel.empty() && rel[0] == '/' ? rel : base_dir + rel;
-    vessel = sim::LoadVessel(env.vessel);
+    // Only the hull's models: the analysed layout is the command's, whatever layout the vessel
+    // file names (its layout is not read, so its errors are not the analysis').
+    vessel = sim::LoadHull(env.vessel);
     v = &vessel;
   }
   if (root["dynamic_allowance"]) {

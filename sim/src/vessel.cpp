@@ -203,7 +203,10 @@ void ParseDynamics(const YamlReader& r, const YAML::Node& node, Vessel* v) {
 
 }  // namespace
 
-Vessel ParseVessel(const std::string& yaml_text, const std::string& source, const std::string& base_dir) {
+// The vessel file; with `hull_only` its layout key is read as a string but not followed, and its
+// thruster dynamics (which name the layout's thrusters) are left out.
+Vessel ParseVesselFile(const std::string& yaml_text, const std::string& source, const std::string& base_dir,
+                       bool hull_only) {
   const YamlReader r(source);
   const YAML::Node root = ParseYamlDocument(yaml_text, source, "vessel file");
   r.CheckKeys(root, "",
@@ -228,6 +231,7 @@ Vessel ParseVessel(const std::string& yaml_text, const std::string& source, cons
   if (root["wind_model"]) ParseWind(r, root["wind_model"], &v);
   if (root["current_model"]) ParseCurrentModel(r, root["current_model"], &v);
   const std::string layout = r.String(root["layout"], "layout");
+  if (hull_only) return v;
   const std::filesystem::path p = std::filesystem::path(layout).is_absolute() ? std::filesystem::path(layout)
                                                                                 : std::filesystem::path(base_dir) / layout;
   v.layout_path = p.lexically_normal().string();
@@ -235,6 +239,14 @@ Vessel ParseVessel(const std::string& yaml_text, const std::string& source, cons
   v.layout = LoadLayout(v.layout_path);
   ParseDynamics(r, root["thruster_dynamics"], &v);
   return v;
+}
+
+Vessel ParseVessel(const std::string& yaml_text, const std::string& source, const std::string& base_dir) {
+  return ParseVesselFile(yaml_text, source, base_dir, false);
+}
+
+Vessel ParseHull(const std::string& yaml_text, const std::string& source) {
+  return ParseVesselFile(yaml_text, source, "", true);
 }
 
 Vessel WithLayout(const Vessel& vessel, const std::string& layout_path) {
@@ -257,5 +269,7 @@ Vessel LoadVessel(const std::string& path) {
   const std::string text = ReadTextFile(path, "vessel file");
   return ParseVessel(text, path, std::filesystem::path(path).parent_path().string());
 }
+
+Vessel LoadHull(const std::string& path) { return ParseHull(ReadTextFile(path, "vessel file"), path); }
 
 }  // namespace thrustlut::sim

@@ -278,6 +278,41 @@ TEST(CapabilityEnvironmentFile, BadInputIsRefusedWithFieldAndRule) {
   }
 }
 
+// The environment's vessel file gives the hull's models only (issue 32): a vessel whose own layout
+// is broken, or is not the analysed one, still gives its wind and current models, the same loads as
+// through the intact vessel file; and the command analyses the layout it is given.
+TEST(CapabilityEnvironmentFile, TheVesselGivesOnlyTheHullsModels) {
+  TempDir dir;
+  std::string vessel = test::ReadFile(kSource + "/sim/vessels/mss-osv.yaml");
+  const size_t at = vessel.find("layout: ../../tables/layouts/mss-osv-360.yaml");
+  ASSERT_NE(at, std::string::npos);
+  vessel.replace(at, std::string("layout: ../../tables/layouts/mss-osv-360.yaml").size(), "layout: broken-layout.yaml");
+  const std::string dynamics = "thruster_dynamics: {";
+  ASSERT_NE(vessel.find(dynamics), std::string::npos);
+  // Dynamics that name a unit of neither layout: the vessel file's business, not the analysis'.
+  vessel.replace(vessel.find(dynamics), dynamics.size(), dynamics + "thrusters: {no-such-unit: {slew_rate_deg_s: 10}}, ");
+  test::WriteFile(dir / "broken-layout.yaml", "name: broken\nthrusters: 3\n");
+  test::WriteFile(dir / "vessel.yaml", vessel);
+  const std::string models = "wind: {model: vessel}\ncurrent: {speed: 0.5}\n";
+  test::WriteFile(dir / "env.yaml", "vessel: vessel.yaml\n" + models);
+  const CapabilityEnvironment hull = LoadCapabilityEnvironment(dir / "env.yaml");
+  const CapabilityEnvironment whole = ParseCapabilityEnvironment(
+      "vessel: " + kSource + "/sim/vessels/mss-osv.yaml\n" + models, "env.yaml", "");
+  for (double from : {0.0, 45.0, 90.0, 200.0}) {
+    EXPECT_EQ(hull.Load(from, 12.0), whole.Load(from, 12.0)) << from;
+    EXPECT_NE(hull.Load(from, 12.0).norm(), 0.0) << from;
+  }
+  const test::CommandResult r = test::Run(test::Q(test::Exe()) + " capability " +
+                                          test::Q(kSource + "/examples/capability/forward-azimuths.yaml") +
+                                          " --environment " + test::Q(dir / "env.yaml") + " --out " + test::Q(dir / "out") +
+                                          " --no-plot");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("thrustlut capability forward-azimuths:"), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(test::ReadFile(dir / "out/capability.json"));
+  EXPECT_EQ(j["layout"], "forward-azimuths");
+  EXPECT_EQ(j["group_members"].size(), 3u);  // the example's three units, not the vessel's four
+}
+
 TEST(CapabilityEnvironmentFile, TablesInterpolatePeriodically) {
   const CapabilityEnvironment env =
       Env("dynamic_allowance: 1\nwind: {reference_speed: 10, loads: [[-90, 0, 10, 0], [0, -20, 0, 4], [90, 0, -10, 0]]}\n");

@@ -74,6 +74,12 @@ Vessel LoadVessel(const std::string& path);
 /// The same from text; the layout path is taken relative to `base_dir`.
 Vessel ParseVessel(const std::string& yaml_text, const std::string& source, const std::string& base_dir);
 
+/// The hull alone: a vessel file read and validated like LoadVessel, except that its `layout` is
+/// not followed (layout and layout_path stay empty) and its thruster_dynamics are not read, for an
+/// analysis that brings its own layout (capability LAYOUT --environment ENV, docs/capability.md).
+Vessel LoadHull(const std::string& path);
+Vessel ParseHull(const std::string& yaml_text, const std::string& source);
+
 /// The vessel with another thruster layout (same thruster names in the same order, so that the
 /// vessel file's thruster dynamics still apply); InputError naming both files otherwise.
 Vessel WithLayout(const Vessel& vessel, const std::string& layout_path);
