@@ -266,6 +266,15 @@ TEST(CapabilityEnvironmentFile, BadInputIsRefusedWithFieldAndRule) {
        "reference_hs: 2, hs: [[0, 0], [10, 3], [5, 4]]}\n",
        "wind speeds must be >= 0 and increase strictly"},
       {"wind: {reference_speed: 10, loads: [[0, 1, 0, 0], [90, 0, 1, 0]]}\nwaves: 3\n", "waves"},
+      // Rows that are not finite (issue 32): the file's line, the field, the value, the rule.
+      {"wind:\n  reference_speed: 10\n  loads:\n    - [0, 1, 0, 0]\n    - [90, 0, .nan, 0]\n",
+       "env.yaml:5: wind.loads[1][2] = .nan: must be finite"},
+      {"wind: {reference_speed: 10, loads: [[0, .inf, 0, 0], [90, 0, 1, 0]]}\n", "wind.loads[0][1] = .inf: must be finite"},
+      {"wind: {reference_speed: 10, loads: [[0, 1, 0, 0], [90, 0, 1, 0]]}\ncurrent: {loads: [[0, 1, 0, -.Inf], [90, 0, 1, 0]]}\n",
+       "current.loads[0][3] = -.Inf: must be finite"},
+      {"wind: {reference_speed: 10, loads: [[0, 1, 0, 0], [90, 0, 1, 0]]}\nwave_drift: {loads: [[0, 1, 0, 0], [.NaN, 0, 1, 0]], "
+       "reference_hs: 2, hs: pierson-moskowitz}\n",
+       "wave_drift.loads[1][0] = .NaN: must be finite"},
   };
   for (const auto& [text, message] : bad) {
     try {
