@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <random>
 #include <string>
 #include <vector>
@@ -265,6 +266,15 @@ TEST(CapabilityEnvironmentFile, BadInputIsRefusedWithFieldAndRule) {
        "reference_hs: 2, hs: [[0, 0], [10, 3], [5, 4]]}\n",
        "wind speeds must be >= 0 and increase strictly"},
       {"wind: {reference_speed: 10, loads: [[0, 1, 0, 0], [90, 0, 1, 0]]}\nwaves: 3\n", "waves"},
+      // Rows that are not finite (issue 32): the file's line, the field, the value, the rule.
+      {"wind:\n  reference_speed: 10\n  loads:\n    - [0, 1, 0, 0]\n    - [90, 0, .nan, 0]\n",
+       "env.yaml:5: wind.loads[1][2] = .nan: must be finite"},
+      {"wind: {reference_speed: 10, loads: [[0, .inf, 0, 0], [90, 0, 1, 0]]}\n", "wind.loads[0][1] = .inf: must be finite"},
+      {"wind: {reference_speed: 10, loads: [[0, 1, 0, 0], [90, 0, 1, 0]]}\ncurrent: {loads: [[0, 1, 0, -.Inf], [90, 0, 1, 0]]}\n",
+       "current.loads[0][3] = -.Inf: must be finite"},
+      {"wind: {reference_speed: 10, loads: [[0, 1, 0, 0], [90, 0, 1, 0]]}\nwave_drift: {loads: [[0, 1, 0, 0], [.NaN, 0, 1, 0]], "
+       "reference_hs: 2, hs: pierson-moskowitz}\n",
+       "wave_drift.loads[1][0] = .NaN: must be finite"},
   };
   for (const auto& [text, message] : bad) {
     try {
@@ -275,6 +285,41 @@ TEST(CapabilityEnvironmentFile, BadInputIsRefusedWithFieldAndRule) {
       EXPECT_NE(std::string(e.what()).find("env.yaml:"), std::string::npos) << e.what();
     }
   }
+}
+
+// The environment's vessel file gives the hull's models only (issue 32): a vessel whose own layout
+// is broken, or is not the analysed one, still gives its wind and current models, the same loads as
+// through the intact vessel file; and the command analyses the layout it is given.
+TEST(CapabilityEnvironmentFile, TheVesselGivesOnlyTheHullsModels) {
+  TempDir dir;
+  std::string vessel = test::ReadFile(kSource + "/sim/vessels/mss-osv.yaml");
+  const size_t at = vessel.find("layout: ../../tables/layouts/mss-osv-360.yaml");
+  ASSERT_NE(at, std::string::npos);
+  vessel.replace(at, std::string("layout: ../../tables/layouts/mss-osv-360.yaml").size(), "layout: broken-layout.yaml");
+  const std::string dynamics = "thruster_dynamics: {";
+  ASSERT_NE(vessel.find(dynamics), std::string::npos);
+  // Dynamics that name a unit of neither layout: the vessel file's business, not the analysis'.
+  vessel.replace(vessel.find(dynamics), dynamics.size(), dynamics + "thrusters: {no-such-unit: {slew_rate_deg_s: 10}}, ");
+  test::WriteFile(dir / "broken-layout.yaml", "name: broken\nthrusters: 3\n");
+  test::WriteFile(dir / "vessel.yaml", vessel);
+  const std::string models = "wind: {model: vessel}\ncurrent: {speed: 0.5}\n";
+  test::WriteFile(dir / "env.yaml", "vessel: vessel.yaml\n" + models);
+  const CapabilityEnvironment hull = LoadCapabilityEnvironment(dir / "env.yaml");
+  const CapabilityEnvironment whole = ParseCapabilityEnvironment(
+      "vessel: " + kSource + "/sim/vessels/mss-osv.yaml\n" + models, "env.yaml", "");
+  for (double from : {0.0, 45.0, 90.0, 200.0}) {
+    EXPECT_EQ(hull.Load(from, 12.0), whole.Load(from, 12.0)) << from;
+    EXPECT_NE(hull.Load(from, 12.0).norm(), 0.0) << from;
+  }
+  const test::CommandResult r = test::Run(test::Q(test::Exe()) + " capability " +
+                                          test::Q(kSource + "/examples/capability/forward-azimuths.yaml") +
+                                          " --environment " + test::Q(dir / "env.yaml") + " --out " + test::Q(dir / "out") +
+                                          " --no-plot");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("thrustlut capability forward-azimuths:"), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(test::ReadFile(dir / "out/capability.json"));
+  EXPECT_EQ(j["layout"], "forward-azimuths");
+  EXPECT_EQ(j["group_members"].size(), 3u);  // the example's three units, not the vessel's four
 }
 
 TEST(CapabilityEnvironmentFile, TablesInterpolatePeriodically) {
@@ -290,7 +335,7 @@ TEST(CapabilityCli, WritesReproducibleOutputsAndRefusesBadInput) {
   TempDir dir;
   const std::string cmd = test::Q(test::Exe()) + " capability " + test::Q(kSource + "/tables/layouts/mss-osv-360.yaml") +
                           " --environment " + test::Q(kSource + "/capability/environments/osv-dnv-level1.yaml") +
-                          " --out " + test::Q(dir / "out") + " --table " + test::Q(MSS_OSV_360_H5);
+                          " --out " + test::Q(dir / "out") + " --table " + test::Q(MSS_OSV_360_H5) + " --no-plot";
   const test::CommandResult a = test::Run(cmd);
   ASSERT_EQ(a.exit_code, 0) << a.err;
   EXPECT_NE(a.out.find("WCSF"), std::string::npos) << a.out;
@@ -305,12 +350,15 @@ TEST(CapabilityCli, WritesReproducibleOutputsAndRefusesBadInput) {
   EXPECT_EQ(j["cross_check"]["headings_saturated_late"].get<int>(), 0);
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "heading_deg,intact,without_bow,without_stern-stbd-room,without_stern-port-room,wcsf,wcsf_group,"
-            "intact_limiting,wcsf_limiting");
+            "intact_limiting,wcsf_limiting,intact_utilisation_bow-tunnel-1,intact_utilisation_bow-tunnel-2,"
+            "intact_utilisation_stern-stbd,intact_utilisation_stern-port,wcsf_utilisation_bow-tunnel-1,"
+            "wcsf_utilisation_bow-tunnel-2,wcsf_utilisation_stern-stbd,wcsf_utilisation_stern-port");
   // A failure set: every configuration's table against its own curve, none saturating late.
   const test::CommandResult f = test::Run(test::Q(test::Exe()) + " capability " +
                                           test::Q(kSource + "/tables/layouts/mss-osv-360.yaml") + " --environment " +
                                           test::Q(kSource + "/capability/environments/osv-dnv-level1.yaml") + " --out " +
-                                          test::Q(dir / "failures") + " --table " + test::Q(MSS_OSV_360_FAILURES_H5));
+                                          test::Q(dir / "failures") + " --table " + test::Q(MSS_OSV_360_FAILURES_H5) +
+                                          " --no-plot");
   ASSERT_EQ(f.exit_code, 0) << f.err;
   const nlohmann::json jf = nlohmann::json::parse(test::ReadFile(dir / "failures/capability.json"));
   ASSERT_EQ(jf["cross_check"]["configurations"].size(), 4u);
@@ -335,6 +383,62 @@ TEST(CapabilityCli, WritesReproducibleOutputsAndRefusesBadInput) {
                                           " --out " + test::Q(dir / "out2"));
   EXPECT_EQ(c.exit_code, 2);
   EXPECT_NE(c.err.find("thruster 'a' has no max_thrust"), std::string::npos) << c.err;
+}
+
+// The command draws its figures into --out (issue 32), and the JSON gives every working thruster's
+// utilisation at the limiting load: the limiting ones at their limit there, none beyond it. Without
+// matplotlib it says so and succeeds with the JSON and CSV; --no-plot draws nothing.
+TEST(CapabilityCli, DrawsItsFiguresAndRecordsTheUtilisationAtTheLimit) {
+  TempDir dir;
+  const std::string args = " capability " + test::Q(kSource + "/examples/capability/forward-azimuths.yaml") +
+                           " --environment " + test::Q(kSource + "/capability/environments/forward-azimuths-wind.yaml");
+  const test::CommandResult a = test::Run(test::Q(test::Exe()) + args + " --out " + test::Q(dir / "out"));
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  for (const char* png : {"capability.png", "capability_utilisation.png"}) {
+    const std::string bytes = test::ReadFile(dir / (std::string("out/") + png));
+    EXPECT_GT(bytes.size(), 10000u) << png;
+    EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << png;
+  }
+  const nlohmann::json j = nlohmann::json::parse(test::ReadFile(dir / "out/capability.json"));
+  const double cap = j["max_speed_m_s"], res = j["resolution_m_s"];
+  // A limiting unit at V* pushes at least on a chord's middle (64 chords a turn): cos(pi / 64) of
+  // its rating; at the reported speed, less than one resolution below V*, by (V / (V + res))^2.
+  const double chord = std::cos(3.14159265358979323846 / 64.0);
+  constexpr double kRoundOff = 1e-6;  // the LP's tolerance on a fraction of order 1
+  int checked = 0;
+  for (const auto& [config, rows] : j["utilisation"].items()) {
+    const nlohmann::json& speeds = config == "intact" ? j["intact"] : j["groups"][config];
+    ASSERT_EQ(rows.size(), 36u) << config;
+    ASSERT_EQ(rows[0].size(), config == "intact" ? 3u : 2u) << config;  // the working units
+    for (size_t h = 0; h < rows.size(); ++h) {
+      for (const auto& [name, u] : rows[h].items()) EXPECT_LE(u.get<double>(), 1.0 + kRoundOff) << config << " " << name;
+      const double v = speeds[h];
+      if (v <= 0.0 || v >= cap) continue;
+      for (const auto& name : j["limiting_thrusters"][config][h]) {
+        EXPECT_GE(rows[h][name.get<std::string>()].get<double>(), chord * (v / (v + res)) * (v / (v + res)) - kRoundOff)
+            << config << " at heading " << h << ": " << name;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GE(checked, 20);  // 28 limiting units at headings inside the search
+  // Python without matplotlib (site-packages off): a message, exit 0, the JSON and CSV written.
+  test::WriteFile(dir / "python", "#!/bin/sh\nexec /usr/bin/python3 -S \"$@\"\n");
+  std::filesystem::permissions(dir / "python", std::filesystem::perms::owner_all);
+  const test::CommandResult b =
+      test::Run("THRUSTLUT_PYTHON=" + test::Q(dir / "python") + " " + test::Q(test::Exe()) + args + " --out " +
+                test::Q(dir / "bare"));
+  EXPECT_EQ(b.exit_code, 0) << b.err;
+  EXPECT_NE(b.err.find("no figure drawn"), std::string::npos) << b.err;
+  EXPECT_NE(b.err.find("has no matplotlib"), std::string::npos) << b.err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "bare/capability.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "bare/capability.csv"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "bare/capability.png"));
+  const test::CommandResult c = test::Run(test::Q(test::Exe()) + args + " --out " + test::Q(dir / "plain") + " --no-plot");
+  EXPECT_EQ(c.exit_code, 0) << c.err;
+  EXPECT_EQ(c.err, "");
+  EXPECT_FALSE(std::filesystem::exists(dir / "plain/capability.png"));
+  EXPECT_EQ(test::ReadFile(dir / "plain/capability.json"), test::ReadFile(dir / "out/capability.json"));
 }
 
 }  // namespace
