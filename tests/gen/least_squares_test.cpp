@@ -61,6 +61,17 @@ saturation: {policy: least-squares}
 grid: {X: {points: 7}, Y: {points: 7}, N: {points: 7}}
 )";
 
+// Forward-only stern azimuths with a bow azimuth-360 and a tunnel: intact it pushes every way,
+// without its bow azimuth it cannot push astern (the failure sets' fixture).
+const char* kForwardStern = R"(
+name: forward-stern
+thrusters:
+  - {name: stern-port, type: azimuth, x: -40, y: -6, mount_angle_deg: 0, max_swing_deg: 30, thrust_coefficient: 0.02, max_thrust: 400}
+  - {name: stern-stbd, type: azimuth, x: -40, y: 6, mount_angle_deg: 0, max_swing_deg: 30, thrust_coefficient: 0.02, max_thrust: 400}
+  - {name: bow-azimuth, type: azimuth-360, x: 30, y: 0, mount_angle_deg: 0, thrust_coefficient: 0.02, max_thrust: 300}
+  - {name: bow-tunnel, type: tunnel, x: 35, y: 0, mount_angle_deg: 90, thrust_coefficient: 0.02, max_thrust: 200}
+)";
+
 Layout Scaled(Layout layout, double force) {
   for (Thruster& t : layout.thrusters) {
     t.max_thrust *= force;
@@ -317,14 +328,7 @@ INSTANTIATE_TEST_SUITE_P(OneSided, LeastSquares,
 // bow azimuth the layout cannot push astern), builds without --allow-infeasible, and keeps the
 // layout's policy where the set still surrounds tau = 0.
 TEST(LeastSquaresFailureSets, OneSidedFailuresSaturateByLeastSquaresWithoutInfeasibleNodes) {
-  const Layout l = ParseLayout(R"(
-name: forward-stern
-thrusters:
-  - {name: stern-port, type: azimuth, x: -40, y: -6, mount_angle_deg: 0, max_swing_deg: 30, thrust_coefficient: 0.02, max_thrust: 400}
-  - {name: stern-stbd, type: azimuth, x: -40, y: 6, mount_angle_deg: 0, max_swing_deg: 30, thrust_coefficient: 0.02, max_thrust: 400}
-  - {name: bow-azimuth, type: azimuth-360, x: 30, y: 0, mount_angle_deg: 0, thrust_coefficient: 0.02, max_thrust: 300}
-  - {name: bow-tunnel, type: tunnel, x: 35, y: 0, mount_angle_deg: 90, thrust_coefficient: 0.02, max_thrust: 200}
-redundancy_groups:
+  const Layout l = ParseLayout(std::string(kForwardStern) + R"(redundancy_groups:
   - {name: bow-azimuth, thrusters: [bow-azimuth]}
   - {name: stern-port, thrusters: [stern-port]}
 grid: {X: {points: 7}, Y: {points: 7}, N: {points: 7}}
@@ -357,15 +361,7 @@ grid: {X: {points: 7}, Y: {points: 7}, N: {points: 7}}
 // layout with sectors: it never calls a demand attainable that the exact attainability LP of the
 // remaining thrusters refuses (10,000 seeded tau per configuration over the configuration's box).
 TEST(LeastSquaresFailureSets, ConsequenceNeverCallsAnUnattainableDemandAttainable) {
-  const std::string forward_stern = R"(
-name: forward-stern
-thrusters:
-  - {name: stern-port, type: azimuth, x: -40, y: -6, mount_angle_deg: 0, max_swing_deg: 30, thrust_coefficient: 0.02, max_thrust: 400}
-  - {name: stern-stbd, type: azimuth, x: -40, y: 6, mount_angle_deg: 0, max_swing_deg: 30, thrust_coefficient: 0.02, max_thrust: 400}
-  - {name: bow-azimuth, type: azimuth-360, x: 30, y: 0, mount_angle_deg: 0, thrust_coefficient: 0.02, max_thrust: 300}
-  - {name: bow-tunnel, type: tunnel, x: 35, y: 0, mount_angle_deg: 90, thrust_coefficient: 0.02, max_thrust: 200}
-grid: {X: {points: 9}, Y: {points: 9}, N: {points: 9}}
-)";
+  const std::string forward_stern = std::string(kForwardStern) + "grid: {X: {points: 9}, Y: {points: 9}, N: {points: 9}}\n";
   const std::string quad = R"(
 name: quad-sectors
 thrusters:
