@@ -3,12 +3,14 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
 #include <vector>
 
 #include "thrustlut/allocator.hpp"
+#include "thrustlut/least_squares.hpp"
 #include "thrustlut/node_solver.hpp"
 #include "thrustlut/scales.hpp"
 
@@ -61,7 +63,11 @@ AccuracyReport EvaluateAccuracy(const Table& table, const AccuracyOptions& optio
   NodeSolver exact(model, SolverKind::kActiveSet, table.layout.saturation);
   Random rng(options.seed);
   const int n = table.thrusters();
-  std::vector<double> subopt, sat_error, sat_angle;
+  std::vector<double> subopt, sat_error, sat_angle, sat_miss;
+  const bool least_squares = table.layout.saturation == SaturationPolicy::kLeastSquares;
+  const Eigen::Vector3d metric = least_squares ? LeastSquaresMetric(model) : Eigen::Vector3d::Ones();
+  const std::array<double, 3>& weights = table.layout.saturation_weights;
+  const double metric_size = std::max({weights[0], weights[1], weights[2]});
   subopt.reserve(static_cast<size_t>(options.samples));
   rep.max_sector_violation = -INFINITY;
   rep.max_thrust_excess = rep.limited ? -INFINITY : 0.0;
@@ -117,6 +123,12 @@ AccuracyReport EvaluateAccuracy(const Table& table, const AccuracyOptions& optio
       sat_error.push_back(scales.Norm(made - opt.target) / target_norm);
       const qp::Problem shrunk(model, (1.0 - kBeyondCapacityMargin) * made);
       if (qp::SolveDual(shrunk).outcome != qp::Outcome::kOptimal) ++rep.saturated_beyond_capacity;
+      if (least_squares) {
+        // How much further from tau the produced force is than the nearest attainable force
+        // (docs/allocation.md#least-squares-saturation), in the policy's metric over its size.
+        sat_miss.push_back((metric.cwiseProduct(tv - made).norm() - metric.cwiseProduct(tv - opt.target).norm()) /
+                           metric_size);
+      }
       if (table.layout.saturation == SaturationPolicy::kDirection && made.norm() > 0.0 && norm > 0.0) {
         const double cosine =
             std::clamp(scales.Scaled(made).dot(scales.Scaled(tv)) / (scales.Norm(made) * norm), -1.0, 1.0);
@@ -136,6 +148,11 @@ AccuracyReport EvaluateAccuracy(const Table& table, const AccuracyOptions& optio
   rep.saturated_force_error_mean = se.mean;
   rep.saturated_force_error_p99 = se.p99;
   rep.saturated_force_error_max = se.max;
+  const Summary sm = Summarise(sat_miss);
+  rep.least_squares = least_squares;
+  rep.saturated_miss_excess_mean = sm.mean;
+  rep.saturated_miss_excess_p99 = sm.p99;
+  rep.saturated_miss_excess_max = sm.max;
   const Summary sa = Summarise(sat_angle);
   rep.saturated_angle_mean = sa.mean;
   rep.saturated_angle_max = sa.max;
@@ -209,6 +226,10 @@ std::string AccuracyReport::ToJson() const {
                                         {"max", saturated_force_error_max}}},
                        {"angle_rad", {{"mean", saturated_angle_mean}, {"p99", saturated_angle_p99}, {"max", saturated_angle_max}}},
                        {"beyond_capacity_samples", saturated_beyond_capacity}};
+    if (least_squares) {
+      j["saturation"]["miss_excess"] = {{"mean", saturated_miss_excess_mean}, {"p99", saturated_miss_excess_p99},
+                                        {"max", saturated_miss_excess_max}};
+    }
   }
   return j.dump(2);
 }
@@ -250,8 +271,14 @@ std::string AccuracyReport::ToText() const {
     if (saturated_angle_max > 0.0 || saturated_angle_mean > 0.0) {
       s << "  saturated angle  produced vs demanded direction: mean " << saturated_angle_mean << " rad, p99 "
         << saturated_angle_p99 << " rad, max " << saturated_angle_max << " rad\n";
+    } else if (least_squares) {
+      s << "  saturated angle  not measured (least-squares: the nearest force, not along the demand)\n";
     } else {
       s << "  saturated angle  not measured (yaw-first keeps N, not the direction)\n";
+    }
+    if (least_squares) {
+      s << "  saturated miss   (|M (tau - produced)| - |M (tau - nearest)|) / max w: mean " << saturated_miss_excess_mean
+        << ", p99 " << saturated_miss_excess_p99 << ", max " << saturated_miss_excess_max << "\n";
     }
   }
   return s.str();

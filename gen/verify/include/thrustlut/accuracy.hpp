@@ -55,6 +55,12 @@ struct AccuracyReport {
   double saturated_force_error_mean = 0.0;
   double saturated_force_error_p99 = 0.0;
   double saturated_force_error_max = 0.0;
+  /// Saturated samples, least-squares policy: how much further from tau the produced force is than
+  /// the nearest attainable force, (|M (tau - produced)| - |M (tau - nearest)|) / max w (mean, p99, max).
+  bool least_squares = false;
+  double saturated_miss_excess_mean = 0.0;
+  double saturated_miss_excess_p99 = 0.0;
+  double saturated_miss_excess_max = 0.0;
   /// Saturated samples, direction policy: angle between produced and demanded force, rad (max).
   double saturated_angle_max = 0.0;
   double saturated_angle_mean = 0.0;
