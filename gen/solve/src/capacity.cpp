@@ -57,7 +57,8 @@ void ComputeCapacities(const AllocationModel& model, Table* t) {
             s << t->layout.source << ": grid.radial capacity-fraction: direction p = (" << p(0) << ", " << p(1) << ", "
               << p(2) << ") (face " << f << ", node " << i << ", " << j
               << ") has no attainable multiple (the sectors cannot produce it); capacity shells need every "
-                 "direction: use a box grid";
+                 "direction: use a box grid, or saturation: {policy: least-squares} (the nearest attainable "
+                 "force for every demand, on a box of its own; docs/allocation.md#least-squares-saturation)";
             throw InputError(s.str());
           }
           for (int step = 0; step < 64 && !Attainable(model, OuterTau(*t, p, c)); ++step) c *= 1.0 - kCapacityBackoff;
