@@ -21,6 +21,15 @@ thrustlut_add_gtest(combination_failure_test SOURCES combination_failure_test.cp
 target_compile_definitions(combination_failure_test PRIVATE
                            MSS_OSV_REFIT_FAILURES_H5="$<TARGET_PROPERTY:mss_osv_refit_failures,THRUSTLUT_TABLE_H5>")
 
+# The force the commands produce, whatever the status (issue 32): the committed failure sets and
+# sets with infeasible nodes, through the C++ allocators, the C API and thrustlut allocate.
+thrustlut_add_gtest(produced_force_test SOURCES produced_force_test.cpp ${THRUSTLUT_TEST_COMMON_DIR}/alloc_counter.cpp
+                    LIBS thrustlut_solve thrustlut_table_io thrustlut_model thrustlut_runtime_c)
+target_compile_definitions(produced_force_test PRIVATE
+                           MSS_OSV_360_FAILURES_H5="$<TARGET_PROPERTY:mss_osv_360_failures,THRUSTLUT_TABLE_H5>"
+                           MSS_OSV_REFIT_FAILURES_H5="$<TARGET_PROPERTY:mss_osv_refit_failures,THRUSTLUT_TABLE_H5>")
+add_dependencies(produced_force_test mss_osv_360_failures mss_osv_refit_failures)
+
 # capability/plot_capability.py: the polar plot in the standard form, its checks, reproducible bytes.
 add_test(NAME plot_capability
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_capability_test.py

@@ -667,7 +667,9 @@ TEST(RuntimeAllocator, DemandsBeyondTheTablesRangeAreInvalidNotNaN) {
   ThrusterCommand cmd[kMaxThrusters];
   EXPECT_EQ(a.AllocatePinv(huge, cmd), AllocStatus::kInvalid);  // P tau = 2 (max - max + max): inf
   const double fine[3] = {0.005, 0.0, 0.0};
-  EXPECT_EQ(a.Allocate(fine, cmd), AllocStatus::kOk);
+  // A finite answer again. The tiny table's forces (45 deg) leave thruster 1's 0.0016 rad sector,
+  // so they are projected into it and the status says the force is not the table's.
+  EXPECT_EQ(a.Allocate(fine, cmd), AllocStatus::kInfeasible);
   TinyTable tiny_shells;
   const TableView shells = TableView::Create(tiny_shells.Shells(), &check);
   ASSERT_TRUE(check.ok()) << check.field << ": " << ToString(check.error);

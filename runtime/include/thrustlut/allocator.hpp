@@ -11,7 +11,10 @@
 // A cell touching a saturated node produces the blend of the nodes' targets instead (status
 // kSaturated, the force actually produced is reported). Outside the box a table without thrust
 // limits scales tau in and T~ back (the optimum is homogeneous: still exact, status kScaled); a
-// limited table brings tau into the box by its saturation policy (status kSaturated).
+// limited table brings tau into the box by its saturation policy (status kSaturated). A cell
+// touching an infeasible node (a table built with --allow-infeasible) blends forces outside their
+// sectors: each is projected into its sector (status kInfeasible). Whatever the status, `produced`
+// is the force the returned thrusts and angles give.
 //
 // Standard library only, C++17, no heap, no exceptions, no I/O, no globals.
 #pragma once
@@ -33,14 +36,15 @@ enum class AllocStatus : std::int8_t {
                     ///< scaled back (still exact)
   kInvalid = 2,     ///< tau had a NaN or infinity, or a command or the produced force would not
                     ///< be finite (a tau, or a table, beyond double's range): zero thrust, angles held
-  kInfeasible = 3,  ///< a table node used by this call is infeasible: the commanded angles were
-                    ///< clamped into the sectors, so the force is not exact (see `produced`)
+  kInfeasible = 3,  ///< a table node used by this call is infeasible: each force outside its sector
+                    ///< (or rating) was projected into it, so the force is not exact (`produced`
+                    ///< is what the commands give)
   kSaturated = 4,   ///< tau beyond what the thrusters can give (a saturated node was used, or a
                     ///< limited table's tau was outside the box): every limit held, the force
                     ///< produced is the policy's best, reported in `produced`
-  kDeadband = 5,    ///< force exact but for thrusters below their idle_thrust, which were commanded
-                    ///< zero: the produced force differs from tau by at most the sum of those
-                    ///< thrusts (reported in `produced`)
+  kDeadband = 5,    ///< force exact but for thrusters below their idle_thrust (or held idle beyond
+                    ///< round-off), which were commanded zero: the produced force differs from tau
+                    ///< by at most the sum of those thrusts (reported in `produced`)
 };
 
 /// Status as the word used in CSV and JSON outputs. Never throws, does not allocate.
@@ -65,7 +69,8 @@ struct ThrusterCommand {
   double azimuth = 0.0;  ///< absolute direction delta_0 + theta wrapped to (-pi, pi], rad
   double speed = 0.0;    ///< shaft speed n = sqrt(T / k), rev/s (k's unit decides); a tunnel's is signed,
                          ///< with T = k e n|n| in reverse (e its reverse_efficiency)
-  bool held = false;     ///< true when the angle was held (idle thruster or invalid input)
+  bool held = false;     ///< true when the angle was held (idle thruster or invalid input); an
+                         ///< azimuth's thrust, tx, ty are then 0 (its direction was round-off)
   bool idle = false;     ///< true when the thrust was below idle_thrust and commanded 0
 };
 
@@ -174,8 +179,9 @@ class Allocator {
   }
 
   /// Table allocation: fills commands[0 .. thrusters()-1]. tau = {X, Y, N}. If `produced` is not
-  /// null it receives A~ T~ of the commands (after any deadband): the force the thrusters give,
-  /// equal to tau to round-off when the status is kOk or kScaled, the policy's answer when kSaturated.
+  /// null it receives A~ T~ of the commands (after any deadband, idle hold or projection): the force
+  /// their thrusts and angles give, whatever the status; equal to tau to round-off when the status
+  /// is kOk or kScaled, the policy's answer when kSaturated.
   AllocStatus Allocate(const double tau[3], ThrusterCommand* commands, double* produced = nullptr) noexcept {
     if (!ready() || !Finite3(tau)) {
       if (produced != nullptr) produced[0] = produced[1] = produced[2] = 0.0;
@@ -201,7 +207,13 @@ class Allocator {
       constexpr int kN = decltype(tag)::value;
       double held[kN];
       for (int i = 0; i < kN; ++i) held[i] = last_angle_[i];
-      if (ConvertFixed<kN>(t, /*sector=*/true, commands) && status == AllocStatus::kOk) status = AllocStatus::kDeadband;
+      const int converted = ConvertFixed<kN>(t, /*sector=*/true, commands);
+      if ((converted & kZeroed) != 0 && (status == AllocStatus::kOk || status == AllocStatus::kScaled)) {
+        status = AllocStatus::kDeadband;
+      }
+      // A force projected into its sector or rating is not the table's answer: on a valid table
+      // only an infeasible node's least violation is (its status already says so).
+      if ((converted & kProjected) != 0 && status != AllocStatus::kInvalid) status = AllocStatus::kInfeasible;
       double force[3] = {0.0, 0.0, 0.0};
       if (produced != nullptr) ProducedFixed<kN>(commands, force);
       if (status == AllocStatus::kInvalid || !FiniteFixed<kN>(commands, force)) {
@@ -251,12 +263,17 @@ class Allocator {
 
   /// Mounting-frame forces t = (T~1x, T~1y, ..., T~nx, T~ny) -> thrust, angle, azimuth, speed, with
   /// this allocator's idle hold (docs/allocation.md#thruster-command). With `sector`, theta is clamped into
-  /// [-theta_bar, theta_bar] (removing round-off); without, theta is in (-pi, pi]. Used by
-  /// Allocate(), AllocatePinv() and by external allocations (an online QP) for the same conversion.
-  /// Returns true when the deadband zeroed a thruster that had thrust.
+  /// [-theta_bar, theta_bar]: round-off is removed, a force further out is projected onto the
+  /// clamped direction, and a thrust beyond its rating is cut to it; without, theta is in (-pi, pi].
+  /// Every command's tx, ty are the force its thrust and angle give (a held azimuth: zero). Used
+  /// by Allocate(), AllocatePinv() and by external allocations (an online QP) for the same
+  /// conversion. Returns true when the deadband or the idle hold zeroed a thruster that had thrust
+  /// beyond round-off.
   bool ConvertThrust(const double* t, bool sector, ThrusterCommand* out) noexcept {
     bool zeroed = false;
-    ForThrusters(view_.thrusters(), [&](auto tag) { zeroed = ConvertFixed<decltype(tag)::value>(t, sector, out); });
+    ForThrusters(view_.thrusters(), [&](auto tag) {
+      zeroed = (ConvertFixed<decltype(tag)::value>(t, sector, out) & kZeroed) != 0;
+    });
     return zeroed;
   }
 
@@ -557,24 +574,89 @@ class Allocator {
     }
   }
 
-  // Returns true when the absolute deadband zeroed a thruster that had thrust.
+  // Bounds of the conversion's round-off (docs/allocation.md#thruster-command). On a feasible table
+  // the blend leaves a force outside its sector or rating by round-off only (docs/allocation.md:
+  // at most ~1e-13 of the rating), and such a force is commanded as the table gave it, bit for bit.
+  // kRoundOff, relative to the largest thrust of the call: a sector clamp that moves a force by less
+  // is round-off; so is an idle-held thrust below it (dropped without changing the status).
+  static constexpr double kRoundOff = 1e-13;
+  // Relative to a thruster's rating: a thrust above it by less is round-off, not a violation.
+  static constexpr double kLimitRoundOff = 1e-12;
+  // ConvertFixed's result bits: a thruster that had thrust beyond round-off was commanded zero
+  // (deadband, idle hold); a force outside its sector or rating (an infeasible node's least
+  // violation, or an external answer) was projected into it.
+  static constexpr int kZeroed = 1;
+  static constexpr int kProjected = 2;
+
+  // Mounting-frame forces -> commands whose thrust and angle produce exactly the tx, ty they report
+  // (so ProducedFixed is the force the commands give, docs/allocation.md#thruster-command):
+  //   - with `sector`, a force whose angle the clamp moves beyond round-off is projected onto the
+  //     clamped direction (thrust cos(dtheta), 0 when negative), and a thrust beyond its rating
+  //     (a tunnel's either way) is cut to it;
+  //   - a held azimuth (thrust below idle_fraction of the largest: its angle is round-off) is
+  //     commanded zero at its held angle, so that its force is what its angle and thrust say.
+  // Returns kZeroed | kProjected bits.
   template <int N>
-  bool ConvertFixed(const double* t, bool sector, ThrusterCommand* out) noexcept {
+  int ConvertFixed(const double* t, bool sector, ThrusterCommand* out) noexcept {
     const TableData& d = view_.data();
     constexpr int n = N;
-    double thrust[kMaxThrusters];
-    double largest = 0.0;
+    double fx[kMaxThrusters], fy[kMaxThrusters], thrust[kMaxThrusters], theta[kMaxThrusters];
+    double raw_largest = 0.0;
     for (int i = 0; i < n; ++i) {
-      thrust[i] = Norm(t[2 * i], t[2 * i + 1]);
-      largest = thrust[i] > largest ? thrust[i] : largest;
+      fx[i] = t[2 * i];
+      fy[i] = t[2 * i + 1];
+      thrust[i] = Norm(fx[i], fy[i]);
+      raw_largest = thrust[i] > raw_largest ? thrust[i] : raw_largest;
     }
+    int result = 0;
+    const double moved = kRoundOff * raw_largest;
+    for (int i = 0; i < n; ++i) {
+      const bool tunnel = view_.has_tunnel() && view_.tunnel(i);
+      theta[i] = thrust[i] > 0.0 && !tunnel ? std::atan2(fy[i], fx[i]) : 0.0;
+      if (!sector) continue;
+      const double rating = d.max_thrust != nullptr ? d.max_thrust[i] : std::numeric_limits<double>::infinity();
+      if (tunnel) {
+        const double reverse = d.max_reverse_thrust[i];
+        if (fx[i] > rating * (1.0 + kLimitRoundOff) || -fx[i] > reverse * (1.0 + kLimitRoundOff)) {
+          fx[i] = fx[i] > 0.0 ? rating : -reverse;
+          thrust[i] = std::fabs(fx[i]);
+          result |= kProjected;
+        }
+        continue;
+      }
+      // On a feasible table theta is inside [-theta_bar, theta_bar] up to round-off; the clamp
+      // removes that round-off.
+      const double bar = d.max_swing[i];
+      const double clamped = theta[i] > bar ? bar : (theta[i] < -bar ? -bar : theta[i]);
+      if (thrust[i] * std::fabs(theta[i] - clamped) > moved) {
+        // The projection onto the clamped direction: the nearest force of that direction.
+        const double c = std::cos(clamped), s = std::sin(clamped);
+        const double along = fx[i] * c + fy[i] * s;
+        const double p = along > 0.0 ? along : 0.0;
+        fx[i] = p * c;
+        fy[i] = p * s;
+        thrust[i] = p;
+        result |= kProjected;
+      }
+      theta[i] = clamped;
+      if (thrust[i] > rating * (1.0 + kLimitRoundOff)) {
+        const double f = rating / thrust[i];
+        fx[i] *= f;
+        fy[i] *= f;
+        thrust[i] = rating;
+        result |= kProjected;
+      }
+    }
+    double largest = 0.0;
+    for (int i = 0; i < n; ++i) largest = thrust[i] > largest ? thrust[i] : largest;
     const double idle = options_.idle_fraction * largest;
+    const double dropped = kRoundOff * largest;
     const bool deadband = view_.has_idle() || options_.idle_thrust > 0.0;
-    bool zeroed = false;
     for (int i = 0; i < n; ++i) {
       ThrusterCommand& cmd = out[i];
-      cmd.tx = t[2 * i];
-      cmd.ty = t[2 * i + 1];
+      const bool tunnel = view_.has_tunnel() && view_.tunnel(i);
+      cmd.tx = fx[i];
+      cmd.ty = fy[i];
       cmd.thrust = thrust[i];
       cmd.idle = false;
       if (deadband) {
@@ -583,26 +665,23 @@ class Allocator {
         if (thrust[i] > 0.0 && thrust[i] < floor) {
           cmd.tx = cmd.ty = cmd.thrust = thrust[i] = 0.0;
           cmd.idle = true;
-          zeroed = true;
+          result |= kZeroed;
         }
       }
       cmd.held = thrust[i] == 0.0 || thrust[i] < idle;
-      if (!cmd.held) {
-        double theta = std::atan2(cmd.ty, cmd.tx);
-        if (sector) {
-          // On a feasible table theta is inside [-theta_bar, theta_bar] up to round-off; the clamp
-          // removes that round-off (and, for an infeasible node, keeps the command in the sector).
-          const double bar = d.max_swing[i];
-          theta = theta > bar ? bar : (theta < -bar ? -bar : theta);
-        }
-        last_angle_[i] = theta;
+      if (cmd.held && !tunnel) {
+        // Its direction is round-off: commanded zero at the held angle (a tunnel's angle is its
+        // mount whatever its thrust, so its force already is what its command says).
+        if (thrust[i] > dropped) result |= kZeroed;
+        cmd.tx = cmd.ty = cmd.thrust = thrust[i] = 0.0;
       }
+      if (!cmd.held) last_angle_[i] = theta[i];
       cmd.theta = last_angle_[i];
       cmd.azimuth = WrapPi(d.mount_angle[i] + cmd.theta);
       cmd.speed = std::sqrt(thrust[i] / d.thrust_coefficient[i]);
-      if (view_.has_tunnel() && view_.tunnel(i)) TunnelCommand(d, i, &cmd);
+      if (tunnel) TunnelCommand(d, i, &cmd);
     }
-    return zeroed;
+    return result;
   }
 
   // A tunnel (docs/allocation.md#thruster-command): its axis is the mount, so the angle is the

@@ -106,9 +106,9 @@ typedef enum thrustlut_status {
   THRUSTLUT_OK = 0,         /* tau inside the grid box, optimal nodes: force exact */
   THRUSTLUT_SCALED = 1,     /* no thrust limits, tau outside the box, scaled in and back: still exact */
   THRUSTLUT_INVALID = 2,    /* NaN or infinity in tau: zero thrust, angles held */
-  THRUSTLUT_INFEASIBLE = 3, /* an infeasible table node was used */
+  THRUSTLUT_INFEASIBLE = 3, /* an infeasible table node was used: forces projected into the sectors */
   THRUSTLUT_SATURATED = 4,  /* beyond capacity: limits held, the policy's force is in `produced` */
-  THRUSTLUT_DEADBAND = 5    /* a thruster below its idle thrust was commanded 0: see `produced` */
+  THRUSTLUT_DEADBAND = 5    /* a thruster below its idle thrust (or held idle) was commanded 0: see `produced` */
 } thrustlut_status;
 
 typedef struct thrustlut_command {
@@ -117,7 +117,7 @@ typedef struct thrustlut_command {
   double theta;   /* swing angle relative to the mount, rad (0 for a tunnel) */
   double azimuth; /* absolute direction, rad, (-pi, pi] */
   double speed;   /* shaft speed sqrt(T/k); a tunnel's is signed (reverse: T = k e n|n|) */
-  int held;       /* 1 when the angle was held (idle thruster or invalid input) */
+  int held;       /* 1 when the angle was held (idle thruster or invalid input); an azimuth's thrust is then 0 */
   int idle;       /* 1 when the thrust was below idle_thrust and commanded 0 */
 } thrustlut_command;
 
@@ -142,8 +142,9 @@ int thrustlut_allocator_init(thrustlut_allocator* alloc, const thrustlut_table* 
                              double idle_fraction, const char** why);
 
 /* Table allocation; fills cmd[0 .. thrusters-1]. If `produced` is not NULL it receives the force
- * (X, Y, N) the commands produce (A~ T~): tau when the status is OK or SCALED, the saturation
- * policy's answer when SATURATED (for the controller's anti-windup). */
+ * (X, Y, N) the commands' thrusts and angles produce (A~ T~), whatever the status: tau when the
+ * status is OK or SCALED, the saturation policy's answer when SATURATED, the projected commands'
+ * force when INFEASIBLE (for the controller's anti-windup). */
 thrustlut_status thrustlut_allocate(thrustlut_allocator* alloc, const double tau[3],
                                     thrustlut_command* cmd, double produced[3]);
 
