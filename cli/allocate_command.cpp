@@ -31,7 +31,7 @@ struct AllocateOptions {
   double hysteresis = CombinationOptions{}.hysteresis;  // combination sets
   bool no_hysteresis = false;
   std::string configuration;  // failure sets: the group failed ("" or "intact": none)
-  bool consequence = false;   // failure sets: a column lost_<group> per group
+  bool consequence = false;   // failure sets: columns lost_<group>, margin_<group> per group, then margin
 };
 
 std::string Num(double v) {
@@ -175,7 +175,10 @@ int AllocateFailureRows(const AllocateOptions& o, const FailureSet& set, Configu
   const int n = set.thrusters();
   std::string extra = kPieced ? ",combination" : "";
   if (o.consequence) {
-    for (size_t j = 1; j < set.configurations.size(); ++j) extra += ",lost_" + set.configurations[j].name;
+    // lost_<group> then margin_<group> per failure; margin (the worst of them) stays last.
+    for (size_t j = 1; j < set.configurations.size(); ++j) {
+      extra += ",lost_" + set.configurations[j].name + ",margin_" + set.configurations[j].name;
+    }
     extra += ",margin";
   }
   std::cout << Header(n, extra);
@@ -187,16 +190,20 @@ int AllocateFailureRows(const AllocateOptions& o, const FailureSet& set, Configu
     if constexpr (kPieced) columns = "," + std::to_string(status == AllocStatus::kInvalid ? -1 : allocator.combination());
     if (o.consequence) {
       const Consequence c = allocator.Analyse(tau);
-      for (size_t j = 1; j < set.configurations.size(); ++j) columns += (c.lost >> j) & 1U ? ",1" : ",0";
-      columns += "," + (std::isnan(c.worst_margin) ? std::string("nan") : Num(c.worst_margin));
+      auto number = [](double m) { return std::isnan(m) ? std::string("nan") : Num(m); };
+      for (size_t j = 1; j < set.configurations.size(); ++j) {
+        columns += std::string((c.lost >> j) & 1U ? ",1," : ",0,") + number(c.margin[j]);
+      }
+      columns += "," + number(c.worst_margin);
     }
     PrintRow(tau, status, cmd, n, set.layout, produced, columns);
   });
 }
 
 // A failure set (docs/capability.md#failure-tables): the configuration --configuration names, its
-// failed thrusters' columns zero; with --consequence a column lost_<group> per group (1: the row's
-// tau would be unattainable after that group's failure) and margin (the worst capacity margin). A
+// failed thrusters' columns zero; with --consequence the columns lost_<group> (1: the row's tau
+// would be unattainable after that group's failure) and margin_<group> (that failure's capacity
+// margin) per group, then margin (the worst of them). A
 // pieced layout's set (format 5) adds the column combination (the table of the active
 // configuration's set the row was served from), its hysteresis carrying from row to row.
 int RunAllocateFailures(const AllocateOptions& o) {
@@ -311,9 +318,10 @@ void AddAllocateCommand(CLI::App& app, Status* status) {
   sub->add_option("--configuration", o->configuration,
                   "Failure set: allocate with this redundancy group failed (its thrusters' columns zero; default intact)");
   sub->add_flag("--consequence", o->consequence,
-                "Failure set: append lost_<group> per group (1: tau not shown attainable after that failure; 0 "
-                "proves it attainable) and margin (a lower bound of the worst capacity margin 1 - u; nan unless every "
-                "failure table has capacity shells or stored node utilisation)");
+                "Failure set: append lost_<group> (1: tau not shown attainable after that failure; 0 proves it "
+                "attainable) and margin_<group> (a lower bound of that failure's capacity margin 1 - u; nan unless its "
+                "tables have capacity shells or stored node utilisation) per group, then margin (the worst of them; "
+                "nan unless every margin_<group> is a number)");
   sub->callback([o, status] { status->exit_code = RunAllocate(*o); });
 }
 

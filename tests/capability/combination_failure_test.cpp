@@ -24,6 +24,7 @@
 
 #include "alloc_counter.hpp"
 #include "c_table.hpp"
+#include "consequence_columns.hpp"
 #include "cell_corners.hpp"
 #include "mss_osv_refit_failures.hpp"
 #include "test_util.hpp"
@@ -477,16 +478,33 @@ TEST(CombinationFailures, CommandLineGeneratesChecksAndAllocates) {
     rows.push_back(cells);
   }
   ASSERT_EQ(rows.size(), 4u) << r.out;
-  EXPECT_NE(r.out.find(",N_out,combination,lost_bow-tunnel-1,lost_bow-tunnel-2,lost_stern-stbd,lost_stern-port,margin\n"),
+  EXPECT_NE(r.out.find(",N_out,combination,lost_bow-tunnel-1,margin_bow-tunnel-1,lost_bow-tunnel-2,margin_bow-tunnel-2,"
+                       "lost_stern-stbd,margin_stern-stbd,lost_stern-port,margin_stern-port,margin\n"),
             std::string::npos) << r.out;
   EXPECT_EQ(rows[1][3], "ok");
   // stern-port (thruster 4) failed: T4x, T4y, thrust4, speed4 zero.
   for (size_t col : {19u, 20u, 21u, 23u}) EXPECT_EQ(std::stod(rows[1][col]), 0.0) << rows[0][col];
   // 800 kN ahead is beyond either stern unit alone: lost after either stern failure.
   EXPECT_EQ(rows[2][3], "saturated");
-  EXPECT_EQ(rows[2][rows[2].size() - 3], "1");
-  EXPECT_EQ(rows[2][rows[2].size() - 2], "1");
+  EXPECT_EQ(rows[2][rows[2].size() - 5], "1");  // lost_stern-stbd
+  EXPECT_EQ(rows[2][rows[2].size() - 3], "1");  // lost_stern-port
   EXPECT_EQ(rows[3][rows[3].size() - 1], "1");  // tau = 0: the full margin
+  {
+    // 300 seeded rows inside and beyond capacity: margin_<group> is the runtime's margin of that
+    // configuration (the least over its tables), margin the least of them.
+    const FailureSet set = LoadFailureSet(out);
+    const auto rt = set.Runtime();
+    auto a = std::make_unique<CombinationConfigurationAllocator>(rt->set_data);
+    ASSERT_TRUE(a->ready());
+    std::vector<std::string> groups;
+    for (const FailureConfiguration& c : set.configurations) groups.push_back(c.name);
+    const TableView& v = a->set_allocator(0).table_allocator(0).view();
+    const double scale[3] = {1.2 / v.inv_scale(0), 1.2 / v.inv_scale(1), 1.2 / v.inv_scale(2)};
+    const test::CommandResult seeded = test::Run(exe + " allocate " + test::Q(out) + " --configuration stern-port --consequence",
+                                                 test::SeededDemands(kSeed + 32, 300, scale));
+    ASSERT_EQ(seeded.exit_code, 0) << seeded.err;
+    EXPECT_EQ(test::ExpectConsequenceColumns(*a, groups, seeded.out), 300);
+  }
   // attainable: the slices of a configuration of the set lie on the boundary of its remaining units'
   // union of combinations (the exact LP just inside attains them, just outside does not).
   const test::CommandResult att = test::Run(exe + " attainable " + test::Q(out) +

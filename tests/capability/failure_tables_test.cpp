@@ -19,6 +19,7 @@
 #include "alloc_counter.hpp"
 #include "c_table.hpp"
 #include "cell_corners.hpp"
+#include "consequence_columns.hpp"
 #include "test_util.hpp"
 #include "thrustlut/attainability.hpp"
 #include "thrustlut/codegen.hpp"
@@ -577,7 +578,9 @@ TEST(FailureTables, CommandLineConfigurationAndConsequence) {
     return v;
   }();
   ASSERT_EQ(lines.size(), 3u);
-  EXPECT_NE(lines[0].find(",lost_aft-starboard,lost_aft-port,lost_bow,margin"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[0].find(",lost_aft-starboard,margin_aft-starboard,lost_aft-port,margin_aft-port,lost_bow,margin_bow,margin"),
+            std::string::npos)
+      << lines[0];
   // bow is thruster 3: its five columns (T3x, T3y, thrust3, angle3, speed3) are exactly zero.
   auto field = [](const std::string& row, int col) {
     std::istringstream in(row);
@@ -588,6 +591,23 @@ TEST(FailureTables, CommandLineConfigurationAndConsequence) {
   for (int col = 14; col < 19; ++col) EXPECT_EQ(field(lines[1], col), "0") << col;
   EXPECT_EQ(field(lines[1], 3), "ok");
   EXPECT_EQ(field(lines[1], 22), "0");  // 0.1 surge: every single failure still gives it
+  {
+    // 300 seeded rows inside and beyond capacity: margin_<group> is the runtime's margin of that
+    // configuration, margin the least of them.
+    const FailureSet set = LoadFailureSet(dir / "k.h5");
+    const auto rt = set.Runtime();
+    ConfigurationAllocator a(rt->data);
+    ASSERT_TRUE(a.ready());
+    std::vector<std::string> groups;
+    for (const FailureConfiguration& c : set.configurations) groups.push_back(c.name);
+    const TableView& v = a.table_allocator(0).view();
+    const double scale[3] = {1.2 / v.inv_scale(0), 1.2 / v.inv_scale(1), 1.2 / v.inv_scale(2)};
+    const test::CommandResult seeded = test::Run(test::Q(test::Exe()) + " allocate " + test::Q(dir / "k.h5") +
+                                                     " --configuration bow --consequence",
+                                                 test::SeededDemands(/*seed=*/32, 300, scale));
+    ASSERT_EQ(seeded.exit_code, 0) << seeded.err;
+    EXPECT_EQ(test::ExpectConsequenceColumns(a, groups, seeded.out), 300);
+  }
   const test::CommandResult bad = test::Run(test::Q(test::Exe()) + " allocate " + test::Q(dir / "k.h5") +
                                                 " --configuration stern",
                                             "X,Y,N\n0,0,0\n");

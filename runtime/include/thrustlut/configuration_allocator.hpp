@@ -90,6 +90,13 @@ struct Consequence {
   /// exact margin 1 - u(tau). NaN unless every failure configuration with authority is a
   /// capacity-shell table or has utilisation.
   double worst_margin = std::numeric_limits<double>::quiet_NaN();
+  /// margin[k]: configuration k's own margin, as worst_margin's terms (1 - rho, or 1 - the blend
+  /// of u; the smallest over a combination set's tables' rho or u); -infinity without authority
+  /// and tau != 0, 1 without authority and tau = 0 (nothing asked of it); NaN where its tables
+  /// give no measure (a box table without utilisation), for a tau that is not finite, or k >= the
+  /// set's configurations. For a finite tau worst_margin is the min of margin[1 ..] when none of
+  /// them is NaN, else NaN.
+  double margin[kMaxConfigurations] = {};
 };
 
 /// Pieces shared by the failure-set allocators (ConfigurationAllocator here, and
@@ -267,22 +274,24 @@ class ConfiguredAllocatorBase {
     if (!ready()) return out;
     const bool finite = std::isfinite(tau[0]) && std::isfinite(tau[1]) && std::isfinite(tau[2]);
     const bool zero = tau[0] == 0.0 && tau[1] == 0.0 && tau[2] == 0.0;
+    constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+    for (double& m : out.margin) m = kNaN;
     bool margins = true;
     double worst = std::numeric_limits<double>::infinity();
     for (int k = 0; k < count_; ++k) {
       bool lost = !finite;
-      if (finite && !authority_[k]) lost = !zero;
+      if (finite && !authority_[k]) {
+        lost = !zero;
+        out.margin[k] = zero ? 1.0 : -std::numeric_limits<double>::infinity();  // nothing to give it
+      }
       if (finite && authority_[k]) {
         bool measured = true;
         double least = std::numeric_limits<double>::infinity();  // the smallest bound or rho
         lost = !static_cast<const Derived*>(this)->Attainable(k, tau, &least, &measured);
-        if (k > 0 && measured) {
-          const double m = 1.0 - least;
-          worst = m < worst ? m : worst;
-        }
+        if (measured) out.margin[k] = 1.0 - least;
         if (k > 0 && !measured) margins = false;
       }
-      if (k > 0 && !authority_[k] && !zero) worst = -std::numeric_limits<double>::infinity();  // nothing to give it
+      if (k > 0 && finite && out.margin[k] < worst) worst = out.margin[k];
       if (lost) out.lost |= std::uint32_t{1} << k;
     }
     if (margins && count_ > 1) out.worst_margin = worst;
