@@ -3,6 +3,7 @@
 #include <sys/statvfs.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -48,7 +49,20 @@ struct GenerateOptions {
   bool strict = false;     // --strict: unit slips are errors
   std::string max_memory;  // --max-memory; empty: MemAvailable of /proc/meminfo
   bool failure_tables = false;  // --failure-tables: a failure set (format 4; 5 for a pieced layout)
+  bool no_failure_tables = false;  // --no-failure-tables: the intact table alone, whatever the layout's groups
 };
+
+// An estimate in seconds as text: below 10 s two significant digits, so that a short estimate is
+// not shown as a flat "0".
+std::string EstimateText(double seconds) {
+  std::ostringstream s;
+  if (seconds < 10.0) {
+    s << std::setprecision(2) << seconds;
+  } else {
+    s << std::fixed << std::setprecision(0) << seconds;
+  }
+  return s.str();
+}
 
 // Progress on stderr: a bar when it is a terminal, a plain line every few seconds otherwise.
 class Progress {
@@ -58,6 +72,13 @@ class Progress {
   void SetEstimate(double seconds, const std::string& memory) {
     estimate_seconds_ = seconds;
     memory_ = memory;
+  }
+  /// A new table (a failure set's next configuration): its rate and ETA start again, and its lines
+  /// begin with `label`.
+  void Begin(const std::string& label) {
+    label_ = label;
+    start_ = Clock::now();
+    last_print_ = 0.0;
   }
   void operator()(long done, long total) {
     if (quiet_) return;
@@ -74,14 +95,18 @@ class Progress {
       const int width = 30;
       const int filled = total > 0 ? static_cast<int>(width * done / total) : width;
       s << "\r[" << std::string(static_cast<size_t>(filled), '#') << std::string(static_cast<size_t>(width - filled), '.')
-        << "] " << done << "/" << total << " nodes  " << rate << "/s  ETA " << eta << " s";
-      // Combination and failure sets are not estimated before they start: no estimate to show.
-      if (!memory_.empty()) s << " (est. " << estimate_seconds_ << " s, " << memory_ << ")";
+        << "] " << label_ << done << "/" << total << " nodes  " << rate << "/s  ETA " << eta << " s";
+      // Combination sets are not estimated before they start: no estimate to show.
+      if (!memory_.empty()) {
+        s << " (est. " << EstimateText(estimate_seconds_) << " s, " << memory_ << ")";
+      }
       s << "  ";
       if (last) s << "\n";
     } else {
-      s << "generate: " << done << "/" << total << " nodes, " << rate << " nodes/s, ETA " << eta << " s";
-      if (!memory_.empty()) s << " (estimated before start: " << estimate_seconds_ << " s in total, memory " << memory_ << ")";
+      s << "generate: " << label_ << done << "/" << total << " nodes, " << rate << " nodes/s, ETA " << eta << " s";
+      if (!memory_.empty()) {
+        s << " (estimated before start: " << EstimateText(estimate_seconds_) << " s in total, memory " << memory_ << ")";
+      }
       s << "\n";
     }
     std::cerr << s.str() << std::flush;
@@ -95,6 +120,7 @@ class Progress {
   double last_print_ = 0.0;
   double estimate_seconds_ = 0.0;
   std::string memory_;
+  std::string label_;
 };
 
 // MemAvailable of /proc/meminfo (bytes), 0 if unknown.
@@ -546,19 +572,124 @@ void RunGenerateSet(const GenerateOptions& o, const Layout& layout, const std::v
   std::cout << s.str();
 }
 
-// --failure-tables: the intact table and one per redundancy group failure, in one file (format 4);
-// for a pieced layout a combination set per configuration (format 5).
+// A failure set's plan, made before any node is solved: its configurations in the order
+// BuildFailureSet builds them (intact, then Layout::FailureGroups()), which of them get a table or
+// combination set (the others have no authority), and with `estimate` the estimate of all their
+// tables (a combination set's: each combination's).
+struct FailurePlan {
+  std::vector<std::string> names;   // every configuration, in build order
+  std::vector<std::string> failed;  // its failed thrusters ("" for intact)
+  std::vector<size_t> built;        // indices into names of those with a table or set
+  long tables = 0;
+  long nodes = 0;
+  double seconds = 0.0;
+  std::uint64_t memory = 0;  // the largest table's: they are built one after the other
+};
+
+FailurePlan PlanFailureSet(const Layout& layout, const BuildOptions& options, bool estimate) {
+  FailurePlan plan;
+  std::vector<RedundancyGroup> groups = layout.FailureGroups();
+  groups.insert(groups.begin(), RedundancyGroup{"intact", {}});
+  for (const RedundancyGroup& g : groups) {
+    std::string failed;
+    for (int i : g.thrusters) failed += (failed.empty() ? "" : ", ") + layout.thrusters[static_cast<size_t>(i)].name;
+    plan.names.push_back(g.name);
+    plan.failed.push_back(failed);
+    const Layout rest = RemainingLayout(layout, g.thrusters);
+    if (rest.thrusters.size() < static_cast<size_t>(kMinLayoutThrusters)) continue;
+    // A combination set builds one convex table per combination of pieces.
+    std::vector<Layout> convex;
+    if (rest.pieced()) {
+      for (const std::vector<int>& c : EnumerateCombinations(rest)) convex.push_back(CombinationLayout(rest, c));
+    } else {
+      convex.push_back(rest);
+    }
+    bool authority = false;
+    for (const Layout& l : convex) {
+      try {
+        const Table header = PlanTable(l, options);
+        authority = true;
+        ++plan.tables;
+        plan.nodes += header.nodes();
+        if (!estimate) continue;
+        const BuildEstimate e = EstimateBuild(header, options, true);
+        plan.seconds += e.seconds;
+        plan.memory = std::max(plan.memory, e.memory.bytes);
+      } catch (const InputError&) {
+        // Rank < 3 without the group: no authority, BuildFailureSet builds nothing for it (the
+        // intact layout's own error comes from the build itself).
+      }
+    }
+    if (authority) plan.built.push_back(plan.names.size() - 1);
+  }
+  return plan;
+}
+
+// "configuration 'bow' (bow-port, bow-starboard failed)".
+std::string ConfigurationText(const FailurePlan& plan, size_t k) {
+  return "configuration '" + plan.names[k] + "'" + (plan.failed[k].empty() ? "" : " (" + plan.failed[k] + " failed)");
+}
+
+// Which configuration BuildFailureSet is building: it builds the plan's configurations with a
+// table in order, each (a combination set as a whole) reporting progress until done == total, and
+// throws (infeasible nodes) after that configuration's last report.
+class FailureProgress {
+ public:
+  FailureProgress(const FailurePlan& plan, std::shared_ptr<Progress> progress)
+      : plan_(plan), progress_(std::move(progress)) {}
+  void operator()(long done, long total) {
+    if (finished_ || !started_) {
+      if (started_) ++at_;
+      started_ = true;
+      finished_ = false;
+      progress_->Begin(Current() + ": ");
+    }
+    (*progress_)(done, total);
+    finished_ = done == total;
+  }
+  /// The configuration of the latest report (the first before any).
+  std::string Current() const {
+    if (plan_.built.empty()) return "";
+    return ConfigurationText(plan_, plan_.built[std::min(at_, plan_.built.size() - 1)]);
+  }
+
+ private:
+  const FailurePlan& plan_;
+  std::shared_ptr<Progress> progress_;
+  size_t at_ = 0;
+  bool started_ = false;
+  bool finished_ = false;
+};
+
+// A failure set: the intact table and one per redundancy group failure, in one file (format 4);
+// for a pieced layout a combination set per configuration (format 5). What plain generate writes
+// for a layout that names redundancy_groups, and --failure-tables for any layout.
 void RunGenerateFailures(const GenerateOptions& o, const Layout& layout, const std::string& output) {
   auto progress = std::make_shared<Progress>(o.quiet);
-  const BuildOptions options = MakeBuildOptions(o, progress);
+  BuildOptions options = MakeBuildOptions(o, progress);
   PrepareForWriting(o, OutputPaths(o, layout));
-  // The intact table's estimate, for the progress line (each failure table is smaller).
-  if (!layout.pieced()) {  // (a combination set's tables are small: no estimate, as for RunGenerateSet)
-    const BuildEstimate estimate = EstimateBuild(PlanTable(layout, options), options, true);
-    progress->SetEstimate(estimate.seconds, FormatBytes(estimate.memory.bytes));
+  const FailurePlan plan = PlanFailureSet(layout, options, !o.quiet);
+  if (!o.quiet) {
+    // One estimate for the whole set, printed first: every configuration's tables.
+    std::cerr << "generate: failure set of " << plan.names.size() << " configurations (" << plan.built.size()
+              << " with authority), " << plan.tables << (plan.tables == 1 ? " table, " : " tables, ") << plan.nodes
+              << " nodes; estimated memory " << FormatBytes(plan.memory) << ", time about "
+              << EstimateText(plan.seconds) << " s in total (infeasible nodes not included)\n";
+    progress->SetEstimate(plan.seconds, FormatBytes(plan.memory));
   }
+  auto tracker = std::make_shared<FailureProgress>(plan, progress);
+  options.progress = [tracker](long done, long total) { (*tracker)(done, total); };
   FailureBuildStats st;
-  const FailureSet set = BuildFailureSet(layout, options, &st);
+  FailureSet set;
+  try {
+    set = BuildFailureSet(layout, options, &st);
+  } catch (const InfeasibleLayoutError& e) {
+    // Name the configuration whose nodes are infeasible (the message starts with the layout file).
+    std::string what = e.what();
+    const std::string file = layout.source + ": ";
+    if (what.compare(0, file.size(), file) == 0) what = what.substr(file.size());
+    throw InfeasibleLayoutError(file + tracker->Current() + ": " + what);
+  }
   // The headers are written beside their final names first; every file is committed only after
   // the HDF5 file is written, so a failed run replaces none of them.
   std::vector<std::unique_ptr<AtomicOutput>> headers;
@@ -576,7 +707,9 @@ void RunGenerateFailures(const GenerateOptions& o, const Layout& layout, const s
   if (o.quiet) return;
   std::ostringstream s;
   s << "thrustlut generate: " << layout.name << " (" << layout.thrusters.size() << " thrusters, from " << layout.source
-    << "): failure set, " << set.configurations.size() << " configurations\n";
+    << "): failure set, " << set.configurations.size() << " configurations"
+    << (o.failure_tables ? "" : " (the layout names redundancy_groups; --no-failure-tables: the intact table alone)")
+    << "\n";
   for (const FailureConfiguration& c : set.configurations) {
     s << "  " << std::left << std::setw(18) << c.name;
     if (c.authority && set.pieced()) {
@@ -606,7 +739,8 @@ void RunGenerate(const GenerateOptions& o) {
   const Layout layout = LoadLayoutWithOverrides(o);
   // Before any output is touched: with --strict a slip exits 2 and writes nothing.
   ReportUnitSlips("thrustlut generate", o.layout, o.layout, layout, o.strict, "nothing written");
-  if (o.failure_tables) {
+  // A layout that names its redundancy groups gets its failure set (docs/capability.md#failure-tables).
+  if (o.failure_tables || (!layout.redundancy_groups.empty() && !o.no_failure_tables)) {
     const std::vector<std::string> outputs = OutputPaths(o, layout);
     RequireWritableOutputs(o, outputs.front());
     RunGenerateFailures(o, layout, outputs.front());
@@ -677,8 +811,14 @@ void AddGenerateCommand(CLI::App& app, Status* /*status*/) {
                 "Store infeasible nodes (status 1, least-violation c) instead of failing");
   sub->add_flag("--no-continuation", o->no_continuation, "Send every node through the solver");
   sub->add_flag("-q,--quiet", o->quiet, "No progress and no summary");
-  sub->add_flag("--failure-tables", o->failure_tables,
-                "Also one table per redundancy group failure, in the same file (a failure set, format 4)");
+  CLI::Option* failures = sub->add_flag(
+      "--failure-tables", o->failure_tables,
+      "Also one table per redundancy group failure, in the same file (a failure set, format 4; 5 for a layout with "
+      "zones or wide sectors): each thruster its own group unless the layout names redundancy_groups, whose "
+      "failure set plain generate writes");
+  sub->add_flag("--no-failure-tables", o->no_failure_tables,
+                "The intact table alone, also for a layout that names redundancy_groups")
+      ->excludes(failures);
   sub->add_flag("--strict", o->strict,
                 "Unit slips (a max_thrust or thrust_coefficient 100x off the other units' median, angles that "
                 "look like radians, a lopsided box) are errors: exit 2, nothing written (default: warnings)");

@@ -1,4 +1,5 @@
-# thrustlut_add_table(NAME LAYOUT <file.yaml> [GRID_POINTS <n>] [SOLVER ipopt|nlopt] [SET | FAILURE_TABLES])
+# thrustlut_add_table(NAME LAYOUT <file.yaml> [GRID_POINTS <n>] [SOLVER ipopt|nlopt]
+#                     [SET | FAILURE_TABLES | NO_FAILURE_TABLES])
 #
 # Generates, at build time, NAME.h5 (HDF5 table), NAME.hpp (C++17 header, namespace
 # thrustlut::tables::NAME) and NAME.h (C99 header for the C API, thrustlut_NAME_table()) into
@@ -17,12 +18,15 @@
 include_guard(GLOBAL)
 
 function(thrustlut_add_table NAME)
-  cmake_parse_arguments(PARSE_ARGV 1 ARG "SET;FAILURE_TABLES" "LAYOUT;GRID_POINTS;SOLVER" "")
+  cmake_parse_arguments(PARSE_ARGV 1 ARG "SET;FAILURE_TABLES;NO_FAILURE_TABLES" "LAYOUT;GRID_POINTS;SOLVER" "")
   if(NOT ARG_LAYOUT)
     message(FATAL_ERROR "thrustlut_add_table(${NAME}): LAYOUT <file.yaml> is required")
   endif()
   if(ARG_UNPARSED_ARGUMENTS)
     message(FATAL_ERROR "thrustlut_add_table(${NAME}): unknown arguments ${ARG_UNPARSED_ARGUMENTS}")
+  endif()
+  if(ARG_FAILURE_TABLES AND ARG_NO_FAILURE_TABLES)
+    message(FATAL_ERROR "thrustlut_add_table(${NAME}): FAILURE_TABLES and NO_FAILURE_TABLES exclude each other")
   endif()
   if(NOT THRUSTLUT_GENERATOR)
     message(FATAL_ERROR "thrustlut_add_table(${NAME}): THRUSTLUT_GENERATOR is not set (find_package(thrustlut) sets it)")
@@ -54,8 +58,13 @@ function(thrustlut_add_table NAME)
   # combination set per configuration: kFailureSet serves thrustlut::CombinationConfigurationAllocator
   # and thrustlut_<name>_failure_set(tables, sets) thrustlut_combination_configuration_allocator_init.
   # (SET itself passes nothing: the generator makes a set of any layout that needs one.)
+  # A layout that names redundancy_groups gets its failure set without FAILURE_TABLES, as plain
+  # `thrustlut generate` writes it; NO_FAILURE_TABLES makes the intact table (or set) alone.
   if(ARG_FAILURE_TABLES)
     list(APPEND extra --failure-tables)
+  endif()
+  if(ARG_NO_FAILURE_TABLES)
+    list(APPEND extra --no-failure-tables)
   endif()
   add_custom_command(
     OUTPUT "${h5}" "${hpp}" "${h}"

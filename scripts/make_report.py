@@ -150,7 +150,7 @@ def vessel_section(r, runs):
         "matrix's condition number, an unweighted pseudoinverse and each unit clipped to its limits; qp solves "
         "the exact QP online at every step with the thrust limits and each azimuth's reach in one step (slew "
         "rate %s deg/s x %s s = %.2f deg); lut is the table (`thrustlut generate "
-        "tables/layouts/mss-osv-360.yaml`)." % (g(slew), g(dt), slew * dt))
+        "tables/layouts/mss-osv-360.yaml --no-failure-tables`)." % (g(slew), g(dt), slew * dt))
     r.w("RMS position error lut %s m, pinv %s m, qp %s m (largest %s, %s, %s m); allocation time per step "
         "%s, %s and %s µs on average." % tuple(
             [f(m[a]["position_error_rms_m"], 3) for a in ("lut", "pinv", "qp")] +
@@ -277,7 +277,7 @@ def main():
         "thrustlut attainable %s/limited.h5 -o %s/attainable.csv" % (runs, runs),
         "thrustlut simulate dp --case 5 --table %s/limited[-yaw].h5 [--allocator qp|pinv] --out %s/case5/..." % (runs, runs),
         "/usr/bin/python3 sim/plot_saturation.py attainable|case5 ...",
-        "thrustlut generate tables/layouts/mss-osv-360.yaml -o %s/osv-360.h5 --quiet" % runs,
+        "thrustlut generate tables/layouts/mss-osv-360.yaml --no-failure-tables -o %s/osv-360.h5 --quiet" % runs,
         "thrustlut simulate dp --vessel sim/vessels/mss-osv.yaml --scenario sim/scenarios/simosv.yaml "
         "--allocator lut|pinv|qp --table %s/osv-360.h5 --out %s/vessel/simosv-..." % (runs, runs),
         "/usr/bin/python3 sim/plot_vessel.py --run lut=... --run pinv=... --run qp=... "

@@ -21,9 +21,10 @@ thrustlut_add_table(kajiwara2009_limited_capacity LAYOUT layouts/kajiwara2009-li
 thrustlut_add_table(kajiwara2009_biased LAYOUT layouts/kajiwara2009-biased.yaml)
 thrustlut_add_table(kajiwara2009_limited_biased LAYOUT layouts/kajiwara2009-limited-biased.yaml)
 # Thruster types (issue 20, convex stage): Fossen's MSS offshore supply vessel as published (bow
-# tunnels, +-60 deg stern azimuths) and with 360-degree stern azimuths; kN and metres.
+# tunnels, +-60 deg stern azimuths) and with 360-degree stern azimuths; kN and metres. The latter
+# names redundancy groups: its consumers (gen, sim and capability tests) want the intact table alone.
 thrustlut_add_table(mss_osv LAYOUT layouts/mss-osv.yaml)
-thrustlut_add_table(mss_osv_360 LAYOUT layouts/mss-osv-360.yaml)
+thrustlut_add_table(mss_osv_360 LAYOUT layouts/mss-osv-360.yaml NO_FAILURE_TABLES)
 # Non-convex allowed sets (issue 20): the MSS OSV refitted with 360-degree stern azimuths and
 # forbidden zones facing each other, a combination set of 4 tables (docs/allocation.md#combinations).
 thrustlut_add_table(mss_osv_refit LAYOUT layouts/mss-osv-refit.yaml SET)

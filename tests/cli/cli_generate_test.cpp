@@ -106,6 +106,7 @@ TEST(GenCliInvalid, BadCommandLineValuesExitTwoAndLeaveOutputsAlone) {
       {"generate ok.yaml -o no/such/folder/t.h5 --cpp out.hpp", "no/such/folder"},
       {"generate ok.yaml -o out.h5 --cpp no/such/folder/t.hpp", "no/such/folder"},
       {"generate", "layout"},
+      {"generate ok.yaml -o out.h5 --cpp out.hpp --failure-tables --no-failure-tables", "--no-failure-tables"},
   };
   for (const auto& [args, what] : cases) {
     const CommandResult r = InDir(dir, args);
@@ -291,6 +292,77 @@ TEST(GenCliInfeasible, FailsWithTheCountAndAnExampleAndWritesNothing) {
   WriteFile(fresh / "fwd.yaml", test::kInfeasibleYaml);
   EXPECT_EQ(InDir(fresh, "generate fwd.yaml -o out.h5 --cpp out.hpp").exit_code, 2);
   EXPECT_EQ(ListDir(fresh.path()), std::vector<std::string>{"fwd.yaml"});
+}
+
+// ------------------------------------------------------------------------- failure sets as the layout says
+
+// The quad layout on a 5^3 box with the bow pair on one switchboard; `swing` its sectors' half
+// width: at 40 deg the aft pair alone points astern only, and most nodes of that failure are
+// infeasible.
+std::string QuadGroups(int swing) {
+  std::string s = "name: quad-groups\nthrusters:\n";
+  const char* units[4] = {"{name: aft-port, x: -1.0, y: -0.5, mount_angle_deg: -135, thrust_coefficient: 8",
+                          "{name: aft-starboard, x: -1.0, y: 0.5, mount_angle_deg: 135, thrust_coefficient: 8",
+                          "{name: bow-port, x: 1.0, y: -0.4, mount_angle_deg: -45, thrust_coefficient: 5",
+                          "{name: bow-starboard, x: 1.0, y: 0.4, mount_angle_deg: 45, thrust_coefficient: 5"};
+  for (const char* u : units) s += std::string("  - ") + u + ", max_swing_deg: " + std::to_string(swing) + "}\n";
+  s += "redundancy_groups:\n  - {name: bow, thrusters: [bow-port, bow-starboard]}\n";
+  s += "grid:\n";
+  for (const char* a : {"X", "Y", "N"}) s += std::string("  ") + a + ": {min: -1.0, max: 1.0, points: 5}\n";
+  return s;
+}
+
+// A layout that names redundancy_groups: plain generate writes its failure set (the groups, then
+// each thruster in none), its estimate printed first counts every configuration and each progress
+// line names the configuration; --no-failure-tables writes the intact table alone, the set's own.
+// A layout without groups gives a table, and --failure-tables each thruster its own group.
+TEST(GenCliFailureSets, RedundancyGroupsGiveAFailureSetUnlessOptedOut) {
+  TempDir dir;
+  WriteFile(dir / "groups.yaml", QuadGroups(75));
+  const CommandResult r = InDir(dir, "generate groups.yaml -o set.h5 --cpp set.hpp");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(TableFileVersion(dir / "set.h5"), kFailureSetFormatVersion);
+  const FailureSet set = LoadFailureSet(dir / "set.h5");
+  std::vector<std::string> names;
+  for (const FailureConfiguration& c : set.configurations) names.push_back(c.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"intact", "bow", "aft-port", "aft-starboard"}));
+  EXPECT_NE(ReadFile(dir / "set.hpp").find("kFailureSet"), std::string::npos);
+  EXPECT_NE(r.out.find("failure set, 4 configurations (the layout names redundancy_groups; --no-failure-tables"),
+            std::string::npos)
+      << r.out;
+  const std::regex first(R"(^generate: failure set of 4 configurations \(4 with authority\), 4 tables, 500 nodes; )"
+                         R"(estimated memory [0-9.]+ [KMG]iB, time about ([0-9.e-]+) s in total)");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.err, m, first)) << "the set's estimate comes first:\n" << r.err;
+  EXPECT_GT(std::stod(m[1].str()), 0.0) << "an estimate, not a flat 0";
+  EXPECT_NE(r.err.find("generate: configuration 'bow' (bow-port, bow-starboard failed): 125/125 nodes"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("generate: configuration 'aft-starboard' (aft-starboard failed): 125/125 nodes"), std::string::npos)
+      << r.err;
+
+  const CommandResult one = InDir(dir, "generate groups.yaml --no-failure-tables -o one.h5 --quiet");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  EXPECT_THROW(LoadFailureSet(dir / "one.h5"), InputError);
+  EXPECT_EQ(LoadTable(dir / "one.h5").T, set.configurations[0].table.T) << "the set's intact table, bit for bit";
+
+  WriteFile(dir / "plain.yaml", test::kQuadYaml);
+  ASSERT_EQ(InDir(dir, "generate plain.yaml -o plain.h5 --grid-points 5 --quiet").exit_code, 0);
+  EXPECT_THROW(LoadFailureSet(dir / "plain.h5"), InputError) << "no groups named: a table";
+  ASSERT_EQ(InDir(dir, "generate plain.yaml -o each.h5 --grid-points 5 --failure-tables --quiet").exit_code, 0);
+  EXPECT_EQ(LoadFailureSet(dir / "each.h5").configurations.size(), 5u) << "intact and each thruster";
+}
+
+// A failure configuration whose nodes are infeasible: the error names the configuration and its
+// failed thrusters, exit 2, and no output is replaced.
+TEST(GenCliFailureSets, InfeasibleConfigurationIsNamedAndNothingIsWritten) {
+  TempDir dir;
+  WriteFile(dir / "narrow.yaml", QuadGroups(40));
+  PlantOutputs(dir);
+  const CommandResult r = InDir(dir, "generate narrow.yaml -o out.h5 --cpp out.hpp");
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("narrow.yaml: configuration 'bow' (bow-port, bow-starboard failed): "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(" of 125 grid nodes are infeasible"), std::string::npos) << r.err;
+  ExpectOutputsUntouched(dir, {"narrow.yaml"});
 }
 
 TEST(GenCliInfeasible, AllowInfeasibleStoresStatusOneAndCheckPasses) {
