@@ -122,9 +122,13 @@ class QpAllocator final : public DpAllocator {
       } else {
         t = model_.Thrust(s.target, Eigen::VectorXd(s.c));
       }
-      allocator_.ConvertThrust(t.data(), /*sector=*/true, out->thruster);
+      // The conversion projects an answer outside a sector into it and commands a held unit
+      // zero, so produced is what the commands give; a dropped thrust beyond round-off is a
+      // deadband, as the table's path reports it.
+      const bool zeroed = allocator_.ConvertThrust(t.data(), /*sector=*/true, out->thruster);
       allocator_.Produced(out->thruster, out->produced);
       out->status = ToAllocStatus(s.status);
+      if (zeroed && out->status == AllocStatus::kOk) out->status = AllocStatus::kDeadband;
     }
     for (int i = 0; i < allocator_.thrusters(); ++i) out->theta_cmd[i] = out->thruster[i].theta;
   }

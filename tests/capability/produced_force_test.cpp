@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdint>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <random>
@@ -40,7 +41,7 @@ constexpr std::uint64_t kSeed = 20261225;
 /// Demands per configuration (C++); the C API and the CLI repeat fewer.
 constexpr int kSamples = 10000;
 constexpr int kCSamples = 1000;
-constexpr int kCliRows = 300;
+constexpr int kCliRows = 100;
 /// The commands' force and `produced` are two sums of a few thrusts times lever arms: they agree
 /// to round-off, relative to the axis's force scale (the table's extent along it).
 constexpr double kForceTolerance = 1e-12;
@@ -83,10 +84,12 @@ const FailureSet& NarrowSet(double s, bool zone) {
     if (b.first.first == s && b.first.second == zone) return *b.second;
   }
   BuildOptions o;
-  o.jobs = 2;
+  o.jobs = 1;
   o.allow_infeasible = true;
-  // 7^3 in the units of the layout, 5^3 scaled and with the zone: generation dominates the cost.
-  const int points = s == 1.0 && !zone ? 7 : 5;
+  // 5^3 in the units of the layout, 3^3 scaled and with the zone (every cell then touches an
+  // infeasible node of the bow failure): generating them is most of the test's cost, most of all
+  // under the sanitizers.
+  const int points = s == 1.0 && !zone ? 5 : 3;
   built.emplace_back(std::make_pair(s, zone), std::make_unique<FailureSet>(BuildFailureSet(NarrowQuad(s, points, zone), o, nullptr)));
   return *built.back().second;
 }
@@ -281,6 +284,52 @@ TEST(ProducedForce, TheIssuesReproductionNoLongerEchoesTheDemand) {
   EXPECT_LT(produced[0], 0.0) << "two units pointing astern cannot push ahead";
 }
 
+// A combination set whose every answer is infeasible for tau chooses the combination whose
+// commands miss tau least: each table's own allocator (a fresh Allocator, the whole command path)
+// measures its miss independently of the set's choice. The zone set's bow failure leaves aft-port
+// two pieces: 2 combinations.
+TEST(ProducedForce, AmongInfeasibleAnswersTheSetTakesTheCommandsThatMissLeast) {
+  const FailureSet& set = NarrowSet(1.0, true);
+  const auto rt = set.Runtime();
+  CombinationOptions stateless;
+  stateless.hysteresis = 0.0;
+  auto a = std::make_unique<CombinationConfigurationAllocator>(rt->set_data, stateless);
+  ASSERT_TRUE(a->ready());
+  ASSERT_EQ(set.configurations[1].name, "bow");
+  ASSERT_TRUE(a->SetConfiguration(1));
+  const CombinationAllocator& s = a->set_allocator(1);
+  ASSERT_EQ(s.combinations(), 2);
+  double scale[3];
+  ScaleOf(s.table_allocator(0).view(), scale);
+  auto miss = [&](const double p[3], const double tau[3]) {
+    double e = 0.0;
+    for (int k = 0; k < 3; ++k) e += ((p[k] - tau[k]) / scale[k]) * ((p[k] - tau[k]) / scale[k]);
+    return e;
+  };
+  Demands demands(kSeed + 300, scale);
+  ThrusterCommand cmd[kMaxThrusters];
+  long infeasible = 0, differing = 0;
+  for (int q = 0; q < kSamples; ++q) {
+    double tau[3], produced[3];
+    demands.Next(tau);
+    if (a->Allocate(tau, cmd, produced) != AllocStatus::kInfeasible) continue;
+    ++infeasible;
+    double least = std::numeric_limits<double>::infinity(), most = 0.0;
+    for (int j = 0; j < s.combinations(); ++j) {
+      Allocator own(s.table_allocator(j).view());
+      double p[3];
+      own.Allocate(tau, cmd, p);
+      least = std::min(least, miss(p, tau));
+      most = std::max(most, miss(p, tau));
+    }
+    differing += most > least * (1.0 + 1e-6) + 1e-24;
+    // kScoreTie: within it a tie keeps the earlier table.
+    ASSERT_LE(miss(produced, tau), least * (1.0 + kScoreTie) + 1e-24) << "tau (" << tau[0] << ", " << tau[1] << ", " << tau[2] << ")";
+  }
+  EXPECT_GT(infeasible, kSamples / 10);
+  EXPECT_GT(differing, infeasible / 10) << "the combinations must differ for the choice to matter";
+}
+
 // The C API's allocators: the same property over the same sets (fewer demands).
 TEST(ProducedForce, CApiReportsTheCommandsForce) {
   for (const FailureSet* set : {&Committed(MSS_OSV_360_FAILURES_H5), &Committed(MSS_OSV_REFIT_FAILURES_H5),
@@ -351,7 +400,8 @@ TEST(ProducedForce, CApiReportsTheCommandsForce) {
 
 // The command line: `allocate FILE --configuration NAME` rows, X_out, Y_out, N_out against the
 // force of the row's own thrust and angle columns (an azimuth's angle is its swing from the mount,
-// a tunnel's its mount angle; docs/formats.md).
+// a tunnel's its mount angle; docs/formats.md). Every configuration of the narrow set, the first
+// failure of each committed one (a process per configuration: kept to a few).
 TEST(ProducedForce, CommandLineRowsReportTheCommandsForce) {
   TempDir dir;
   const std::string narrow = dir / "narrow.h5";
@@ -364,7 +414,7 @@ TEST(ProducedForce, CommandLineRowsReportTheCommandsForce) {
     Tally tally;
     for (size_t k = 0; k < set.configurations.size(); ++k) {
       const FailureConfiguration& c = set.configurations[k];
-      if (!c.authority) continue;
+      if (!c.authority || (path != narrow && k != 1)) continue;
       const Table& first = set.pieced() ? c.set.tables.front() : c.table;
       const TableView v = TableView::Create(first.Data());
       ASSERT_TRUE(v.valid());

@@ -277,6 +277,22 @@ class Allocator {
     return zeroed;
   }
 
+  /// The forces t (2 * thrusters() entries) as Command turns them into commands, before the idle
+  /// hold and the deadband: a force outside its sector projected into it, a thrust beyond its
+  /// rating cut to it (ConvertThrust with the clamp). What a combination set scores an infeasible
+  /// answer by. Does not change the allocator's state.
+  void ProjectedForces(const double* t, double* out) const noexcept {
+    ForThrusters(view_.thrusters(), [&](auto tag) {
+      constexpr int kN = decltype(tag)::value;
+      double fx[kN], fy[kN], thrust[kN], theta[kN];
+      ProjectFixed<kN>(t, /*sector=*/true, fx, fy, thrust, theta);
+      for (int i = 0; i < kN; ++i) {
+        out[2 * i] = fx[i];
+        out[2 * i + 1] = fy[i];
+      }
+    });
+  }
+
   /// The force A~ T~ that `commands` (their tx, ty) produce. Never throws, does not allocate.
   void Produced(const ThrusterCommand* commands, double produced[3]) const noexcept {
     ForThrusters(view_.thrusters(), [&](auto tag) { ProducedFixed<decltype(tag)::value>(commands, produced); });
@@ -588,19 +604,13 @@ class Allocator {
   static constexpr int kZeroed = 1;
   static constexpr int kProjected = 2;
 
-  // Mounting-frame forces -> commands whose thrust and angle produce exactly the tx, ty they report
-  // (so ProducedFixed is the force the commands give, docs/allocation.md#thruster-command):
-  //   - with `sector`, a force whose angle the clamp moves beyond round-off is projected onto the
-  //     clamped direction (thrust cos(dtheta), 0 when negative), and a thrust beyond its rating
-  //     (a tunnel's either way) is cut to it;
-  //   - a held azimuth (thrust below idle_fraction of the largest: its angle is round-off) is
-  //     commanded zero at its held angle, so that its force is what its angle and thrust say.
-  // Returns kZeroed | kProjected bits.
+  // The first half of ConvertFixed: forces t -> fx, fy, thrust (|T~|) and theta (with `sector`
+  // the clamped angle, else atan2's), a force the clamp moves beyond round-off projected onto the
+  // clamped direction and a thrust beyond its rating cut to it. Returns kProjected when it did.
   template <int N>
-  int ConvertFixed(const double* t, bool sector, ThrusterCommand* out) noexcept {
+  int ProjectFixed(const double* t, bool sector, double* fx, double* fy, double* thrust, double* theta) const noexcept {
     const TableData& d = view_.data();
     constexpr int n = N;
-    double fx[kMaxThrusters], fy[kMaxThrusters], thrust[kMaxThrusters], theta[kMaxThrusters];
     double raw_largest = 0.0;
     for (int i = 0; i < n; ++i) {
       fx[i] = t[2 * i];
@@ -647,6 +657,23 @@ class Allocator {
         result |= kProjected;
       }
     }
+    return result;
+  }
+
+  // Mounting-frame forces -> commands whose thrust and angle produce exactly the tx, ty they report
+  // (so ProducedFixed is the force the commands give, docs/allocation.md#thruster-command):
+  //   - with `sector`, a force whose angle the clamp moves beyond round-off is projected onto the
+  //     clamped direction (thrust cos(dtheta), 0 when negative), and a thrust beyond its rating
+  //     (a tunnel's either way) is cut to it;
+  //   - a held azimuth (thrust below idle_fraction of the largest: its angle is round-off) is
+  //     commanded zero at its held angle, so that its force is what its angle and thrust say.
+  // Returns kZeroed | kProjected bits.
+  template <int N>
+  int ConvertFixed(const double* t, bool sector, ThrusterCommand* out) noexcept {
+    const TableData& d = view_.data();
+    constexpr int n = N;
+    double fx[kMaxThrusters], fy[kMaxThrusters], thrust[kMaxThrusters], theta[kMaxThrusters];
+    int result = ProjectFixed<N>(t, sector, fx, fy, thrust, theta);
     double largest = 0.0;
     for (int i = 0; i < n; ++i) largest = thrust[i] > largest ? thrust[i] : largest;
     const double idle = options_.idle_fraction * largest;

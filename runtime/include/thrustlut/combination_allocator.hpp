@@ -7,7 +7,8 @@
 //   - among the answers whose force is exact (status kOk or kScaled) the lowest objective
 //     J = sum_i w_i (T~ix^2 + s_i T~iy^2) of the blended forces;
 //   - when none is exact, the saturated one whose produced force misses tau least
-//     (sum_a ((A~ T~ - tau)_a / S_a)^2); an infeasible answer only when no other is left.
+//     (sum_a ((A~ T~ - tau)_a / S_a)^2); an infeasible answer only when no other is left, and
+//     then the one whose commands (its forces projected into the pieces) miss tau least.
 // Hysteresis: it keeps the current combination while that answer is of the same rank (exact,
 // saturated, infeasible) and its score is at most 1 / (1 - h) times the best one's (h = CombinationOptions::hysteresis),
 // so that noise on tau cannot swing a unit across a zone back and forth; h = 0 is the stateless best.
@@ -285,7 +286,15 @@ class CombinationAllocator {
     for (int k = 0; finite && k < count_; ++k) {
       status[k] = allocators_[k].Forces(tau, t[k]);
       rank[k] = AnswerRank(status[k]);
-      score[k] = rank[k] == 0 ? Objective(t[k]) : Miss(k, t[k], tau);
+      if (status[k] == AllocStatus::kInfeasible) {
+        // Its forces leave the pieces' sectors and will be projected into them: score the miss of
+        // what the commands will give, not of the table's blend (which is exact and scores 0).
+        double projected[2 * kMaxThrusters];
+        allocators_[k].ProjectedForces(t[k], projected);
+        score[k] = Miss(k, projected, tau);
+      } else {
+        score[k] = rank[k] == 0 ? Objective(t[k]) : Miss(k, t[k], tau);
+      }
       if (status[k] == AllocStatus::kInvalid || !(score[k] == score[k])) continue;
       if (best < 0 || BetterAnswer(rank[k], score[k], rank[best], score[best])) best = k;
     }
