@@ -30,7 +30,7 @@ gtest_discover_tests(relay_tuner_test PROPERTIES FAIL_REGULAR_EXPRESSION "${THRU
 
 # The runtime headers and a generated header compile on their own (no project flags, no other
 # headers), as a controller's build would see them.
-foreach(header table_view.hpp allocator.hpp combination_allocator.hpp configuration_allocator.hpp)
+foreach(header table_view.hpp command_projection.hpp allocator.hpp combination_allocator.hpp configuration_allocator.hpp)
   add_test(NAME runtime_header_standalone.${header}
            COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 -Wall -Wextra -Wpedantic -Werror -fno-exceptions -fno-rtti
                    -fsyntax-only -I${PROJECT_SOURCE_DIR}/runtime/include

@@ -25,6 +25,7 @@
 #include <type_traits>
 
 #include "thrustlut/capacity_shells.hpp"
+#include "thrustlut/command_projection.hpp"
 #include "thrustlut/table_view.hpp"
 
 namespace thrustlut {
@@ -285,7 +286,7 @@ class Allocator {
     ForThrusters(view_.thrusters(), [&](auto tag) {
       constexpr int kN = decltype(tag)::value;
       double fx[kN], fy[kN], thrust[kN], theta[kN];
-      ProjectFixed<kN>(t, /*sector=*/true, fx, fy, thrust, theta);
+      command::Project<kN>(view_, t, /*sector=*/true, fx, fy, thrust, theta);
       for (int i = 0; i < kN; ++i) {
         out[2 * i] = fx[i];
         out[2 * i + 1] = fy[i];
@@ -590,75 +591,11 @@ class Allocator {
     }
   }
 
-  // Bounds of the conversion's round-off (docs/allocation.md#thruster-command). On a feasible table
-  // the blend leaves a force outside its sector or rating by round-off only (docs/allocation.md:
-  // at most ~1e-13 of the rating), and such a force is commanded as the table gave it, bit for bit.
-  // kRoundOff, relative to the largest thrust of the call: a sector clamp that moves a force by less
-  // is round-off; so is an idle-held thrust below it (dropped without changing the status).
-  static constexpr double kRoundOff = 1e-13;
-  // Relative to a thruster's rating: a thrust above it by less is round-off, not a violation.
-  static constexpr double kLimitRoundOff = 1e-12;
   // ConvertFixed's result bits: a thruster that had thrust beyond round-off was commanded zero
-  // (deadband, idle hold); a force outside its sector or rating (an infeasible node's least
-  // violation, or an external answer) was projected into it.
+  // (deadband, idle hold); command::kProjected, a force outside its sector or rating (an
+  // infeasible node's least violation, or an external answer) was projected into it.
   static constexpr int kZeroed = 1;
-  static constexpr int kProjected = 2;
-
-  // The first half of ConvertFixed: forces t -> fx, fy, thrust (|T~|) and theta (with `sector`
-  // the clamped angle, else atan2's), a force the clamp moves beyond round-off projected onto the
-  // clamped direction and a thrust beyond its rating cut to it. Returns kProjected when it did.
-  template <int N>
-  int ProjectFixed(const double* t, bool sector, double* fx, double* fy, double* thrust, double* theta) const noexcept {
-    const TableData& d = view_.data();
-    constexpr int n = N;
-    double raw_largest = 0.0;
-    for (int i = 0; i < n; ++i) {
-      fx[i] = t[2 * i];
-      fy[i] = t[2 * i + 1];
-      thrust[i] = Norm(fx[i], fy[i]);
-      raw_largest = thrust[i] > raw_largest ? thrust[i] : raw_largest;
-    }
-    int result = 0;
-    const double moved = kRoundOff * raw_largest;
-    for (int i = 0; i < n; ++i) {
-      const bool tunnel = view_.has_tunnel() && view_.tunnel(i);
-      theta[i] = thrust[i] > 0.0 && !tunnel ? std::atan2(fy[i], fx[i]) : 0.0;
-      if (!sector) continue;
-      const double rating = d.max_thrust != nullptr ? d.max_thrust[i] : std::numeric_limits<double>::infinity();
-      if (tunnel) {
-        const double reverse = d.max_reverse_thrust[i];
-        if (fx[i] > rating * (1.0 + kLimitRoundOff) || -fx[i] > reverse * (1.0 + kLimitRoundOff)) {
-          fx[i] = fx[i] > 0.0 ? rating : -reverse;
-          thrust[i] = std::fabs(fx[i]);
-          result |= kProjected;
-        }
-        continue;
-      }
-      // On a feasible table theta is inside [-theta_bar, theta_bar] up to round-off; the clamp
-      // removes that round-off.
-      const double bar = d.max_swing[i];
-      const double clamped = theta[i] > bar ? bar : (theta[i] < -bar ? -bar : theta[i]);
-      if (thrust[i] * std::fabs(theta[i] - clamped) > moved) {
-        // The projection onto the clamped direction: the nearest force of that direction.
-        const double c = std::cos(clamped), s = std::sin(clamped);
-        const double along = fx[i] * c + fy[i] * s;
-        const double p = along > 0.0 ? along : 0.0;
-        fx[i] = p * c;
-        fy[i] = p * s;
-        thrust[i] = p;
-        result |= kProjected;
-      }
-      theta[i] = clamped;
-      if (thrust[i] > rating * (1.0 + kLimitRoundOff)) {
-        const double f = rating / thrust[i];
-        fx[i] *= f;
-        fy[i] *= f;
-        thrust[i] = rating;
-        result |= kProjected;
-      }
-    }
-    return result;
-  }
+  static constexpr int kProjected = command::kProjected;
 
   // Mounting-frame forces -> commands whose thrust and angle produce exactly the tx, ty they report
   // (so ProducedFixed is the force the commands give, docs/allocation.md#thruster-command):
@@ -673,11 +610,11 @@ class Allocator {
     const TableData& d = view_.data();
     constexpr int n = N;
     double fx[kMaxThrusters], fy[kMaxThrusters], thrust[kMaxThrusters], theta[kMaxThrusters];
-    int result = ProjectFixed<N>(t, sector, fx, fy, thrust, theta);
+    int result = command::Project<N>(view_, t, sector, fx, fy, thrust, theta);
     double largest = 0.0;
     for (int i = 0; i < n; ++i) largest = thrust[i] > largest ? thrust[i] : largest;
     const double idle = options_.idle_fraction * largest;
-    const double dropped = kRoundOff * largest;
+    const double dropped = command::kRoundOff * largest;
     const bool deadband = view_.has_idle() || options_.idle_thrust > 0.0;
     for (int i = 0; i < n; ++i) {
       ThrusterCommand& cmd = out[i];
@@ -796,16 +733,6 @@ class Allocator {
       cmd.held = true;
     }
     return AllocStatus::kInvalid;
-  }
-
-  // sqrt(x^2 + y^2); std::hypot only where the squares could overflow or underflow.
-  static double Norm(double x, double y) noexcept {
-    const double ax = std::fabs(x);
-    const double ay = std::fabs(y);
-    if (ax < 1e150 && ay < 1e150 && (ax > 1e-150 || ay > 1e-150 || (ax == 0.0 && ay == 0.0))) {
-      return std::sqrt(x * x + y * y);
-    }
-    return std::hypot(x, y);
   }
 
   // Wraps an angle to (-pi, pi]. Mount plus swing is within one turn of the range: one step.
