@@ -189,9 +189,21 @@ TEST_P(Limits, SaturatedNodesAreTheOptimumOfTheirTargetAndNoMore) {
     double produced[3];
     const double t[3] = {tau(0), tau(1), tau(2)};
     EXPECT_EQ(allocator.Allocate(t, cmd, produced), AllocStatus::kSaturated);
-    EXPECT_LE((Eigen::Vector3d(produced[0], produced[1], produced[2]) - target).norm(),
-              kForceTolerance * std::max(1.0, target.norm()))
-        << "at a node the runtime gives the node's target";
+    // A held unit (thrust below idle_fraction of the largest: its direction is round-off) is
+    // commanded zero (docs/allocation.md#thruster-command): add back the force the table gave it.
+    double forces[2 * kMaxThrusters];
+    allocator.Forces(t, forces);
+    Eigen::Vector3d given(produced[0], produced[1], produced[2]);
+    const int n = allocator.thrusters();
+    for (int i = 0; i < n; ++i) {
+      if (!cmd[i].held) continue;
+      EXPECT_EQ(cmd[i].thrust, 0.0) << k << " unit " << i;
+      for (int a = 0; a < 3; ++a) {
+        given(a) += view_.data().A[a * 2 * n + 2 * i] * forces[2 * i] + view_.data().A[a * 2 * n + 2 * i + 1] * forces[2 * i + 1];
+      }
+    }
+    EXPECT_LE((given - target).norm(), kForceTolerance * std::max(1.0, target.norm()))
+        << "at a node the runtime gives the node's target (but for held units)";
   }
   EXPECT_GT(tested, 0);
 }

@@ -157,7 +157,8 @@ def main():
             with open(path, "w") as fh:
                 yaml.safe_dump(doc, fh, sort_keys=False)
             table = path[:-5] + ".h5"
-            g = run([exe, "generate", path, "-o", table, "--quiet"])
+            # One table per layout (a layout with redundancy_groups would give its failure set).
+            g = run([exe, "generate", path, "--no-failure-tables", "-o", table, "--quiet"])
             if g.returncode != 0:
                 failures.append(f"{name} ({label}): generate exited {g.returncode}: {g.stdout.strip()[-400:]}")
                 continue
