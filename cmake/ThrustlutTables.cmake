@@ -1,5 +1,5 @@
 # thrustlut_add_table(NAME LAYOUT <file.yaml> [GRID_POINTS <n>] [SOLVER ipopt|nlopt]
-#                     [SET | FAILURE_TABLES | NO_FAILURE_TABLES])
+#                     [SET | FAILURE_TABLES | NO_FAILURE_TABLES] [ALLOW_INFEASIBLE])
 #
 # Generates, at build time, NAME.h5 (HDF5 table), NAME.hpp (C++17 header, namespace
 # thrustlut::tables::NAME) and NAME.h (C99 header for the C API, thrustlut_NAME_table()) into
@@ -18,7 +18,8 @@
 include_guard(GLOBAL)
 
 function(thrustlut_add_table NAME)
-  cmake_parse_arguments(PARSE_ARGV 1 ARG "SET;FAILURE_TABLES;NO_FAILURE_TABLES" "LAYOUT;GRID_POINTS;SOLVER" "")
+  cmake_parse_arguments(PARSE_ARGV 1 ARG "SET;FAILURE_TABLES;NO_FAILURE_TABLES;ALLOW_INFEASIBLE"
+                        "LAYOUT;GRID_POINTS;SOLVER" "")
   if(NOT ARG_LAYOUT)
     message(FATAL_ERROR "thrustlut_add_table(${NAME}): LAYOUT <file.yaml> is required")
   endif()
@@ -65,6 +66,11 @@ function(thrustlut_add_table NAME)
   endif()
   if(ARG_NO_FAILURE_TABLES)
     list(APPEND extra --no-failure-tables)
+  endif()
+  # ALLOW_INFEASIBLE: nodes no allocation within the sectors produces are stored with status
+  # infeasible (generate --allow-infeasible) instead of failing the build.
+  if(ARG_ALLOW_INFEASIBLE)
+    list(APPEND extra --allow-infeasible)
   endif()
   add_custom_command(
     OUTPUT "${h5}" "${hpp}" "${h}"

@@ -22,13 +22,24 @@ target_compile_definitions(combination_failure_test PRIVATE
                            MSS_OSV_REFIT_FAILURES_H5="$<TARGET_PROPERTY:mss_osv_refit_failures,THRUSTLUT_TABLE_H5>")
 
 # The force the commands produce, whatever the status (issue 32): the committed failure sets and
-# sets with infeasible nodes, through the C++ allocators, the C API and thrustlut allocate.
+# sets with infeasible nodes, through the C++ allocators, the C API and thrustlut allocate. The
+# infeasible fixtures are built once here (not in each test process: generating them is most of
+# the cost, most of all under the sanitizers); their layouts name the groups, so they are failure sets.
+thrustlut_add_table(quad_narrow_failures LAYOUT layouts/quad-narrow.yaml ALLOW_INFEASIBLE)
+thrustlut_add_table(quad_narrow_small_failures LAYOUT layouts/quad-narrow-small.yaml ALLOW_INFEASIBLE)
+thrustlut_add_table(quad_narrow_large_failures LAYOUT layouts/quad-narrow-large.yaml ALLOW_INFEASIBLE)
+thrustlut_add_table(quad_narrow_zone_failures LAYOUT layouts/quad-narrow-zone.yaml ALLOW_INFEASIBLE)
 thrustlut_add_gtest(produced_force_test SOURCES produced_force_test.cpp ${THRUSTLUT_TEST_COMMON_DIR}/alloc_counter.cpp
-                    LIBS thrustlut_solve thrustlut_table_io thrustlut_model thrustlut_runtime_c)
+                    LIBS thrustlut_table_io thrustlut_model thrustlut_runtime_c)
 target_compile_definitions(produced_force_test PRIVATE
                            MSS_OSV_360_FAILURES_H5="$<TARGET_PROPERTY:mss_osv_360_failures,THRUSTLUT_TABLE_H5>"
-                           MSS_OSV_REFIT_FAILURES_H5="$<TARGET_PROPERTY:mss_osv_refit_failures,THRUSTLUT_TABLE_H5>")
-add_dependencies(produced_force_test mss_osv_360_failures mss_osv_refit_failures)
+                           MSS_OSV_REFIT_FAILURES_H5="$<TARGET_PROPERTY:mss_osv_refit_failures,THRUSTLUT_TABLE_H5>"
+                           QUAD_NARROW_H5="$<TARGET_PROPERTY:quad_narrow_failures,THRUSTLUT_TABLE_H5>"
+                           QUAD_NARROW_SMALL_H5="$<TARGET_PROPERTY:quad_narrow_small_failures,THRUSTLUT_TABLE_H5>"
+                           QUAD_NARROW_LARGE_H5="$<TARGET_PROPERTY:quad_narrow_large_failures,THRUSTLUT_TABLE_H5>"
+                           QUAD_NARROW_ZONE_H5="$<TARGET_PROPERTY:quad_narrow_zone_failures,THRUSTLUT_TABLE_H5>")
+add_dependencies(produced_force_test mss_osv_360_failures mss_osv_refit_failures quad_narrow_failures
+                 quad_narrow_small_failures quad_narrow_large_failures quad_narrow_zone_failures)
 
 # capability/plot_capability.py: the polar plot in the standard form, its checks, reproducible bytes.
 add_test(NAME plot_capability

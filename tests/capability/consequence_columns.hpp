@@ -34,7 +34,7 @@ inline std::string SeededDemands(std::uint64_t seed, int count, const double sca
 
 /// Every row of `csv` (allocate --consequence's output for the failure set `a` serves; `groups` its
 /// configurations' names, intact first): lost_<group> is Analyse's bit, margin_<group> its margin
-/// of that configuration bit for bit (%.17g reads back exactly; nan as nan), each lost_<group>
+/// of that configuration bit for bit (%.17g reads back exactly; nan as nan), each margin_<group>
 /// column right after its group's lost_<group>, a measured margin below 0 exactly where the group
 /// loses tau, and margin (the column kept from before) is worst_margin: the least margin_<group>
 /// when none is nan. Returns the rows compared.

@@ -5,8 +5,8 @@
 // A~ T~), and every command lies in its sector and within its rating. Over every configuration of
 // the build's failure sets (mss_osv_360_failures, mss_osv_refit_failures) and of failure sets whose
 // bow-pair failure leaves the quad layout's narrow aft sectors unable to push ahead (infeasible
-// nodes, --allow-infeasible): a convex one, also in units scaled by 1e-3 and 1e5, and one with a
-// forbidden zone (combination sets).
+// nodes, built with ALLOW_INFEASIBLE from tests/capability/layouts/): a convex one, also in units
+// scaled by 1e-3 and 1e5, and one with a forbidden zone (combination sets).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -27,14 +27,11 @@
 #include "test_util.hpp"
 #include "thrustlut/combination_configuration_allocator.hpp"
 #include "thrustlut/configuration_allocator.hpp"
-#include "thrustlut/failure_set_builder.hpp"
 #include "thrustlut/runtime.h"
 #include "thrustlut/table_io.hpp"
 
 namespace thrustlut {
 namespace {
-
-using test::TempDir;
 
 /// Printed with every result, so a failure can be replayed.
 constexpr std::uint64_t kSeed = 20261225;
@@ -53,45 +50,20 @@ constexpr double kSmallest = 1e-3;
 constexpr double kLargest = 1.5;
 constexpr double kTwoPi = 6.283185307179586;
 
-const std::string kSource = THRUSTLUT_SOURCE_DIR;
-
-// The quad layout with 40 deg sectors and the bow pair on one switchboard: without it the aft
-// pair points astern only, so most of the box is infeasible. Forces scaled by s (positions kept);
-// `zone`: a forbidden zone in aft-port's sector (two pieces: a failure set of combination sets).
-Layout NarrowQuad(double s, int points, bool zone) {
-  std::ostringstream y;
-  y.precision(17);
-  y << "name: " << (zone ? "quad-narrow-zone" : "quad-narrow") << "\n"
-       "thrusters:\n"
-       "  - {name: aft-port, x: -1.0, y: -0.5, mount_angle_deg: -135, max_swing_deg: 40, thrust_coefficient: 8"
-    << (zone ? ", forbidden_zones: [{from_deg: -140, to_deg: -130}]" : "")
-    << "}\n"
-       "  - {name: aft-starboard, x: -1.0, y: 0.5, mount_angle_deg: 135, max_swing_deg: 40, thrust_coefficient: 8}\n"
-       "  - {name: bow-port, x: 1.0, y: -0.4, mount_angle_deg: -45, max_swing_deg: 40, thrust_coefficient: 5}\n"
-       "  - {name: bow-starboard, x: 1.0, y: 0.4, mount_angle_deg: 45, max_swing_deg: 40, thrust_coefficient: 5}\n"
-       "redundancy_groups:\n"
-       "  - {name: bow, thrusters: [bow-port, bow-starboard]}\n"
-       "  - {name: aft-port, thrusters: [aft-port]}\n"
-       "  - {name: aft-starboard, thrusters: [aft-starboard]}\n"
-       "grid:\n";
-  for (const char* axis : {"X", "Y", "N"}) y << "  " << axis << ": {min: " << -s << ", max: " << s << ", points: " << points << "}\n";
-  return ParseLayout(y.str(), "quad-narrow.yaml");
+const FailureSet& Committed(const std::string& path) {
+  static std::map<std::string, std::unique_ptr<FailureSet>> loaded;
+  auto& p = loaded[path];
+  if (!p) p = std::make_unique<FailureSet>(LoadFailureSet(path));
+  return *p;
 }
 
+// The quad layout with 40 deg sectors and the bow pair on one switchboard
+// (tests/capability/layouts/quad-narrow*.yaml, built with ALLOW_INFEASIBLE): without it the aft
+// pair points astern only, so most of the box is infeasible. Forces scaled by s = 1, 1e-3 or 1e5
+// (positions kept); `zone`: a forbidden zone in aft-port's sector (a failure set of combination sets).
 const FailureSet& NarrowSet(double s, bool zone) {
-  static std::vector<std::pair<std::pair<double, bool>, std::unique_ptr<FailureSet>>> built;
-  for (const auto& b : built) {
-    if (b.first.first == s && b.first.second == zone) return *b.second;
-  }
-  BuildOptions o;
-  o.jobs = 1;
-  o.allow_infeasible = true;
-  // 5^3 in the units of the layout, 3^3 scaled and with the zone (every cell then touches an
-  // infeasible node of the bow failure): generating them is most of the test's cost, most of all
-  // under the sanitizers.
-  const int points = s == 1.0 && !zone ? 5 : 3;
-  built.emplace_back(std::make_pair(s, zone), std::make_unique<FailureSet>(BuildFailureSet(NarrowQuad(s, points, zone), o, nullptr)));
-  return *built.back().second;
+  if (zone) return Committed(QUAD_NARROW_ZONE_H5);
+  return Committed(s == 1.0 ? QUAD_NARROW_H5 : s < 1.0 ? QUAD_NARROW_SMALL_H5 : QUAD_NARROW_LARGE_H5);
 }
 
 // The force of commands on `layout` from their thrusts and directions alone: an azimuth's thrust
@@ -230,13 +202,6 @@ Tally EveryConfiguration(const FailureSet& set, const std::string& label) {
   EXPECT_EQ(tally.allocations, 0) << label << ": the runtime must not touch the heap";
   std::cout << "[ produced ] " << label << " (seed " << kSeed << "+k): " << tally.Text() << "\n";
   return tally;
-}
-
-const FailureSet& Committed(const std::string& path) {
-  static std::map<std::string, std::unique_ptr<FailureSet>> loaded;
-  auto& p = loaded[path];
-  if (!p) p = std::make_unique<FailureSet>(LoadFailureSet(path));
-  return *p;
 }
 
 TEST(ProducedForce, CommittedFailureSetsEveryConfiguration) {
@@ -403,9 +368,7 @@ TEST(ProducedForce, CApiReportsTheCommandsForce) {
 // a tunnel's its mount angle; docs/formats.md). Every configuration of the narrow set, the first
 // failure of each committed one (a process per configuration: kept to a few).
 TEST(ProducedForce, CommandLineRowsReportTheCommandsForce) {
-  TempDir dir;
-  const std::string narrow = dir / "narrow.h5";
-  WriteFailureSet(NarrowSet(1.0, false), narrow);
+  const std::string narrow = QUAD_NARROW_H5;
   for (const std::string& path : {std::string(MSS_OSV_360_FAILURES_H5), std::string(MSS_OSV_REFIT_FAILURES_H5), narrow}) {
     const FailureSet& set = Committed(path);
     const auto rt = set.Runtime();
