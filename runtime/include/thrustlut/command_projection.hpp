@@ -23,8 +23,17 @@ namespace command {
 inline constexpr double kRoundOff = 1e-13;
 /// Relative to a thruster's rating: a thrust above it by less is round-off, not a violation.
 inline constexpr double kLimitRoundOff = 1e-12;
-/// Project's result when it changed a force beyond round-off.
+/// Relative to the largest thrust of the call, or to the largest rating if that is larger (a limited
+/// table's certificate is absolute on that scale): a projection that moves a force by less is within
+/// the tolerance the generator certifies stored nodes to (docs/allocation.md#scales: 1e-12 of the
+/// node's thrust scale, blended over a cell), so the status stays what the table said; only a
+/// larger move (an infeasible node's least violation, an external answer) makes it `infeasible`.
+inline constexpr double kCertifiedMove = 1e-11;
+/// Project's result when it changed a force beyond the certified tolerance.
 inline constexpr int kProjected = 2;
+/// Project's result when it changed a force by more than round-off but within kCertifiedMove
+/// (the commands still give what `produced` reports; the status is unchanged).
+inline constexpr int kAdjusted = 4;
 
 /// sqrt(x^2 + y^2); std::hypot only where the squares could overflow or underflow.
 inline double Norm(double x, double y) noexcept {
@@ -41,7 +50,8 @@ inline double Norm(double x, double y) noexcept {
 /// zero force). With `sector`, a force the clamp moves by more than kRoundOff of the largest thrust
 /// is projected onto the clamped direction (thrust cos(dtheta), 0 when negative: the nearest force
 /// of that direction), and a thrust beyond its rating by more than kLimitRoundOff is cut to it (a
-/// tunnel's T~x to [-max_reverse_thrust, max_thrust]). Returns kProjected when it changed a force.
+/// tunnel's T~x to [-max_reverse_thrust, max_thrust]). Returns kProjected when it changed a force
+/// beyond kCertifiedMove (or cut a rating), kAdjusted when it moved one by less.
 template <int N>
 int Project(const TableView& view, const double* t, bool sector, double* fx, double* fy, double* thrust,
             double* theta) noexcept {
@@ -55,6 +65,14 @@ int Project(const TableView& view, const double* t, bool sector, double* fx, dou
   }
   int result = 0;
   const double moved = kRoundOff * raw_largest;
+  // The certified tolerance is absolute on a limited table (1e-12 of the node's thrust scale, which
+  // is at least the largest rating there), relative to the demand's thrust on an unlimited one.
+  double scale = raw_largest;
+  for (int i = 0; d.max_thrust != nullptr && i < N; ++i) {
+    const double r = d.max_thrust[i];
+    scale = r > scale && r < std::numeric_limits<double>::infinity() ? r : scale;
+  }
+  const double certified = kCertifiedMove * scale;
   for (int i = 0; i < N; ++i) {
     const bool tunnel = view.has_tunnel() && view.tunnel(i);
     theta[i] = thrust[i] > 0.0 && !tunnel ? std::atan2(fy[i], fx[i]) : 0.0;
@@ -63,9 +81,10 @@ int Project(const TableView& view, const double* t, bool sector, double* fx, dou
     if (tunnel) {
       const double reverse = d.max_reverse_thrust[i];
       if (fx[i] > rating * (1.0 + kLimitRoundOff) || -fx[i] > reverse * (1.0 + kLimitRoundOff)) {
-        fx[i] = fx[i] > 0.0 ? rating : -reverse;
+        const double cut = fx[i] > 0.0 ? rating : -reverse;
+        result |= std::fabs(fx[i] - cut) > certified ? kProjected : kAdjusted;
+        fx[i] = cut;
         thrust[i] = std::fabs(fx[i]);
-        result |= kProjected;
       }
       continue;
     }
@@ -73,22 +92,23 @@ int Project(const TableView& view, const double* t, bool sector, double* fx, dou
     // removes that round-off.
     const double bar = d.max_swing[i];
     const double clamped = theta[i] > bar ? bar : (theta[i] < -bar ? -bar : theta[i]);
-    if (thrust[i] * std::fabs(theta[i] - clamped) > moved) {
+    const double move = thrust[i] * std::fabs(theta[i] - clamped);
+    if (move > moved) {
       const double c = std::cos(clamped), s = std::sin(clamped);
       const double along = fx[i] * c + fy[i] * s;
       const double p = along > 0.0 ? along : 0.0;
       fx[i] = p * c;
       fy[i] = p * s;
       thrust[i] = p;
-      result |= kProjected;
+      result |= move > certified ? kProjected : kAdjusted;
     }
     theta[i] = clamped;
     if (thrust[i] > rating * (1.0 + kLimitRoundOff)) {
+      result |= thrust[i] - rating > certified ? kProjected : kAdjusted;
       const double f = rating / thrust[i];
       fx[i] *= f;
       fy[i] *= f;
       thrust[i] = rating;
-      result |= kProjected;
     }
   }
   return result;
