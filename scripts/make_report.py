@@ -226,6 +226,23 @@ def capability_section(r, runs):
                              ("qp", "qp (online, without the failed unit)")) if a in runs_m])
         r.figure(os.path.join(fail, "osv_response.png"), "failure_osv_response.png",
                  "MSS OSV: position and heading when the port stern azimuth fails, per allocator")
+        bow = os.path.join(fail, "lut-bow", "metrics.json")
+        if os.path.exists(bow):
+            b = load(bow)
+            counts = b.get("allocation_status", {})
+            r.w()
+            r.w("**The force the allocator reports after a failure.** With the bow tunnels failed at %g s "
+                "(`--fail bow@%g`), the switching tables' `produced` is what the returned commands give, "
+                "also where the two stern azimuths left cannot give the demand (%s calls `saturated`, %s "
+                "`infeasible`); the controller's anti-windup integrates the difference "
+                "(docs/allocation.md#thruster-command). Position excursion %.2f m, heading %.4f rad." % (
+                    b["failure"]["t_s"], b["failure"]["t_s"], counts.get("saturated", 0),
+                    counts.get("infeasible", 0), b["failure"]["position_excursion_m"],
+                    b["failure"]["heading_excursion_rad"]))
+            r.w()
+            r.figure(os.path.join(fail, "osv-produced_forces.png"), "failure_osv_forces.png",
+                     "MSS OSV with switching failure tables: the force demanded (thin) and produced (thick) "
+                     "when the bow tunnels fail and when the port stern azimuth fails")
 
 
 def main():
