@@ -390,18 +390,8 @@ TEST(CombinationFailures, GeneratedHeadersAndTheCApiServeTheSameSet) {
   auto from_file = std::make_unique<CombinationConfigurationAllocator>(rt->set_data);
   ASSERT_TRUE(from_file->ready());
   // The C API over the file's arrays.
-  std::vector<std::vector<thrustlut_table>> tables(set.configurations.size());
-  std::vector<thrustlut_table_set> sets(set.configurations.size());
-  for (size_t k = 0; k < set.configurations.size(); ++k) {
-    const TableSetData& d = rt->sets[k];
-    for (int j = 0; j < d.count; ++j) tables[k].push_back(test::ToCTable(d.tables[j]));
-    sets[k] = thrustlut_table_set{d.count, tables[k].data(), d.thrusters, d.mount_angle,
-                                  reinterpret_cast<const signed char*>(d.combination), d.weight, d.swing_weight};
-  }
-  const thrustlut_combination_failure_set cset{rt->set_data.count, sets.data(), rt->set_data.thrusters,
-                                               reinterpret_cast<const signed char*>(rt->set_data.active),
-                                               reinterpret_cast<const signed char*>(rt->set_data.authority),
-                                               rt->set_data.utilisation, rt->set_data.utilisation_length};
+  test::CCombinationFailureSet c_set(*rt);
+  const thrustlut_combination_failure_set& cset = c_set.set;
   auto c_alloc = std::make_unique<thrustlut_combination_configuration_allocator>();
   const char* why = nullptr;
   ASSERT_EQ(thrustlut_combination_configuration_allocator_init(c_alloc.get(), &cset, -1.0, -1.0, &why), 0) << why;
@@ -443,7 +433,7 @@ TEST(CombinationFailures, GeneratedHeadersAndTheCApiServeTheSameSet) {
   EXPECT_EQ(compared, 5 * 500);
   EXPECT_NE(thrustlut_set_combination_configuration(c_alloc.get(), 5), 0);
   // A bad set is refused with its reason.
-  sets[2].count = 0;
+  c_set.sets[2].count = 0;
   EXPECT_NE(thrustlut_combination_configuration_allocator_init(c_alloc.get(), &cset, -1.0, -1.0, &why), 0);
   EXPECT_STREQ(why, ToString(SetError::kCount));
   EXPECT_EQ(thrustlut_combination_configuration(c_alloc.get()), -1);

@@ -3,7 +3,10 @@
 #pragma once
 
 #include "thrustlut/runtime.h"
+#include "thrustlut/combination_allocator.hpp"
 #include "thrustlut/table_view.hpp"
+
+#include <vector>
 
 namespace thrustlut::test {
 
@@ -59,5 +62,29 @@ inline thrustlut_table ToCTable(const TableData& d) {
   t.capacity_length = d.capacity_length;
   return t;
 }
+
+/// The C API's description of a combination failure set's runtime arrays (the same arrays): `set`
+/// points into `tables` and `sets`, so the object must outlive its use and not be copied.
+struct CCombinationFailureSet {
+  std::vector<std::vector<thrustlut_table>> tables;
+  std::vector<thrustlut_table_set> sets;
+  thrustlut_combination_failure_set set{};
+
+  template <typename Runtime>  // FailureSetRuntime (gen/model; kept generic: this header is runtime-only)
+  explicit CCombinationFailureSet(const Runtime& rt) : tables(rt.sets.size()), sets(rt.sets.size()) {
+    for (size_t k = 0; k < rt.sets.size(); ++k) {
+      const auto& d = rt.sets[k];
+      for (int j = 0; j < d.count; ++j) tables[k].push_back(ToCTable(d.tables[j]));
+      sets[k] = thrustlut_table_set{d.count, tables[k].data(), d.thrusters, d.mount_angle,
+                                    reinterpret_cast<const signed char*>(d.combination), d.weight, d.swing_weight};
+    }
+    set = thrustlut_combination_failure_set{rt.set_data.count, sets.data(), rt.set_data.thrusters,
+                                            reinterpret_cast<const signed char*>(rt.set_data.active),
+                                            reinterpret_cast<const signed char*>(rt.set_data.authority),
+                                            rt.set_data.utilisation, rt.set_data.utilisation_length};
+  }
+  CCombinationFailureSet(const CCombinationFailureSet&) = delete;
+  CCombinationFailureSet& operator=(const CCombinationFailureSet&) = delete;
+};
 
 }  // namespace thrustlut::test
