@@ -43,7 +43,9 @@ AllocationModel::AllocationModel(const Layout& layout) {
   // matrix is A~ Sigma itself (the same bits as before).
   const Eigen::MatrixXd A = Reduced(A_ * sigma_w_.asDiagonal());
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  sigma_ = svd.singularValues().head<3>();
+  // Fewer than three free columns (two tunnels) have fewer singular values: the missing ones are 0.
+  sigma_ = Eigen::Vector3d::Zero();
+  for (Eigen::Index j = 0; j < std::min<Eigen::Index>(3, svd.singularValues().size()); ++j) sigma_(j) = svd.singularValues()(j);
   if (!(sigma_(2) > kRankTolerance * sigma_(0))) {
     // Which degree of freedom is lost, from the force columns with the yaw row over the largest
     // lever arm (comparable components).
@@ -53,7 +55,9 @@ AllocationModel::AllocationModel(const Layout& layout) {
     if (lever > 0.0) scaled.row(2) /= lever;
     const Eigen::JacobiSVD<Eigen::MatrixXd> named(scaled, Eigen::ComputeFullU);
     int rank = 0;
-    for (int j = 0; j < 3; ++j) rank += named.singularValues()(j) > kRankTolerance * named.singularValues()(0) ? 1 : 0;
+    for (Eigen::Index j = 0; j < named.singularValues().size(); ++j) {
+      rank += named.singularValues()(j) > kRankTolerance * named.singularValues()(0) ? 1 : 0;
+    }
     std::ostringstream s;
     s.precision(6);
     s << layout.source << ": the allocation matrix A~ has rank < 3 (singular values " << sigma_(0) << ", "
@@ -80,6 +84,7 @@ Eigen::MatrixXd AllocationModel::Reduced(const Eigen::MatrixXd& A) const {
 Eigen::MatrixXd AllocationModel::Expanded(const Eigen::MatrixXd& M) const {
   if (free_.size() == static_cast<size_t>(2 * n_)) return M;
   Eigen::MatrixXd out = Eigen::MatrixXd::Zero(2 * n_, M.cols());
+  if (M.cols() == 0) return out;  // V2 of a null space {0}: no row to copy (a row of no columns has no data)
   for (size_t j = 0; j < free_.size(); ++j) out.row(free_[j]) = M.row(static_cast<Eigen::Index>(j));
   return out;
 }
@@ -88,7 +93,8 @@ AllocationModel::AllocationModel(const Layout& layout, const RowMatrix& P, const
   BuildAG(layout);
   const Eigen::MatrixXd A = Reduced(A_ * sigma_w_.asDiagonal());
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(A);
-  sigma_ = svd.singularValues().head<3>();
+  sigma_ = Eigen::Vector3d::Zero();  // as above: fewer than three free columns leave zeros
+  for (Eigen::Index j = 0; j < std::min<Eigen::Index>(3, svd.singularValues().size()); ++j) sigma_(j) = svd.singularValues()(j);
   if (P.rows() != 2 * n_ || P.cols() != 3 || V2.rows() != 2 * n_ || V2.cols() != null_dim()) {
     throw InputError(layout.source + ": stored P or V2 has the wrong shape for " + std::to_string(n_) + " thrusters");
   }
