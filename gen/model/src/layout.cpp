@@ -753,16 +753,18 @@ Layout WithLeastSquaresSaturation(const Layout& layout) {
   if (!layout.all_limited()) {
     throw InputError(layout.source + ": the least-squares saturation policy needs max_thrust on every thruster");
   }
-  Layout out = layout;
+  Layout out = layout.grid.kind == GridKind::kShells ? WithDefaultBox(layout, kDefaultLeastSquaresBoxPoints) : layout;
   out.saturation = SaturationPolicy::kLeastSquares;
-  if (out.grid.kind == GridKind::kShells) {
-    const Grid defaults;
-    out.grid = defaults;
-    out.grid.defaulted = true;
-    for (GridAxis* a : {&out.grid.X, &out.grid.Y, &out.grid.N}) {
-      a->automatic = true;
-      a->points = kDefaultLeastSquaresBoxPoints;
-    }
+  return out;
+}
+
+Layout WithDefaultBox(const Layout& layout, int points) {
+  Layout out = layout;
+  out.grid = Grid{};
+  out.grid.defaulted = true;
+  for (GridAxis* a : {&out.grid.X, &out.grid.Y, &out.grid.N}) {
+    a->automatic = true;
+    a->points = points;
   }
   return out;
 }

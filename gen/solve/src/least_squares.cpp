@@ -25,11 +25,6 @@ constexpr double kAttainedNorm = 1e-14;
 // Convex weights at or below this are dropped from the corral.
 constexpr double kWeightFloor = 1e-15;
 
-double Size(const AllocationModel& model) {
-  const std::array<double, 3>& w = model.saturation_weights();
-  return std::max({w[0], w[1], w[2]});
-}
-
 // Weights of the point of aff(S) nearest the origin: alpha with sum 1 minimising |sum alpha_j s_j|.
 // With s_0 as base, alpha = (1 - sum beta, beta) and beta the least-squares solution of
 // [s_1 - s_0, ...] beta = -s_0 (column-pivoted QR: an affinely dependent corral still gets an answer).
@@ -60,6 +55,11 @@ Eigen::Vector3d Combination(const std::vector<Eigen::Vector3d>& s, const std::ve
 
 }  // namespace
 
+double LeastSquaresSize(const AllocationModel& model) {
+  const std::array<double, 3>& w = model.saturation_weights();
+  return std::max({w[0], w[1], w[2]});
+}
+
 Eigen::Vector3d LeastSquaresMetric(const AllocationModel& model) {
   // F_a: the axis' extent were every unit free to push its full rating any way (a tunnel along its
   // axis): the same for every combination of a pieced layout's pieces (the column pair's norm does
@@ -84,7 +84,7 @@ Eigen::Vector3d LeastSquaresMetric(const AllocationModel& model) {
 NearestForce NearestAttainable(const AllocationModel& model, const Eigen::Vector3d& tau) {
   const Eigen::Vector3d m = LeastSquaresMetric(model);
   const Eigen::Vector3d y = m.cwiseProduct(tau);
-  const double size = Size(model);
+  const double size = LeastSquaresSize(model);
   // The vertex of Q = M A - y minimising x . u: the attainable set's support point along -M x.
   const auto vertex = [&](const Eigen::Vector3d& x) -> Eigen::Vector3d {
     return m.cwiseProduct(model.SupportPoint(-m.cwiseProduct(x))) - y;
@@ -160,7 +160,7 @@ double LeastSquaresExcess(const AllocationModel& model, const Eigen::Vector3d& t
   // delta: how far the set extends beyond the plane through target normal to g (scaled units).
   const Eigen::Vector3d mg = m.cwiseProduct(g);
   const double delta = mg.dot(model.SupportPoint(mg)) - mg.dot(target);
-  return std::min(std::max(delta, 0.0), d) / Size(model);
+  return std::min(std::max(delta, 0.0), d) / LeastSquaresSize(model);
 }
 
 }  // namespace thrustlut

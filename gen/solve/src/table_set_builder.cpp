@@ -154,24 +154,6 @@ ExactEnumeration::Answer ExactEnumeration::Solve(const double tau[3]) {
   return best;
 }
 
-namespace {
-
-// The layout with the default grid of a combination set whose capacity shells do not apply: a box
-// of kDefaultSetBoxPoints per axis on the attainable boxes' union.
-Layout WithDefaultBox(const Layout& layout) {
-  Layout out = layout;
-  const Grid defaults;
-  out.grid = defaults;
-  for (GridAxis* a : {&out.grid.X, &out.grid.Y, &out.grid.N}) {
-    a->automatic = true;
-    a->points = kDefaultSetBoxPoints;
-  }
-  out.grid.defaulted = true;
-  return out;
-}
-
-}  // namespace
-
 TableSet BuildTableSet(const Layout& layout_in, const BuildOptions& options, SetBuildStats* stats) {
   const auto start = std::chrono::steady_clock::now();
   SetBuildStats st;
@@ -201,7 +183,7 @@ TableSet BuildTableSet(const Layout& layout_in, const BuildOptions& options, Set
       // astern). Then every table takes the default box instead (the grids must agree).
       const bool capacity_default = layout.grid.defaulted && layout.grid.radial == Radial::kCapacityFraction;
       if (!capacity_default || std::string(e.what()).find("has no attainable multiple") == std::string::npos) throw;
-      layout = WithDefaultBox(layout);
+      layout = WithDefaultBox(layout, kDefaultSetBoxPoints);
       layouts = CombinationLayouts(layout, &combinations);
       tables.clear();
       st = SetBuildStats{};

@@ -3,7 +3,6 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -66,8 +65,7 @@ AccuracyReport EvaluateAccuracy(const Table& table, const AccuracyOptions& optio
   std::vector<double> subopt, sat_error, sat_angle, sat_miss;
   const bool least_squares = table.layout.saturation == SaturationPolicy::kLeastSquares;
   const Eigen::Vector3d metric = least_squares ? LeastSquaresMetric(model) : Eigen::Vector3d::Ones();
-  const std::array<double, 3>& weights = table.layout.saturation_weights;
-  const double metric_size = std::max({weights[0], weights[1], weights[2]});
+  const double metric_size = least_squares ? LeastSquaresSize(model) : 1.0;
   subopt.reserve(static_cast<size_t>(options.samples));
   rep.max_sector_violation = -INFINITY;
   rep.max_thrust_excess = rep.limited ? -INFINITY : 0.0;

@@ -31,9 +31,7 @@ inline constexpr double kLimitRoundOff = 1e-12;
 inline constexpr double kCertifiedMove = 1e-11;
 /// Project's result when it changed a force beyond the certified tolerance.
 inline constexpr int kProjected = 2;
-/// Project's result when it changed a force by more than round-off but within kCertifiedMove
-/// (the commands still give what `produced` reports; the status is unchanged).
-inline constexpr int kAdjusted = 4;
+
 
 /// sqrt(x^2 + y^2); std::hypot only where the squares could overflow or underflow.
 inline double Norm(double x, double y) noexcept {
@@ -51,7 +49,8 @@ inline double Norm(double x, double y) noexcept {
 /// is projected onto the clamped direction (thrust cos(dtheta), 0 when negative: the nearest force
 /// of that direction), and a thrust beyond its rating by more than kLimitRoundOff is cut to it (a
 /// tunnel's T~x to [-max_reverse_thrust, max_thrust]). Returns kProjected when it changed a force
-/// beyond kCertifiedMove (or cut a rating), kAdjusted when it moved one by less.
+/// beyond kCertifiedMove (a smaller move still changes the force, so that the commands give what
+/// `produced` reports, but keeps the status).
 template <int N>
 int Project(const TableView& view, const double* t, bool sector, double* fx, double* fy, double* thrust,
             double* theta) noexcept {
@@ -82,7 +81,7 @@ int Project(const TableView& view, const double* t, bool sector, double* fx, dou
       const double reverse = d.max_reverse_thrust[i];
       if (fx[i] > rating * (1.0 + kLimitRoundOff) || -fx[i] > reverse * (1.0 + kLimitRoundOff)) {
         const double cut = fx[i] > 0.0 ? rating : -reverse;
-        result |= std::fabs(fx[i] - cut) > certified ? kProjected : kAdjusted;
+        if (std::fabs(fx[i] - cut) > certified) result |= kProjected;
         fx[i] = cut;
         thrust[i] = std::fabs(fx[i]);
       }
@@ -100,11 +99,11 @@ int Project(const TableView& view, const double* t, bool sector, double* fx, dou
       fx[i] = p * c;
       fy[i] = p * s;
       thrust[i] = p;
-      result |= move > certified ? kProjected : kAdjusted;
+      if (move > certified) result |= kProjected;
     }
     theta[i] = clamped;
     if (thrust[i] > rating * (1.0 + kLimitRoundOff)) {
-      result |= thrust[i] - rating > certified ? kProjected : kAdjusted;
+      if (thrust[i] - rating > certified) result |= kProjected;
       const double f = rating / thrust[i];
       fx[i] *= f;
       fy[i] *= f;

@@ -284,6 +284,10 @@ Layout ParseLayout(const std::string& yaml_text, const std::string& source);
 /// Throws InputError naming `source`, the field, the value and the rule.
 void ValidateLayout(const Layout& layout);
 
+/// The layout with the default box grid: `points` per axis, every axis automatic (the generator
+/// sets it to the attainable set's bounding box, symmetric about 0 under least-squares).
+Layout WithDefaultBox(const Layout& layout, int points);
+
 /// The layout under the least-squares saturation policy (docs/allocation.md#least-squares-saturation),
 /// its weights kept: a box grid stays; shells give way to the default box (automatic axes,
 /// kDefaultLeastSquaresBoxPoints per axis), since the policy's targets are not radial. Every

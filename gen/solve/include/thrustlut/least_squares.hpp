@@ -33,6 +33,9 @@ struct NearestForce {
 /// model's saturation_weights(). Unit-free, and the same for every combination of a pieced layout.
 Eigen::Vector3d LeastSquaresMetric(const AllocationModel& model);
 
+/// R = max_a w_a: the size of the attainable set in the metric's units, what excesses are measured in.
+double LeastSquaresSize(const AllocationModel& model);
+
 /// The nearest attainable force to tau in the metric. The model's thrusters must all be limited.
 /// Throws std::runtime_error, naming the demand, when the algorithm does not settle (it has not on
 /// any committed layout).
