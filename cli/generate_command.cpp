@@ -519,7 +519,6 @@ void RunGenerateSet(const GenerateOptions& o, const Layout& layout, const std::v
 // tables (a combination set's: each combination's).
 struct FailurePlan {
   std::vector<std::string> names;   // every configuration, in build order
-  std::vector<std::string> failed;  // its failed thrusters ("" for intact)
   std::vector<size_t> built;        // indices into names of those with a table or set
   long tables = 0;
   long nodes = 0;
@@ -532,10 +531,7 @@ FailurePlan PlanFailureSet(const Layout& layout, const BuildOptions& options, bo
   std::vector<RedundancyGroup> groups = layout.FailureGroups();
   groups.insert(groups.begin(), RedundancyGroup{"intact", {}});
   for (const RedundancyGroup& g : groups) {
-    std::string failed;
-    for (int i : g.thrusters) failed += (failed.empty() ? "" : ", ") + layout.thrusters[static_cast<size_t>(i)].name;
     plan.names.push_back(g.name);
-    plan.failed.push_back(failed);
     const Layout rest = RemainingLayout(layout, g.thrusters);
     if (rest.thrusters.size() < static_cast<size_t>(kMinLayoutThrusters)) continue;
     // A combination set builds one convex table per combination of pieces.
@@ -566,40 +562,16 @@ FailurePlan PlanFailureSet(const Layout& layout, const BuildOptions& options, bo
   return plan;
 }
 
-// "configuration 'bow' (bow-port, bow-starboard failed)".
-std::string ConfigurationText(const FailurePlan& plan, size_t k) {
-  return "configuration '" + plan.names[k] + "'" + (plan.failed[k].empty() ? "" : " (" + plan.failed[k] + " failed)");
-}
-
-// Which configuration BuildFailureSet is building: it builds the plan's configurations with a
-// table in order, each (a combination set as a whole) reporting progress until done == total, and
-// throws (infeasible nodes) after that configuration's last report.
+// Progress names the configuration whose table BuildFailureSet is building: it says which before
+// each one (BuildOptions::begin_configuration).
 class FailureProgress {
  public:
-  FailureProgress(const FailurePlan& plan, std::shared_ptr<Progress> progress)
-      : plan_(plan), progress_(std::move(progress)) {}
-  void operator()(long done, long total) {
-    if (finished_ || !started_) {
-      if (started_) ++at_;
-      started_ = true;
-      finished_ = false;
-      progress_->Begin(Current() + ": ");
-    }
-    (*progress_)(done, total);
-    finished_ = done == total;
-  }
-  /// The configuration of the latest report (the first before any).
-  std::string Current() const {
-    if (plan_.built.empty()) return "";
-    return ConfigurationText(plan_, plan_.built[std::min(at_, plan_.built.size() - 1)]);
-  }
+  explicit FailureProgress(std::shared_ptr<Progress> progress) : progress_(std::move(progress)) {}
+  void Begin(const std::string& configuration) { progress_->Begin(configuration + ": "); }
+  void operator()(long done, long total) { (*progress_)(done, total); }
 
  private:
-  const FailurePlan& plan_;
   std::shared_ptr<Progress> progress_;
-  size_t at_ = 0;
-  bool started_ = false;
-  bool finished_ = false;
 };
 
 // A failure set: the intact table and one per redundancy group failure, in one file (format 4);
@@ -618,19 +590,12 @@ void RunGenerateFailures(const GenerateOptions& o, const Layout& layout, const s
               << EstimateText(plan.seconds) << " s in total (infeasible nodes not included)\n";
     progress->SetEstimate(plan.seconds, FormatBytes(plan.memory));
   }
-  auto tracker = std::make_shared<FailureProgress>(plan, progress);
+  auto tracker = std::make_shared<FailureProgress>(progress);
   options.progress = [tracker](long done, long total) { (*tracker)(done, total); };
+  options.begin_configuration = [tracker](const std::string& configuration) { tracker->Begin(configuration); };
   FailureBuildStats st;
-  FailureSet set;
-  try {
-    set = BuildFailureSet(layout, options, &st);
-  } catch (const InfeasibleLayoutError& e) {
-    // Name the configuration whose nodes are infeasible (the message starts with the layout file).
-    std::string what = e.what();
-    const std::string file = layout.source + ": ";
-    if (what.compare(0, file.size(), file) == 0) what = what.substr(file.size());
-    throw InfeasibleLayoutError(file + tracker->Current() + ": " + what);
-  }
+  // Every message of a configuration's build names it (ConfigurationLabel).
+  const FailureSet set = BuildFailureSet(layout, options, &st);
   // The headers are written beside their final names first; every file is committed only after
   // the HDF5 file is written, so a failed run replaces none of them.
   std::vector<std::unique_ptr<AtomicOutput>> headers;

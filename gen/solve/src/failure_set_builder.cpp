@@ -55,6 +55,12 @@ bool SurroundsOrigin(const Layout& rest, AttainabilityLp* lp) {
 
 }  // namespace
 
+std::string ConfigurationLabel(const Layout& layout, const RedundancyGroup& group) {
+  std::string failed;
+  for (int i : group.thrusters) failed += (failed.empty() ? "" : ", ") + layout.thrusters[static_cast<size_t>(i)].name;
+  return "configuration '" + group.name + "'" + (failed.empty() ? "" : " (" + failed + " failed)");
+}
+
 FailureSet BuildFailureSet(const Layout& layout, const BuildOptions& options, FailureBuildStats* stats) {
   const auto t0 = std::chrono::steady_clock::now();
   FailureBuildStats st;
@@ -92,7 +98,8 @@ FailureSet BuildFailureSet(const Layout& layout, const BuildOptions& options, Fa
                              : rest;
       if (one_sided) ++st.least_squares;
       BuildOptions o = options;
-      o.configuration = c.name;
+      o.configuration = ConfigurationLabel(layout, g);
+      if (options.begin_configuration) options.begin_configuration(o.configuration);
       BuildStats s;
       try {
         if (layout.pieced()) {
@@ -113,14 +120,14 @@ FailureSet BuildFailureSet(const Layout& layout, const BuildOptions& options, Fa
       } catch (const InputError& e) {
         // An unlimited layout's rank is known only here (AllocationModel refuses rank < 3).
         if (g.thrusters.empty() || std::string(e.what()).find("rank") == std::string::npos) {
-          throw InputError("configuration '" + c.name + "': " + e.what());
+          throw InputError(o.configuration + ": " + e.what());
         }
         c.authority = false;
         c.lost = e.what();
         ++st.without_authority;
       } catch (const std::exception& e) {
         // A solver failure: which configuration's table it was (docs/capability.md#failure-tables).
-        throw std::runtime_error("configuration '" + c.name + "': " + e.what());
+        throw std::runtime_error(o.configuration + ": " + e.what());
       }
       Add(s, &st.total);
       if (c.authority && lp != nullptr && !layout.pieced() && !c.table.is_shells()) {

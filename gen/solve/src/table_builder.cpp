@@ -637,7 +637,7 @@ void RequireFeasible(const Table& t, const BuildStats& st, long first_infeasible
   std::ostringstream s;
   s.precision(17);
   s << t.layout.source << ": ";
-  if (!options.configuration.empty()) s << "configuration '" << options.configuration << "': ";
+  if (!options.configuration.empty()) s << options.configuration << ": ";
   s << st.infeasible << " of " << t.nodes()
     << " grid nodes are infeasible (no allocation within the sectors produces them), e.g. (X, Y, N) = ("
     << bad(0) << ", " << bad(1) << ", " << bad(2)

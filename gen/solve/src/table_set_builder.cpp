@@ -227,7 +227,7 @@ TableSet BuildTableSet(const Layout& layout_in, const BuildOptions& options, Set
     std::ostringstream s;
     s.precision(17);
     s << layout.source << ": ";
-    if (!options.configuration.empty()) s << "configuration '" << options.configuration << "': ";
+    if (!options.configuration.empty()) s << options.configuration << ": ";
     s << "no combination of pieces produces the grid node (X, Y, N) = (" << infeasible[0] << ", "
       << infeasible[1] << ", " << infeasible[2]
       << ") (every table stores it infeasible): widen a sector, narrow a zone, shrink the grid, or pass "

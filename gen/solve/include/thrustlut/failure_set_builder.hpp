@@ -15,6 +15,10 @@ struct FailureBuildStats {
   int least_squares = 0;
 };
 
+/// How messages and progress name a configuration: "configuration 'intact'", or with the group's
+/// failed thrusters, "configuration 'bow' (bow-port, bow-starboard failed)".
+std::string ConfigurationLabel(const Layout& layout, const RedundancyGroup& group);
+
 /// Builds the set of a layout: a table per configuration for a convex layout; for a pieced one
 /// (zones, wide sectors) a combination set per configuration (BuildTableSet of the remaining
 /// thrusters), each box table with its own combination's node utilisation when every unit is

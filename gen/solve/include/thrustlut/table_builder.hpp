@@ -20,10 +20,14 @@ struct BuildOptions {
   bool continuation = true;                ///< false: every node through `solver`
   int jobs = 0;                            ///< worker processes; 0 = number of online cores
   bool allow_infeasible = false;           ///< store infeasible nodes instead of failing
-  /// A failure set's configuration being built ("intact", a group's name): named by every message.
+  /// A failure set's configuration being built, as messages name it
+  /// (ConfigurationLabel: "configuration 'bow' (bow-port, bow-starboard failed)"); empty otherwise.
   std::string configuration;
   /// Called in the parent about every 0.2 s and at the end: nodes done, total.
   std::function<void(long, long)> progress;
+  /// A failure set: called with the configuration's label before its table (or combination set)
+  /// is built, so progress can say which one the following reports are about.
+  std::function<void(const std::string&)> begin_configuration;
 };
 
 struct BuildStats {
