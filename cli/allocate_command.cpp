@@ -100,7 +100,7 @@ void PrintRow(const double tau[3], AllocStatus status, const ThrusterCommand* cm
   r << Num(tau[0]) << "," << Num(tau[1]) << "," << Num(tau[2]) << "," << ToString(status);
   for (int i = 0; i < n; ++i) {
     // A tunnel's angle column is its mount angle (it never swings), its thrust and speed signed.
-    const double angle = layout.thrusters[static_cast<size_t>(i)].tunnel() ? cmd[i].azimuth : cmd[i].theta;
+    const double angle = layout.thrusters[static_cast<size_t>(i)].fixed_axis() ? cmd[i].azimuth : cmd[i].theta;
     r << "," << Num(cmd[i].tx) << "," << Num(cmd[i].ty) << "," << Num(cmd[i].thrust) << "," << Num(angle) << ","
       << Num(cmd[i].speed);
   }

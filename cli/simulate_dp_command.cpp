@@ -276,10 +276,11 @@ void RunDpCli(const DpCli& o) {
   const std::unique_ptr<Source> src = ResolveTable(o, case5);
   if (src->plant.layout.typed()) {
     // The DP plant models every unit as an azimuth (shaft and swing dynamics); tunnels (signed
-    // thrust, reverse efficiency) and 360-degree units have no plant model yet.
+    // thrust, reverse efficiency), fixed and 360-degree units have no plant model here (the vessel
+    // simulation, --vessel, has).
     throw InputError(src->description + ": layout '" + src->plant.layout.name +
-                     "' has thrusters of type tunnel or azimuth-360, which simulate dp does not model yet "
-                     "(use thrustlut allocate for their commands)");
+                     "' has thrusters of type tunnel, fixed or azimuth-360, which the paper's plant does not model "
+                     "(simulate dp --vessel does; thrustlut allocate gives their commands)");
   }
   if (!std::isnan(o.bias) || !std::isnan(o.bias_fade)) {
     AllocatorOptions lut;

@@ -35,7 +35,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 
-TYPES = ("azimuth", "tunnel", "azimuth-360")
+TYPES = ("azimuth", "tunnel", "azimuth-360", "fixed")
+AXIAL = ("tunnel", "fixed")  # thrust on the mount axis, no angle
 PNG_METADATA = {"Software": None}  # no version or date in the PNG: the same runs give the same bytes
 
 
@@ -112,6 +113,8 @@ def load_layout(path):
             u["swing"] = _number(path, where, t, "max_swing_deg")
         if kind == "tunnel":
             u["reverse"] = _number(path, where, t, "max_reverse_thrust", u["max_thrust"])
+        if kind == "fixed":
+            u["reverse"] = 0.0
         out.append(u)
     return out
 
@@ -207,8 +210,8 @@ def plot_thrusters(runs, layout, title, path):
     for i, u in enumerate(layout):
         k = i + 1
         a_ang, a_thr = ax[i, 0], ax[i, 1]
-        if u["type"] == "tunnel":
-            a_ang.text(0.5, 0.5, "%s: tunnel, fixed axis at %g deg" % (u["name"], u["mount"]),
+        if u["type"] in AXIAL:
+            a_ang.text(0.5, 0.5, "%s: %s, fixed axis at %g deg" % (u["name"], u["type"], u["mount"]),
                        transform=a_ang.transAxes, ha="center", va="center", fontsize=9)
             a_ang.set_frame_on(False)
             a_ang.set_yticks([])
@@ -227,14 +230,14 @@ def plot_thrusters(runs, layout, title, path):
             a_ang.text(0.01, 0.92, note, transform=a_ang.transAxes, fontsize=8, va="top")
         for j, r in enumerate(runs):
             a_thr.plot(r["data"]["t"], r["data"]["thrust%d" % k], color="C%d" % j, lw=1.0, label=r["label"])
-        lo = -u["reverse"] if u["type"] == "tunnel" else 0.0
+        lo = -u["reverse"] if u["type"] in AXIAL else 0.0
         for v in (lo, u["max_thrust"]):
             if math.isfinite(v):
                 a_thr.axhline(v, color="r", ls="--", lw=0.9)
         a_thr.set_ylabel("%s\nthrust" % u["name"], fontsize=9)
     ax[0, 1].legend(loc="upper right", fontsize=8)
     for i, u in enumerate(layout):
-        for a in ax[i] if u["type"] != "tunnel" else ax[i, 1:]:
+        for a in ax[i] if u["type"] not in AXIAL else ax[i, 1:]:
             a.grid(alpha=0.3)
     for a in ax[-1]:
         a.set_xlabel("t [s]")

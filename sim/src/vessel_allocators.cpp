@@ -35,7 +35,7 @@ double Condition(const Eigen::MatrixXd& b) {
 
 // Candidate angles (from the mount) of a unit: its sector on a 1-degree grid; a tunnel only 0.
 std::vector<double> Candidates(const Thruster& t) {
-  if (t.tunnel()) return {0.0};
+  if (t.fixed_axis()) return {0.0};
   // A 360 unit's angle and the opposite one give the same column up to its sign (the pseudoinverse's
   // thrust is signed): half a turn is every choice.
   const double bar = t.type == ThrusterType::kAzimuth360 ? 0.5 * kPi - kAngleStep : t.max_swing;
@@ -84,7 +84,7 @@ class FixedPinvAllocator final : public DpAllocator {
       // Clipped to what the unit can give at its fixed angle: a tunnel both ways, a 360 unit both
       // ways (it would turn round), a sector azimuth ahead only (its reverse is outside the sector).
       const double hi = t.max_thrust;
-      const double lo = t.tunnel() ? -t.max_reverse_thrust : t.type == ThrusterType::kAzimuth360 ? -t.max_thrust : 0.0;
+      const double lo = t.fixed_axis() ? -t.max_reverse_thrust : t.type == ThrusterType::kAzimuth360 ? -t.max_thrust : 0.0;
       const double v = std::isfinite(f(static_cast<Eigen::Index>(i))) ? f(static_cast<Eigen::Index>(i)) : 0.0;
       thrust[i] = std::clamp(v, lo, hi);
       out->clipped = out->clipped || thrust[i] != v;
@@ -213,7 +213,7 @@ class ReachQpAllocator final : public DpAllocator {
     for (size_t i = 0; i < step.thrusters.size(); ++i) {
       Thruster& t = step.thrusters[i];
       const ThrusterDynamics& d = vessel_.dynamics[i];
-      if (t.tunnel() || d.slew_rate <= 0.0 || !windowed) continue;
+      if (t.fixed_axis() || d.slew_rate <= 0.0 || !windowed) continue;
       const double reach = std::max(d.slew_rate * dt_, kMinWindow);
       double lo = theta[i] - reach, hi = theta[i] + reach;
       if (t.type == ThrusterType::kAzimuth) {
@@ -261,7 +261,7 @@ class ReachQpAllocator final : public DpAllocator {
       const Thruster& t = layout_.thrusters[i];
       const double tx = tt(static_cast<Eigen::Index>(2 * j)), ty = tt(static_cast<Eigen::Index>(2 * j + 1));
       objective += t.weight * (tx * tx + ty * ty);
-      if (t.tunnel()) {
+      if (t.fixed_axis()) {
         a.thrust[i] = tx;
         a.angle[i] = 0.0;
         continue;

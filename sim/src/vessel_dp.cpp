@@ -107,7 +107,7 @@ class VesselPlant {
       // The unit's local control cuts the thrust while it turns: cos of the angle still to go,
       // none beyond 90 deg, so that a slewing unit does not push the wrong way.
       double goal = c.thrust[i];
-      if (dyn.reduce_while_turning && !t.tunnel()) goal *= std::max(0.0, std::cos(c.theta[i] - s.v[Theta(i)]));
+      if (dyn.reduce_while_turning && !t.fixed_axis()) goal *= std::max(0.0, std::cos(c.theta[i] - s.v[Theta(i)]));
       double rate = (goal - s.v[T(i)]) / dyn.thrust_time_constant;
       if (dyn.thrust_rate > 0.0 && t.limited()) {
         const double cap = dyn.thrust_rate * t.max_thrust;
@@ -115,7 +115,7 @@ class VesselPlant {
       }
       d->v[T(i)] = rate;
       bool limited = false;
-      d->v[Theta(i)] = t.tunnel() ? 0.0 : AngleRate(i, s.v[Theta(i)], c.theta[i], &limited);
+      d->v[Theta(i)] = t.fixed_axis() ? 0.0 : AngleRate(i, s.v[Theta(i)], c.theta[i], &limited);
     }
   }
 
@@ -158,7 +158,7 @@ class Gaussian {
 
 // How far angle theta (from the mount) is outside thruster t's allowed set, rad (<= 0: inside).
 double SectorExcess(const Thruster& t, double theta) {
-  if (t.tunnel()) return std::fabs(theta);  // its axis is fixed: any angle is outside
+  if (t.fixed_axis()) return std::fabs(theta);  // its axis is fixed: any angle is outside
   double excess = t.type == ThrusterType::kAzimuth ? std::fabs(theta) - t.max_swing : -kPi;
   const double dir = t.mount_angle + theta;
   for (const ForbiddenZone& z : t.forbidden_zones) {
@@ -364,14 +364,14 @@ VesselDpResult RunVesselDp(const Vessel& vessel, const Scenario& sc, const DpPla
       // A sector unit's command stays in its sector (no wrap); a 360 unit turns the short way.
       double target = cmd.theta_cmd[i];
       if (th.type == ThrusterType::kAzimuth360) target = TurnTarget(th, theta[i], target);
-      cmd_in.theta[i] = th.tunnel() ? 0.0 : target;
+      cmd_in.theta[i] = th.fixed_axis() ? 0.0 : target;
       if (failed_now && failure.IsFailed(i)) {
         cmd_in.thrust[i] = 0.0;  // a failed unit gives nothing and its angle stays where it stopped
         cmd_in.theta[i] = theta[i];
       }
       m.max_angle_excess_commanded = std::max(m.max_angle_excess_commanded, SectorExcess(th, cmd.theta_cmd[i]));
       if (th.limited()) {
-        const double over = th.tunnel() ? std::max(cmd_in.thrust[i] - th.max_thrust, -cmd_in.thrust[i] - th.max_reverse_thrust)
+        const double over = th.fixed_axis() ? std::max(cmd_in.thrust[i] - th.max_thrust, -cmd_in.thrust[i] - th.max_reverse_thrust)
                                         : cmd_in.thrust[i] - th.max_thrust;
         m.max_thrust_excess = std::max(m.max_thrust_excess, over);
       }
@@ -434,7 +434,7 @@ VesselDpResult RunVesselDp(const Vessel& vessel, const Scenario& sc, const DpPla
       bool slew_limited = false;
       for (int i = 0; i < n; ++i) {
         bool lim = false;
-        if (!layout.thrusters[static_cast<size_t>(i)].tunnel()) model.AngleRate(i, s.v[VesselPlant::Theta(i)], cmd_in.theta[i], &lim);
+        if (!layout.thrusters[static_cast<size_t>(i)].fixed_axis()) model.AngleRate(i, s.v[VesselPlant::Theta(i)], cmd_in.theta[i], &lim);
         slew_limited = slew_limited || lim;
       }
       if (slew_limited) vm.slew_limited_time += h;

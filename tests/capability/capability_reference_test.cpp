@@ -56,7 +56,7 @@ ReferenceUnit Reference(const Thruster& t, int chords) {
   u.x = t.x;
   u.y = t.y;
   const Eigen::Vector2d axis(std::cos(t.mount_angle), std::sin(t.mount_angle));
-  if (t.tunnel()) {
+  if (t.fixed_axis()) {
     u.pieces.push_back({t.max_thrust * axis, -t.max_reverse_thrust * axis});  // the segment
   } else if (t.forbidden_zones.empty()) {
     const double half = t.type == ThrusterType::kAzimuth360 ? kPi : t.max_swing;

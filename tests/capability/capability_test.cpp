@@ -101,7 +101,7 @@ TEST(Capability, MoreThrustNeverLowersAndAFailureNeverRaisesCapability) {
     }
     for (Thruster& t : layout.thrusters) {
       t.max_thrust *= 1.1;
-      if (t.tunnel()) t.max_reverse_thrust *= 1.1;
+      if (t.fixed_axis()) t.max_reverse_thrust *= 1.1;
     }
     const CapabilityResult more = Analyse(layout, env);
     int raised = 0;

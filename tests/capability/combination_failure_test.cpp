@@ -71,7 +71,7 @@ Layout Refit(double s, bool box) {
   Layout l = LoadLayout(kSource + "/tables/layouts/mss-osv-refit.yaml");
   for (Thruster& t : l.thrusters) {
     t.max_thrust *= s;
-    if (t.tunnel()) t.max_reverse_thrust *= s;
+    if (t.fixed_axis()) t.max_reverse_thrust *= s;
     t.thrust_coefficient *= s;
   }
   if (box) {
@@ -199,12 +199,12 @@ TEST(CombinationFailures, FailedThrustersGetZeroNoUnitEntersAZoneAndSwitchingIsH
             ASSERT_TRUE(cmd[i].held);
             continue;
           }
-          if (t.tunnel()) {
+          if (t.fixed_axis()) {
             ASSERT_EQ(cmd[i].ty, 0.0) << t.name;
           }
           const double thrust = std::hypot(cmd[i].tx, cmd[i].ty);
           ASSERT_LE(thrust, t.max_thrust * (1.0 + kLimitTolerance)) << c.name << " " << t.name;
-          if (thrust > 1e-9 * t.max_thrust && !t.tunnel()) {
+          if (thrust > 1e-9 * t.max_thrust && !t.fixed_axis()) {
             const double direction = t.mount_angle + std::atan2(cmd[i].ty, cmd[i].tx);
             ASSERT_TRUE(DirectionAllowed(t, direction, kAngleTolerance))
                 << c.name << ": " << t.name << " thrusts along " << RadToDeg(direction) << " deg, inside its zone";

@@ -74,7 +74,7 @@ std::array<double, 3> CommandForce(const Layout& layout, const Cmd* cmd) {
   std::array<double, 3> f = {0.0, 0.0, 0.0};
   for (size_t i = 0; i < layout.thrusters.size(); ++i) {
     const Thruster& t = layout.thrusters[i];
-    const double direction = t.tunnel() ? t.mount_angle : cmd[i].azimuth;
+    const double direction = t.fixed_axis() ? t.mount_angle : cmd[i].azimuth;
     const double fx = cmd[i].thrust * std::cos(direction), fy = cmd[i].thrust * std::sin(direction);
     f[0] += fx;
     f[1] += fy;
@@ -93,7 +93,7 @@ std::string LimitViolation(const Layout& layout, const Cmd* cmd) {
     why.precision(17);
     why << t.name << ": thrust " << cmd[i].thrust << ", theta " << cmd[i].theta << ", azimuth " << cmd[i].azimuth;
     const double rating = t.max_thrust * (1.0 + kLimitTolerance);
-    if (t.tunnel()) {
+    if (t.fixed_axis()) {
       if (cmd[i].thrust > rating || -cmd[i].thrust > t.max_reverse_thrust * (1.0 + kLimitTolerance)) return why.str();
       if (cmd[i].azimuth != t.mount_angle || cmd[i].ty != 0.0) return why.str() + " (tunnel off its axis)";
       continue;
@@ -398,8 +398,8 @@ TEST(ProducedForce, CommandLineRowsReportTheCommandsForce) {
           m.ty = std::stod(row[static_cast<size_t>(5 + 5 * i)]);
           m.thrust = std::stod(row[static_cast<size_t>(6 + 5 * i)]);
           const double angle = std::stod(row[static_cast<size_t>(7 + 5 * i)]);
-          m.theta = t.tunnel() ? 0.0 : angle;
-          m.azimuth = t.tunnel() ? angle : std::remainder(t.mount_angle + angle, kTwoPi);
+          m.theta = t.fixed_axis() ? 0.0 : angle;
+          m.azimuth = t.fixed_axis() ? angle : std::remainder(t.mount_angle + angle, kTwoPi);
         }
         const double tau[3] = {std::stod(row[0]), std::stod(row[1]), std::stod(row[2])};
         const double produced[3] = {std::stod(row[static_cast<size_t>(4 + 5 * n)]),

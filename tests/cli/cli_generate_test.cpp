@@ -843,6 +843,71 @@ void CompareAllocateOutput(const std::string& out, const std::vector<std::array<
   EXPECT_EQ(seen[static_cast<int>(AllocStatus::kInvalid)], 3);
 }
 
+// Type fixed end to end (issue 33): generate, check, allocate; the CSV's thrust of a fixed unit is
+// never negative, its angle column its mount. A tunnel whose reverse rating is below 1e-6 of its
+// forward one is a unit slip pointing to the type (--strict: exit 2, nothing written).
+TEST(GenCliFixed, GeneratesChecksAllocatesOneWayAndAVanishingReverseIsASlip) {
+  TempDir dir;
+  const std::string yaml = R"(name: corners
+thrusters:
+  - {name: fore-port, type: fixed, x: 0.3, y: -0.1, mount_angle_deg: 45, thrust_coefficient: 2, max_thrust: 1}
+  - {name: fore-stbd, type: fixed, x: 0.3, y: 0.1, mount_angle_deg: -45, thrust_coefficient: 2, max_thrust: 0.8}
+  - {name: aft-port, type: fixed, x: -0.3, y: -0.1, mount_angle_deg: 135, thrust_coefficient: 2, max_thrust: 0.6}
+  - {name: aft-stbd, type: fixed, x: -0.35, y: 0.12, mount_angle_deg: -135, thrust_coefficient: 2, max_thrust: 0.4}
+grid: {X: {points: 7}, Y: {points: 7}, N: {points: 7}}
+)";
+  WriteFile(dir / "corners.yaml", yaml);
+  const CommandResult g = InDir(dir, "generate corners.yaml -o corners.h5 --cpp corners.hpp --strict");
+  ASSERT_EQ(g.exit_code, 0) << g.out << g.err;
+  const CommandResult c = InDir(dir, "check corners.h5 --layout corners.yaml");
+  EXPECT_EQ(c.exit_code, 0) << c.out << c.err;
+  std::string rows = "X,Y,N\n";
+  std::mt19937_64 rng(kSeed);
+  std::uniform_real_distribution<double> u(-0.8, 0.8);
+  for (int k = 0; k < 200; ++k) rows += Num(u(rng)) + "," + Num(u(rng)) + "," + Num(0.2 * u(rng)) + "\n";
+  const CommandResult a = InDir(dir, "allocate corners.h5", rows);
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const std::vector<std::string> lines = test::SplitLines(a.out);
+  ASSERT_EQ(lines.size(), 201u);
+  const double mounts[4] = {45, -45, 135, -135};
+  int ok = 0;
+  for (size_t k = 1; k < lines.size(); ++k) {
+    std::vector<std::string> f;
+    std::stringstream in(lines[k]);
+    for (std::string cell; std::getline(in, cell, ',');) f.push_back(cell);
+    ASSERT_EQ(f.size(), 4u + 5u * 4u + 3u) << lines[k];
+    ok += f[3] == "ok" ? 1 : 0;
+    for (int i = 0; i < 4; ++i) {
+      const double thrust = std::stod(f[4 + 5 * i + 2]);
+      EXPECT_GE(thrust, 0.0) << lines[k];
+      EXPECT_EQ(std::stod(f[4 + 5 * i + 1]), 0.0) << "no thrust across a fixed unit's axis: " << lines[k];
+      EXPECT_NEAR(std::stod(f[4 + 5 * i + 3]), mounts[i] * std::acos(-1.0) / 180.0, 1e-15) << lines[k];
+      EXPECT_NEAR(std::stod(f[4 + 5 * i + 4]), std::sqrt(thrust / 2.0), 1e-12) << "n = sqrt(T / k): " << lines[k];
+    }
+  }
+  EXPECT_GT(ok, 20);
+
+  // A tunnel rated 1e-7 of ahead in reverse: the slip names the unit and the type that fits.
+  const std::string weak = R"(name: weak
+thrusters:
+  - {name: bow, type: tunnel, x: 10, y: 0, mount_angle_deg: 90, thrust_coefficient: 1, max_thrust: 100,
+     max_reverse_thrust: 1e-5}
+  - {name: stern, type: tunnel, x: -10, y: 0, mount_angle_deg: 90, thrust_coefficient: 1, max_thrust: 100}
+  - {name: main, type: azimuth-360, x: -12, y: 0, mount_angle_deg: 0, thrust_coefficient: 1, max_thrust: 300}
+grid: {X: {points: 5}, Y: {points: 5}, N: {points: 5}}
+)";
+  WriteFile(dir / "weak.yaml", weak);
+  PlantOutputs(dir);
+  const CommandResult strict = InDir(dir, "generate weak.yaml -o out.h5 --cpp out.hpp --strict");
+  EXPECT_EQ(strict.exit_code, 2) << strict.err;
+  EXPECT_NE(strict.err.find("thrustlut generate: error: weak.yaml:3: thrusters[0] (\"bow\").max_reverse_thrust = 1e-05: "
+                            "1e-07 of its max_thrust 100 (below 1e-06: a unit slip? A unit that does not reverse is "
+                            "type fixed)"),
+            std::string::npos)
+      << strict.err;
+  ExpectOutputsUntouched(dir, {"corners.yaml", "corners.h5", "corners.hpp", "weak.yaml"});
+}
+
 TEST(GenCliAllocate, LutOutputRoundTripsBitForBitAgainstTheRuntime) {
   const auto inputs = AllocateInputs();
   const CommandResult r = test::Run(Exe() + " allocate " + Q(KAJIWARA_H5), Csv(inputs));

@@ -107,3 +107,7 @@ thrustlut_add_gtest(least_squares_test SOURCES least_squares_test.cpp
 # Uniquely determined layouts (null space {0}) and one thrust scale for tunnel ranges (issue 33).
 thrustlut_add_gtest(degenerate_test SOURCES degenerate_test.cpp
                     LIBS thrustlut_runtime thrustlut_table_io thrustlut_verify thrustlut_solve thrustlut_model)
+
+# Fixed one-way thrusters (issue 33): nodes against a one-free-variable reference, the runtime's one-way commands.
+thrustlut_add_gtest(fixed_test SOURCES fixed_test.cpp
+                    LIBS thrustlut_runtime thrustlut_table_io thrustlut_verify thrustlut_solve thrustlut_model)

@@ -219,7 +219,7 @@ void ExpectAcceptance(const TableSet& set, const TableSetData& data, long sample
     }
     for (int i = 0; i < set.thrusters(); ++i) {
       const Thruster& own = set.layout.thrusters[static_cast<size_t>(i)];
-      if (own.tunnel()) {
+      if (own.fixed_axis()) {
         ASSERT_EQ(cmd[i].ty, 0.0) << what;
         const double limit = cmd[i].thrust < 0.0 ? own.max_reverse_thrust : own.max_thrust;
         ASSERT_LE(std::fabs(cmd[i].thrust), limit * (1.0 + kLimitTolerance)) << what;
@@ -361,7 +361,7 @@ Layout ScaledRefit(double s) {
   Layout l = LoadLayout(std::string(THRUSTLUT_LAYOUTS) + "/mss-osv-refit.yaml");
   for (Thruster& t : l.thrusters) {
     t.max_thrust *= s;
-    if (t.tunnel()) t.max_reverse_thrust *= s;
+    if (t.fixed_axis()) t.max_reverse_thrust *= s;
     t.thrust_coefficient *= s;
   }
   return l;

@@ -95,7 +95,7 @@ struct ReferenceSet {
       const auto along = [&](double f, double angle) {
         return Eigen::Vector2d(f * std::cos(t.mount_angle + angle), f * std::sin(t.mount_angle + angle));
       };
-      if (t.tunnel()) {
+      if (t.fixed_axis()) {
         body = {Eigen::Vector2d(t.max_thrust * c, t.max_thrust * s), Eigen::Vector2d(-t.max_reverse_thrust * c, -t.max_reverse_thrust * s),
                 Eigen::Vector2d::Zero()};
       } else {
@@ -136,7 +136,7 @@ Eigen::Vector3d AttainedForce(const Layout& layout, const Eigen::VectorXd& t) {
     const Thruster& th = layout.thrusters[i];
     const Eigen::Vector2d own(t(2 * static_cast<Eigen::Index>(i)), t(2 * static_cast<Eigen::Index>(i) + 1));
     const double scale = std::max(th.max_thrust, th.max_reverse_thrust);
-    if (th.tunnel()) {
+    if (th.fixed_axis()) {
       EXPECT_EQ(own(1), 0.0) << th.name;
       EXPECT_LE(own(0), th.max_thrust + kLimitTolerance * scale) << th.name;
       EXPECT_GE(own(0), -th.max_reverse_thrust - kLimitTolerance * scale) << th.name;
@@ -276,7 +276,7 @@ TEST_P(LeastSquares, TableIsCertifiedAndTheRuntimeNeverReportsInfeasible) {
     ASSERT_NE(st, AllocStatus::kInfeasible);
     for (int i = 0; i < view.thrusters(); ++i) {
       const Thruster& th = table.layout.thrusters[static_cast<size_t>(i)];
-      if (th.tunnel()) {
+      if (th.fixed_axis()) {
         EXPECT_LE(cmd[i].thrust, th.max_thrust * (1.0 + kLimitTolerance));
         EXPECT_GE(cmd[i].thrust, -th.max_reverse_thrust * (1.0 + kLimitTolerance));
       } else {

@@ -364,7 +364,7 @@ TEST(VesselLoop, FixedPinvAnglesAreALocalMinimumOfTheConditionNumber) {
   double at_mount = 0.0;
   Layout straight = v.layout;
   for (Thruster& t : straight.thrusters) {
-    if (!t.tunnel()) t.type = ThrusterType::kAzimuth, t.max_swing = 1e-3;
+    if (!t.fixed_axis()) t.type = ThrusterType::kAzimuth, t.max_swing = 1e-3;
   }
   FixedPinvAngles(straight, &at_mount);  // all but fixed at the mounts
   EXPECT_LT(best, at_mount);
@@ -381,7 +381,7 @@ TEST(VesselLoop, FixedPinvAnglesAreALocalMinimumOfTheConditionNumber) {
   };
   EXPECT_NEAR(condition(a), best, 1e-12 * best);
   for (size_t i = 0; i < a.size(); ++i) {
-    if (v.layout.thrusters[i].tunnel()) continue;
+    if (v.layout.thrusters[i].fixed_axis()) continue;
     for (double step : {-kPi / 180.0, kPi / 180.0}) {
       std::vector<double> moved = a;
       moved[i] += step;
@@ -477,7 +477,7 @@ TEST(VesselLoop, ScaledUnitsGiveTheSameTrajectory) {
     for (Thruster& t : v.layout.thrusters) {
       t.thrust_coefficient *= f;
       t.max_thrust *= f;
-      if (t.tunnel()) t.max_reverse_thrust *= f;
+      if (t.fixed_axis()) t.max_reverse_thrust *= f;
     }
     if (f != 1.0) v.layout_path += "#scaled" + std::to_string(f);
     return v;

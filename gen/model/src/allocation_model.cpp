@@ -104,7 +104,7 @@ AllocationModel::AllocationModel(const Layout& layout, const RowMatrix& P, const
 }
 
 int PolygonChords(const Thruster& t, int chords_per_turn) {
-  if (!t.limited() || t.tunnel()) return 0;  // a tunnel's segment has its two ends as rows 2i, 2i+1
+  if (!t.limited() || t.fixed_axis()) return 0;  // a tunnel's segment has its two ends as rows 2i, 2i+1
   // Chords over the arc [-theta_bar, theta_bar]: as many as a full turn of `chords_per_turn` has
   // over that arc, at least one. (A tiny tolerance keeps 90 deg at exactly chords/2.)
   const double k = std::ceil(chords_per_turn * (2.0 * t.max_swing) / (4.0 * kHalfPi) - 1e-9);
@@ -134,11 +134,11 @@ void AllocationModel::BuildAG(const Layout& layout) {
     chords_.push_back(PolygonChords(t, layout.polygon_chords));
     max_swing_.push_back(t.max_swing);
     max_thrust_.push_back(t.max_thrust);
-    max_reverse_.push_back(t.tunnel() ? t.max_reverse_thrust : 0.0);
+    max_reverse_.push_back(t.fixed_axis() ? t.max_reverse_thrust : 0.0);
     types_.push_back(t.type);
     const int i = static_cast<int>(types_.size()) - 1;
     free_.push_back(2 * i);
-    if (!t.tunnel()) free_.push_back(2 * i + 1);
+    if (!t.fixed_axis()) free_.push_back(2 * i + 1);
     rows += chords_.back();
   }
   null_dim_ = static_cast<int>(free_.size()) - 3;
@@ -172,7 +172,7 @@ void AllocationModel::BuildAG(const Layout& layout) {
     A_.block<3, 2>(0, 2 * i) = arm * R;
     g_thruster_[static_cast<size_t>(2 * i)] = i;
     g_thruster_[static_cast<size_t>(2 * i + 1)] = i;
-    if (t.tunnel()) {
+    if (t.fixed_axis()) {
       // The segment -max_reverse <= T~x <= max_thrust (T~y is not a variable): rows 2i, 2i+1.
       G_(2 * i, 2 * i) = 1.0;
       h_(2 * i) = t.max_thrust;
@@ -213,7 +213,7 @@ void AllocationModel::BuildAG(const Layout& layout) {
 
 std::vector<Eigen::Vector2d> AllocationModel::Vertices(int i) const {
   std::vector<Eigen::Vector2d> v;
-  if (types_[static_cast<size_t>(i)] == ThrusterType::kTunnel) {
+  if (fixed_axis(i)) {
     v.emplace_back(0.0, 0.0);
     v.emplace_back(max_thrust_[static_cast<size_t>(i)], 0.0);
     v.emplace_back(-max_reverse_[static_cast<size_t>(i)], 0.0);
@@ -313,9 +313,9 @@ void AllocationModel::SetBias(const Eigen::VectorXd& bias) {
 Eigen::VectorXd AllocationModel::Thrust(const Eigen::Vector3d& tau, const Eigen::VectorXd& c) const {
   Eigen::VectorXd t = P_ * tau + V2_ * c;
   t += bias_;
-  // A tunnel's T~y: the zero rows of P and V2 give +-0; store +0 (docs/allocation.md#thruster-types).
+  // A fixed-axis unit's T~y: the zero rows of P and V2 give +-0; store +0 (docs/allocation.md#thruster-types).
   for (int i = 0; i < n_; ++i) {
-    if (types_[static_cast<size_t>(i)] == ThrusterType::kTunnel) t(2 * i + 1) = 0.0;
+    if (fixed_axis(i)) t(2 * i + 1) = 0.0;
   }
   return t;
 }

@@ -49,8 +49,12 @@ void ValidateName(const Layout& layout, const Lines& lines, const std::string& s
           "must not be a C++ keyword (it becomes a C++ namespace)");
 }
 
-// Thruster i of type tunnel or azimuth-360 (docs/allocation.md#thruster-types): its fixed swing,
-// the tunnel's rating both ways, and the objectives these types support so far.
+// "tunnel", "fixed unit": how messages name a fixed-axis thruster.
+const char* AxialNoun(ThrusterType type) { return type == ThrusterType::kFixed ? "fixed unit" : "tunnel"; }
+
+// Thruster i of type tunnel, fixed or azimuth-360 (docs/allocation.md#thruster-types): its fixed swing,
+// the ratings along its axis (a tunnel both ways, a fixed unit ahead only), and the objectives these
+// types support so far.
 void ValidateThrusterType(const Layout& layout, int i, const Lines& lines, const std::string& source) {
   const Thruster& t = layout.thrusters[i];
   const std::string p = ThrusterPath(layout, i);
@@ -59,25 +63,32 @@ void ValidateThrusterType(const Layout& layout, int i, const Lines& lines, const
   const std::string type = ToString(t.type);
   Require(layout.objective.kind != ObjectiveKind::kPower, line_of(10), source, p + ".type", type,
           std::string("objective ") + ToString(layout.objective.kind) +
-              " supports type azimuth only (not supported yet for tunnel and azimuth-360)");
-  if (t.tunnel()) {
+              " supports type azimuth only (not supported yet for tunnel, azimuth-360 and fixed)");
+  if (t.fixed_axis()) {
     Require(t.max_swing == 0.0, line_of(4), source, p + ".max_swing_deg", FormatValue(RadToDeg(t.max_swing)),
-            "a tunnel does not swing (leave max_swing_deg out: its axis is the mount)");
+            std::string("a ") + AxialNoun(t.type) + " does not swing (leave max_swing_deg out: its axis is the mount)");
     Require(t.limited(), line_of(10), source, p + ".max_thrust", "(absent)",
-            "type tunnel needs max_thrust (its forward rating, force units)");
+            std::string("type ") + type + " needs max_thrust (its forward rating, force units)");
+    Require(t.swing_weight == 1.0, line_of(9), source, p + ".swing_weight", shown(9, t.swing_weight),
+            std::string("a ") + AxialNoun(t.type) + " has no thrust across its mount (leave swing_weight out)");
+  }
+  if (t.type == ThrusterType::kFixed) {
+    Require(t.max_reverse_thrust == 0.0, line_of(11), source, p + ".max_reverse_thrust",
+            shown(11, t.max_reverse_thrust), "a fixed unit does not reverse (type tunnel does)");
+    Require(t.reverse_efficiency == 1.0, line_of(12), source, p + ".reverse_efficiency",
+            shown(12, t.reverse_efficiency), "a fixed unit does not reverse (type tunnel does)");
+  } else if (t.type == ThrusterType::kTunnel) {
     Require(std::isfinite(t.max_reverse_thrust) && t.max_reverse_thrust > 0.0, line_of(11), source,
             p + ".max_reverse_thrust", shown(11, t.max_reverse_thrust),
             "must be finite and > 0 (force units; default max_thrust)");
     Require(std::isfinite(t.reverse_efficiency) && t.reverse_efficiency > 0.0, line_of(12), source,
             p + ".reverse_efficiency", shown(12, t.reverse_efficiency),
             "must be finite and > 0 (reverse thrust per n|n| relative to forward; default 1)");
-    Require(t.swing_weight == 1.0, line_of(9), source, p + ".swing_weight", shown(9, t.swing_weight),
-            "a tunnel has no thrust across its mount (leave swing_weight out)");
   } else {
     Require(t.max_swing == kPi, line_of(4), source, p + ".max_swing_deg", FormatValue(RadToDeg(t.max_swing)),
             "an azimuth-360 turns freely (leave max_swing_deg out)");
   }
-  if (!t.tunnel()) {
+  if (!t.fixed_axis()) {
     Require(t.max_reverse_thrust == 0.0, line_of(11), source, p + ".max_reverse_thrust",
             shown(11, t.max_reverse_thrust), "applies to type tunnel only");
     Require(t.reverse_efficiency == 1.0, line_of(12), source, p + ".reverse_efficiency",
@@ -258,6 +269,7 @@ const char* ToString(ThrusterType type) {
     case ThrusterType::kAzimuth: return "azimuth";
     case ThrusterType::kTunnel: return "tunnel";
     case ThrusterType::kAzimuth360: return "azimuth-360";
+    case ThrusterType::kFixed: return "fixed";
   }
   return "unknown";
 }
@@ -363,29 +375,37 @@ void ParseThruster(const YamlReader& r, const YAML::Node& item, int index, Layou
       t.type = ThrusterType::kTunnel;
     } else if (type == "azimuth-360") {
       t.type = ThrusterType::kAzimuth360;
+    } else if (type == "fixed") {
+      t.type = ThrusterType::kFixed;
     } else {
-      r.Fail(item["type"], p + ".type = '" + type + "'", "must be one of azimuth, tunnel, azimuth-360");
+      r.Fail(item["type"], p + ".type = '" + type + "'", "must be one of azimuth, tunnel, azimuth-360, fixed");
     }
   }
   std::set<std::string> keys = {"name", "x", "y", "mount_angle_deg", "thrust_coefficient"};
   if (t.type == ThrusterType::kAzimuth) keys.insert("max_swing_deg");
   std::set<std::string> allowed = keys;
   allowed.insert({"type", "max_thrust", "idle_thrust", "weight", "swing_weight"});
-  if (t.tunnel()) allowed.insert({"max_reverse_thrust", "reverse_efficiency"});
-  if (!t.tunnel()) allowed.insert("forbidden_zones");
-  if (item.IsMap() && t.tunnel() && item["forbidden_zones"]) {
+  const bool tunnel = t.type == ThrusterType::kTunnel;
+  if (tunnel) allowed.insert({"max_reverse_thrust", "reverse_efficiency"});
+  if (!t.fixed_axis()) allowed.insert("forbidden_zones");
+  if (item.IsMap() && t.fixed_axis() && item["forbidden_zones"]) {
     r.Fail(item["forbidden_zones"], p + ".forbidden_zones",
-           "applies to types azimuth and azimuth-360 only (a tunnel's axis is fixed: it has no directions to forbid)");
+           std::string("applies to types azimuth and azimuth-360 only (a ") + AxialNoun(t.type) +
+               "'s axis is fixed: it has no directions to forbid)");
   }
   if (item.IsMap() && t.type != ThrusterType::kAzimuth && item["max_swing_deg"]) {
     r.Fail(item["max_swing_deg"], p + ".max_swing_deg = " + item["max_swing_deg"].Scalar(),
-           t.tunnel() ? "a tunnel does not swing (leave max_swing_deg out: its axis is the mount)"
-                      : "an azimuth-360 turns freely (leave max_swing_deg out)");
+           t.fixed_axis() ? std::string("a ") + AxialNoun(t.type) +
+                                " does not swing (leave max_swing_deg out: its axis is the mount)"
+                          : std::string("an azimuth-360 turns freely (leave max_swing_deg out)"));
   }
   for (const char* key : {"max_reverse_thrust", "reverse_efficiency"}) {
-    if (item.IsMap() && !t.tunnel() && item[key]) {
+    if (item.IsMap() && !tunnel && item[key]) {
       r.Fail(item[key], p + "." + key + " = " + item[key].Scalar(),
-             std::string("applies to type tunnel only (this thruster is ") + ToString(t.type) + ")");
+             t.type == ThrusterType::kFixed
+                 ? std::string("a fixed unit does not reverse (its thrust is >= 0 along its mount; a unit that "
+                               "also pushes astern is type tunnel, with its reverse rating)")
+                 : std::string("applies to type tunnel only (this thruster is ") + ToString(t.type) + ")");
     }
   }
   r.CheckKeys(item, p, allowed, keys);
@@ -403,7 +423,7 @@ void ParseThruster(const YamlReader& r, const YAML::Node& item, int index, Layou
   if (item["idle_thrust"]) t.idle_thrust = r.Number(item["idle_thrust"], q + ".idle_thrust");
   if (item["weight"]) t.weight = r.Number(item["weight"], q + ".weight");
   if (item["swing_weight"]) t.swing_weight = r.Number(item["swing_weight"], q + ".swing_weight");
-  if (t.tunnel()) {
+  if (tunnel) {
     t.max_reverse_thrust = item["max_reverse_thrust"] ? r.Number(item["max_reverse_thrust"], q + ".max_reverse_thrust")
                                                       : t.max_thrust;
     if (item["reverse_efficiency"]) t.reverse_efficiency = r.Number(item["reverse_efficiency"], q + ".reverse_efficiency");

@@ -107,6 +107,24 @@ void RadiansRule(const Layout& layout, std::vector<LayoutWarning>* out) {
   }
 }
 
+// A tunnel rated in reverse below 1e-6 of ahead: a unit slip (N among kN), or a unit that does not
+// reverse at all, which is type fixed (docs/allocation.md#thruster-types).
+void ReverseRule(const Layout& layout, std::vector<LayoutWarning>* out) {
+  for (size_t i = 0; i < layout.thrusters.size(); ++i) {
+    const Thruster& t = layout.thrusters[i];
+    if (t.type != ThrusterType::kTunnel || !(t.max_reverse_thrust < kReverseRatingFraction * t.max_thrust)) continue;
+    LayoutWarning w{LayoutWarningKind::kReverseRating, {static_cast<int>(i)},
+                    UnitField(layout, static_cast<int>(i), "max_reverse_thrust"), Num(t.max_reverse_thrust), "",
+                    t.max_reverse_thrust, t.max_thrust};
+    std::ostringstream r;
+    r.precision(3);
+    r << Num(t.max_reverse_thrust / t.max_thrust) << " of its max_thrust " << Num(t.max_thrust) << " (below "
+      << kReverseRatingFraction << ": a unit slip? A unit that does not reverse is type fixed)";
+    w.rule = r.str();
+    out->push_back(w);
+  }
+}
+
 void BoxRule(const Layout& layout, std::vector<LayoutWarning>* out) {
   // A least-squares layout may be one-sided on purpose (stern units that only push ahead): the
   // policy exists for such sets, so their lopsided box is no sign of a unit slip.
@@ -133,13 +151,23 @@ void BoxRule(const Layout& layout, std::vector<LayoutWarning>* out) {
     const double small = std::min(std::fabs(lo[a]), std::fabs(hi[a]));
     const double large = std::max(std::fabs(lo[a]), std::fabs(hi[a]));
     if (!(large > kLopsidedRatio * small)) continue;
+    // Round-off from zero (forward-only units cannot push astern at all): a layout property, said
+    // as such, not a factor of 1e16.
+    const bool one_sided = small <= kOneSidedFraction * large;
     LayoutWarning w{LayoutWarningKind::kLopsidedBox, {}, std::string(box == "grid box" ? "grid." : "attainable ") + names[a],
                     "[" + Num(lo[a]) + ", " + Num(hi[a]) + "]", "", std::fabs(lo[a]), std::fabs(hi[a])};
     std::ostringstream r;
     r.precision(3);
-    r << "the " << box << " is lopsided: |min| and |max| differ by "
-      << (small > 0 ? Num(large / small) + "x" : std::string("more than any factor")) << " (more than " << kLopsidedRatio
-      << "x: one unit's thrust, position or angle mistyped?)";
+    if (one_sided) {
+      const bool negative = std::fabs(lo[a]) < std::fabs(hi[a]);
+      r << "the " << box << " is one-sided: the layout cannot push " << (negative ? "-" : "+") << names[a]
+        << " at all (units that push one way only?); demands there are unattainable: give them "
+           "saturation: {policy: least-squares} (docs/allocation.md#least-squares-saturation), or check the "
+           "units' angles";
+    } else {
+      r << "the " << box << " is lopsided: |min| and |max| differ by " << Num(large / small) << "x (more than "
+        << kLopsidedRatio << "x: one unit's thrust, position or angle mistyped?)";
+    }
     w.rule = r.str();
     out->push_back(w);
   }
@@ -153,6 +181,7 @@ const char* ToString(LayoutWarningKind kind) {
     case LayoutWarningKind::kThrustCoefficientRatio: return "thrust_coefficient";
     case LayoutWarningKind::kRadians: return "radians";
     case LayoutWarningKind::kLopsidedBox: return "lopsided box";
+    case LayoutWarningKind::kReverseRating: return "reverse rating";
   }
   return "?";
 }
@@ -170,6 +199,7 @@ std::vector<LayoutWarning> FindLayoutWarnings(const Layout& layout) {
   RatioRule(layout, thrust, LayoutWarningKind::kMaxThrustRatio, "max_thrust", &out);
   RatioRule(layout, k, LayoutWarningKind::kThrustCoefficientRatio, "thrust_coefficient", &out);
   RadiansRule(layout, &out);
+  ReverseRule(layout, &out);
   BoxRule(layout, &out);
   return out;
 }

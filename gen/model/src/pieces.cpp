@@ -28,7 +28,7 @@ double ForbiddenZone::width() const {
 }
 
 bool Thruster::pieced() const {
-  if (type == ThrusterType::kTunnel) return false;
+  if (fixed_axis()) return false;
   return !forbidden_zones.empty() || (type == ThrusterType::kAzimuth && max_swing > kPi / 2);
 }
 
@@ -39,7 +39,8 @@ double WrapAngle(double angle) {
 }
 
 std::vector<Arc> AllowedArcs(const Thruster& t) {
-  if (t.tunnel()) return {{t.mount_angle, 0.0}, {WrapAngle(t.mount_angle + kPi), 0.0}};
+  if (t.type == ThrusterType::kFixed) return {{t.mount_angle, 0.0}};
+  if (t.fixed_axis()) return {{t.mount_angle, 0.0}, {WrapAngle(t.mount_angle + kPi), 0.0}};
   const bool full = t.type == ThrusterType::kAzimuth360 || t.max_swing >= kPi;
   const double base = full ? t.mount_angle - kPi : t.mount_angle - t.max_swing;
   const double span = full ? kTwoPi : 2.0 * t.max_swing;

@@ -154,7 +154,7 @@ AttainabilityLp::AttainabilityLp(const Layout& layout, const std::vector<int>& f
   if (!(m.lever > 0.0)) m.lever = 1.0;
   for (const Thruster& t : layout.thrusters) {
     m.rating.push_back(t.max_thrust);
-    m.reverse_rating.push_back(t.tunnel() ? t.max_reverse_thrust : 0.0);
+    m.reverse_rating.push_back(t.fixed_axis() ? t.max_reverse_thrust : 0.0);
   }
   // The remaining thrusters' authority: the rank of their force columns (yaw row scaled by L).
   Eigen::MatrixXd cols(3, 2 * static_cast<int>(n));
@@ -164,7 +164,7 @@ AttainabilityLp::AttainabilityLp(const Layout& layout, const std::vector<int>& f
     const Thruster& t = layout.thrusters[i];
     const double dirs[2][2] = {{std::cos(t.mount_angle), std::sin(t.mount_angle)},
                                {-std::sin(t.mount_angle), std::cos(t.mount_angle)}};
-    for (int c = 0; c < (t.tunnel() ? 1 : 2); ++c) {
+    for (int c = 0; c < (t.fixed_axis() ? 1 : 2); ++c) {
       const double fx = dirs[c][0], fy = dirs[c][1];
       cols.col(k++) = Eigen::Vector3d(fx, fy, (t.x * fy - t.y * fx) / m.lever);
     }

@@ -70,7 +70,7 @@ Eigen::Vector3d LeastSquaresMetric(const AllocationModel& model) {
   for (int a = 0; a < 3; ++a) {
     double extent = 0.0;
     for (int i = 0; i < model.thrusters(); ++i) {
-      if (model.type(i) == ThrusterType::kTunnel) {
+      if (model.fixed_axis(i)) {
         extent += std::max(model.max_thrust(i), model.max_reverse_thrust(i)) * std::fabs(A(a, 2 * i));
       } else {
         extent += model.max_thrust(i) * std::hypot(A(a, 2 * i), A(a, 2 * i + 1));

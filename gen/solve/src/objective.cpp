@@ -18,7 +18,7 @@ double LargestThrust(const Eigen::VectorXd& t) {
 
 // Row r of G (r < 2n) is a sector row: a tunnel's rows 2i, 2i+1 are its segment's ends (thrust
 // limits, not a sector), an azimuth-360's are zero.
-bool SectorRow(const Layout& layout, int r) { return !layout.thrusters[static_cast<size_t>(r / 2)].tunnel(); }
+bool SectorRow(const Layout& layout, int r) { return !layout.thrusters[static_cast<size_t>(r / 2)].fixed_axis(); }
 
 // max(0, max over the sector rows of G T~).
 double SectorViolation(const Layout& layout, const AllocationModel& model, const Eigen::VectorXd& t) {
@@ -45,7 +45,7 @@ BiasAllocation ComputeBiasAllocation(const Layout& layout) {
   for (Thruster& t : unlimited.thrusters) {
     t.max_thrust = std::numeric_limits<double>::infinity();
     // A tunnel pushes both ways without limit here: B is a direction, its segment no sector.
-    if (t.tunnel()) t.max_reverse_thrust = std::numeric_limits<double>::infinity();
+    if (t.fixed_axis()) t.max_reverse_thrust = std::numeric_limits<double>::infinity();
     t.weight = 1.0;
     t.swing_weight = 1.0;
   }

@@ -158,9 +158,9 @@ void ReadLimitsAndWeights(const FileReader& r, ThrusterArrays* a) {
     a->reverse = r.Doubles("/layout/max_reverse_thrust", {n}, per_thruster);
     a->efficiency = r.Doubles("/layout/reverse_efficiency", {n}, per_thruster);
     for (hsize_t i = 0; i < n; ++i) {
-      if (a->type[i] < 0 || a->type[i] > 2) {
+      if (a->type[i] < 0 || a->type[i] > 3) {
         r.Fail("/layout/type", "element " + std::to_string(i) + " is " + std::to_string(a->type[i]) +
-                                   ", must be 0 (azimuth), 1 (tunnel) or 2 (azimuth-360)");
+                                   ", must be 0 (azimuth), 1 (tunnel), 2 (azimuth-360) or 3 (fixed)");
       }
     }
   }
@@ -491,7 +491,7 @@ Layout ReadSetLayout(const FileReader& r, const Table& first, const std::string&
   for (hsize_t i = 0; i < n; ++i) {
     Thruster& t = layout.thrusters[i];
     if (names[i] != t.name) r.Fail("/set/names", "element " + std::to_string(i) + " is '" + names[i] + "', /tables/0 has '" + t.name + "'");
-    if (type[i] < 0 || type[i] > 2) r.Fail("/set/type", "element " + std::to_string(i) + " must be 0, 1 or 2");
+    if (type[i] < 0 || type[i] > 3) r.Fail("/set/type", "element " + std::to_string(i) + " must be 0, 1, 2 or 3");
     t.mount_angle = mount[i];
     t.max_swing = swing[i];
     t.type = static_cast<ThrusterType>(type[i]);

@@ -93,11 +93,11 @@ AccuracyReport EvaluateAccuracy(const Table& table, const AccuracyOptions& optio
       const Thruster& th = table.layout.thrusters[static_cast<size_t>(i)];
       if (rep.limited && th.limited()) {
         // A tunnel's thrust is signed: its reverse rating bounds it below.
-        const bool reverse = th.tunnel() && cmd[i].thrust < 0.0;
+        const bool reverse = th.fixed_axis() && cmd[i].thrust < 0.0;
         const double limit = reverse ? th.max_reverse_thrust : table.max_thrust[static_cast<size_t>(i)];
         rep.max_thrust_excess = std::max(rep.max_thrust_excess, (std::fabs(cmd[i].thrust) - limit) / limit);
       }
-      if (th.tunnel()) rep.max_tunnel_across = std::max(rep.max_tunnel_across, std::fabs(cmd[i].ty));
+      if (th.fixed_axis()) rep.max_tunnel_across = std::max(rep.max_tunnel_across, std::fabs(cmd[i].ty));
     }
     const Eigen::Vector3d tv(tau[0], tau[1], tau[2]);
     const double norm = scales.Norm(tv);

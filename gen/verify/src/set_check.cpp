@@ -186,13 +186,13 @@ SetCheckReport CheckTableSet(const TableSet& set, const SetCheckOptions& o) {
     if (st == AllocStatus::kSaturated) ++saturated;
     for (int i = 0; i < n; ++i) {
       const Thruster& own = set.layout.thrusters[static_cast<size_t>(i)];
-      if (own.tunnel()) {
+      if (own.fixed_axis()) {
         tunnel_ty = std::max(tunnel_ty, std::fabs(cmd[i].ty));
       } else if (!cmd[i].held && cmd[i].thrust > 0.0) {
         outside = std::max(outside, OutsideBy(own, own.mount_angle + std::atan2(cmd[i].ty, cmd[i].tx)));
       }
       if (own.limited()) {
-        const double limit = own.tunnel() && cmd[i].thrust < 0.0 ? own.max_reverse_thrust : own.max_thrust;
+        const double limit = own.fixed_axis() && cmd[i].thrust < 0.0 ? own.max_reverse_thrust : own.max_thrust;
         excess = std::max(excess, std::fabs(cmd[i].thrust) / limit - 1.0);
       }
     }

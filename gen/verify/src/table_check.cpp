@@ -187,7 +187,7 @@ void AddTunnelItems(const Table& t, const AllocationModel& model, CheckReport* r
   int tunnels = 0;
   for (int i = 0; i < t.thrusters(); ++i) {
     const Thruster& th = t.layout.thrusters[static_cast<size_t>(i)];
-    if (!th.tunnel()) continue;
+    if (!th.fixed_axis()) continue;
     ++tunnels;
     const double v2 = t.V2.cols() > 0 ? t.V2.row(2 * i + 1).cwiseAbs().maxCoeff() : 0.0;  // empty: null space {0}
     across = std::max({across, t.P.row(2 * i + 1).cwiseAbs().maxCoeff(), v2});
@@ -270,7 +270,7 @@ CheckReport CheckTable(const Table& t, long samples, std::uint64_t seed) {
     worst_force = std::max(worst_force, scales.Force(t.A * thrust - target));
     for (int i = 0; i < t.thrusters(); ++i) {
       const Thruster& th = t.layout.thrusters[static_cast<size_t>(i)];
-      if (!th.limited() || th.tunnel()) continue;  // a tunnel's two ratings: AddTunnelItems
+      if (!th.limited() || th.fixed_axis()) continue;  // a tunnel's two ratings: AddTunnelItems
       const double limit = t.max_thrust[static_cast<size_t>(i)];
       worst_excess = std::max(worst_excess, (thrust.segment<2>(2 * i).norm() - limit) / limit);
     }

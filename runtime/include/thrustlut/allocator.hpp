@@ -176,7 +176,7 @@ class Allocator {
   constexpr double last_angle(int i) const noexcept { return last_angle_[i]; }
   /// Sets the held angles, e.g. to the measured ones at start-up. `angles` has thrusters() entries.
   void SetAngles(const double* angles) noexcept {
-    for (int i = 0; i < thrusters(); ++i) last_angle_[i] = view_.tunnel(i) ? 0.0 : angles[i];
+    for (int i = 0; i < thrusters(); ++i) last_angle_[i] = view_.fixed_axis(i) ? 0.0 : angles[i];
   }
 
   /// Table allocation: fills commands[0 .. thrusters()-1]. tau = {X, Y, N}. If `produced` is not
@@ -636,7 +636,7 @@ class Allocator {
     const bool deadband = view_.has_idle() || options_.idle_thrust > 0.0;
     for (int i = 0; i < n; ++i) {
       ThrusterCommand& cmd = out[i];
-      const bool tunnel = view_.has_tunnel() && view_.tunnel(i);
+      const bool tunnel = view_.has_fixed_axis() && view_.fixed_axis(i);  // or a fixed unit
       cmd.tx = fx[i];
       cmd.ty = fy[i];
       cmd.thrust = thrust[i];

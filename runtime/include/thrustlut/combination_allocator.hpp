@@ -218,9 +218,13 @@ class CombinationAllocator {
       if (!view.valid()) return fail(SetError::kTable, k);
       if (view.thrusters() != d.thrusters) return fail(SetError::kMismatch, k);
       if (k == 0) first = view;
-      if (view.limited() != first.limited() || view.has_tunnel() != first.has_tunnel()) return fail(SetError::kMismatch, k);
+      if (view.limited() != first.limited() || view.has_fixed_axis() != first.has_fixed_axis()) {
+        return fail(SetError::kMismatch, k);
+      }
       for (int i = 0; i < d.thrusters; ++i) {
-        if (view.tunnel(i) != first.tunnel(i)) return fail(SetError::kMismatch, k);
+        if (view.tunnel(i) != first.tunnel(i) || view.fixed_axis(i) != first.fixed_axis(i)) {
+          return fail(SetError::kMismatch, k);
+        }
       }
     }
     c.table_check = TableCheck{};

@@ -48,7 +48,7 @@ inline double Norm(double x, double y) noexcept {
 /// zero force). With `sector`, a force the clamp moves by more than kRoundOff of the largest thrust
 /// is projected onto the clamped direction (thrust cos(dtheta), 0 when negative: the nearest force
 /// of that direction), and a thrust beyond its rating by more than kLimitRoundOff is cut to it (a
-/// tunnel's T~x to [-max_reverse_thrust, max_thrust]). Returns kProjected when it changed a force
+/// tunnel's T~x to [-max_reverse_thrust, max_thrust], a fixed unit's to [0, max_thrust]). Returns kProjected when it changed a force
 /// beyond kCertifiedMove (a smaller move still changes the force, so that the commands give what
 /// `produced` reports, but keeps the status).
 template <int N>
@@ -73,7 +73,7 @@ int Project(const TableView& view, const double* t, bool sector, double* fx, dou
   }
   const double certified = kCertifiedMove * scale;
   for (int i = 0; i < N; ++i) {
-    const bool tunnel = view.has_tunnel() && view.tunnel(i);
+    const bool tunnel = view.has_fixed_axis() && view.fixed_axis(i);  // a fixed unit's reverse rating is 0
     theta[i] = thrust[i] > 0.0 && !tunnel ? std::atan2(fy[i], fx[i]) : 0.0;
     if (!sector) continue;
     const double rating = d.max_thrust != nullptr ? d.max_thrust[i] : std::numeric_limits<double>::infinity();

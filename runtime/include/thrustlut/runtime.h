@@ -86,7 +86,8 @@ typedef struct thrustlut_table {
    * with `shells` the levels kappa of (|tau| : b), 0 .. 1 .. 2. Other kinds: not used (set 0). */
   double bias_reference;     /* b_ref > 0, force units */
   double bias_level;         /* >= 0, the level an allocator starts with (thrustlut_set_bias) */
-  /* Thruster types: [n] 0 azimuth, 1 tunnel, 2 azimuth-360, or NULL (every thruster an azimuth;
+  /* Thruster types: [n] 0 azimuth, 1 tunnel, 2 azimuth-360, 3 fixed (thrust >= 0 on its mount axis:
+   * a tunnel that does not reverse), or NULL (every thruster an azimuth;
    * then both arrays below NULL and every length 0). Tunnels: the largest reverse thrust (> 0) and
    * the reverse efficiency (> 0: reverse thrust is k e n|n|); other types 0 and 1. */
   const signed char* type;
@@ -113,7 +114,7 @@ typedef enum thrustlut_status {
 
 typedef struct thrustlut_command {
   double tx, ty;  /* mounting-frame force */
-  double thrust;  /* |T~|; a tunnel's is T~x with its sign (negative: reverse) */
+  double thrust;  /* |T~|; a tunnel's is T~x with its sign (negative: reverse), a fixed unit's T~x >= 0 */
   double theta;   /* swing angle relative to the mount, rad (0 for a tunnel) */
   double azimuth; /* absolute direction, rad, (-pi, pi] */
   double speed;   /* shaft speed sqrt(T/k); a tunnel's is signed (reverse: T = k e n|n|) */

@@ -158,7 +158,7 @@ enum class TableError : std::uint8_t {
   kBiasLevels,         ///< bias shells: levels not exactly 0, ..., 1, ..., 2 strictly increasing
   kBiasReference,      ///< bias shells: reference or default level not finite, or not > 0 / >= 0
   kBiasLimited,        ///< bias shells: a thruster has a finite max_thrust
-  kThrusterType,       ///< unknown thruster type code, or a tunnel without a finite max_thrust
+  kThrusterType,       ///< unknown thruster type code, or a tunnel or fixed unit without a finite max_thrust
   kReverseThrust,      ///< a tunnel's reverse thrust or efficiency not finite and > 0 (others: 0 and 1)
   kCapacity,           ///< capacity shells: a capacity not finite and > 0, a level rule, an
                        ///< unlimited thruster or a node that is not optimal
@@ -191,7 +191,9 @@ constexpr const char* ToString(TableError e) noexcept {
     case TableError::kBiasLevels: return "bias shells: levels must run strictly increasing from exactly 0 through 1 to 2";
     case TableError::kBiasReference: return "bias shells: reference level must be finite and > 0, default level >= 0";
     case TableError::kBiasLimited: return "bias shells: no thruster may have a finite max_thrust";
-    case TableError::kThrusterType: return "thruster type must be 0 (azimuth), 1 (tunnel, with a finite max thrust) or 2 (azimuth-360)";
+    case TableError::kThrusterType:
+      return "thruster type must be 0 (azimuth), 1 (tunnel, with a finite max thrust), 2 (azimuth-360) or 3 (fixed, with a "
+             "finite max thrust)";
     case TableError::kReverseThrust: return "a tunnel's reverse thrust and efficiency must be finite and > 0 (0 and 1 for other types)";
     case TableError::kCapacity:
       return "capacity shells: capacities finite and > 0, levels up to exactly 1, every thruster limited, every node optimal";
@@ -270,7 +272,11 @@ class TableView {
     view.limited_ = false;
     view.has_idle_ = false;
     view.has_tunnel_ = false;
-    for (int i = 0; data.type != nullptr && i < data.thrusters; ++i) view.has_tunnel_ = view.has_tunnel_ || data.type[i] == 1;
+    view.has_fixed_axis_ = false;
+    for (int i = 0; data.type != nullptr && i < data.thrusters; ++i) {
+      view.has_tunnel_ = view.has_tunnel_ || data.type[i] == 1;
+      view.has_fixed_axis_ = view.has_fixed_axis_ || data.type[i] == 1 || data.type[i] == 3;
+    }
     for (int i = 0; i < data.thrusters; ++i) {
       view.limited_ = view.limited_ || (data.max_thrust != nullptr && data.max_thrust[i] < kInfinity);
       view.has_idle_ = view.has_idle_ || (data.idle_thrust != nullptr && data.idle_thrust[i] > 0.0);
@@ -409,11 +415,12 @@ class TableView {
     constexpr double kHalfPi = 1.57079632679489661923;
     for (int i = 0; i < d.thrusters; ++i) {
       const std::int8_t type = d.type != nullptr ? d.type[i] : 0;
-      if (type < 0 || type > 2) return fail(TableError::kThrusterType, "layout/type", i);
+      if (type < 0 || type > 3) return fail(TableError::kThrusterType, "layout/type", i);
+      const bool axis = type == 1 || type == 3;  // tunnel, fixed: T~x on the mount axis
       const bool swing_ok = type == 0 ? d.max_swing[i] > 0.0 && d.max_swing[i] <= kHalfPi
-                                      : d.max_swing[i] == (type == 1 ? 0.0 : 2.0 * kHalfPi);
+                                      : d.max_swing[i] == (axis ? 0.0 : 2.0 * kHalfPi);
       if (!swing_ok) return fail(TableError::kMaxSwing, "layout/max_swing", i);
-      if (type == 1 && !(d.max_thrust != nullptr && d.max_thrust[i] > 0.0 && d.max_thrust[i] < kInfinity)) {
+      if (axis && !(d.max_thrust != nullptr && d.max_thrust[i] > 0.0 && d.max_thrust[i] < kInfinity)) {
         return fail(TableError::kThrusterType, "layout/max_thrust", i);
       }
       if (d.type != nullptr) {
@@ -494,10 +501,17 @@ class TableView {
   /// True when some thruster has a finite max_thrust: tau outside the box is saturated by the
   /// table's policy instead of scaled.
   constexpr bool limited() const noexcept { return limited_; }
-  /// True when some thruster is a tunnel (its command is converted differently).
+  /// True when some thruster is a tunnel.
   constexpr bool has_tunnel() const noexcept { return has_tunnel_; }
   /// Thruster i is a tunnel: fixed axis along its mount, signed thrust, T~y = 0.
   constexpr bool tunnel(int i) const noexcept { return data_.type != nullptr && data_.type[i] == 1; }
+  /// True when some thruster is a tunnel or a fixed unit (its command is converted differently).
+  constexpr bool has_fixed_axis() const noexcept { return has_fixed_axis_; }
+  /// Thruster i is a tunnel or a fixed unit (type 3: thrust >= 0 only, max_reverse_thrust 0): its
+  /// thrust is T~x on its mount axis, T~y = 0.
+  constexpr bool fixed_axis(int i) const noexcept {
+    return data_.type != nullptr && (data_.type[i] == 1 || data_.type[i] == 3);
+  }
   /// True when some thruster has an idle_thrust deadband.
   constexpr bool has_idle() const noexcept { return has_idle_; }
   constexpr Saturation saturation() const noexcept { return static_cast<Saturation>(data_.saturation); }
@@ -678,6 +692,7 @@ class TableView {
   bool limited_ = false;
   bool has_idle_ = false;
   bool has_tunnel_ = false;
+  bool has_fixed_axis_ = false;
   bool zero_at_origin_ = false;
 };
 

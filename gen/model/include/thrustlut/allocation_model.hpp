@@ -38,6 +38,8 @@ class AllocationModel {
   int null_dim() const { return null_dim_; }
   /// Type of thruster i.
   ThrusterType type(int i) const { return types_[static_cast<size_t>(i)]; }
+  /// A tunnel or a fixed unit: its thrust is T~x on the mount axis (T~y is not a variable).
+  bool fixed_axis(int i) const { return type(i) == ThrusterType::kTunnel || type(i) == ThrusterType::kFixed; }
   /// Tunnel i's largest reverse thrust (0 for the other types).
   double max_reverse_thrust(int i) const { return max_reverse_[static_cast<size_t>(i)]; }
   /// Components of T~ that are variables (all but the tunnels' T~y), in order.

@@ -23,8 +23,9 @@ enum class ThrusterType : std::int8_t {
   kAzimuth = 0,     ///< swings |theta| <= theta_bar <= pi about its mount, thrust >= 0 (default)
   kTunnel = 1,      ///< fixed axis along the mount, thrust of either sign: T~y = 0 exactly
   kAzimuth360 = 2,  ///< any direction (no sector); with max_thrust the inscribed polygon
+  kFixed = 3,       ///< fixed axis along the mount, thrust >= 0 only (a shaft without rudder): T~y = 0
 };
-/// "azimuth", "tunnel", "azimuth-360".
+/// "azimuth", "tunnel", "azimuth-360", "fixed".
 const char* ToString(ThrusterType type);
 
 /// A set of thrust directions a unit must not point into (its wash would hit another unit or the
@@ -45,7 +46,9 @@ struct Thruster {
   /// theta_bar_i, rad: in (0, pi] for an azimuth (beyond pi/2 not convex), 0 for a tunnel, pi for an
   /// azimuth-360.
   double max_swing = 0.0;
-  bool tunnel() const { return type == ThrusterType::kTunnel; }
+  /// Its thrust lies on its mount axis (tunnel, fixed): T~y = 0 exactly, T~x in
+  /// [-max_reverse_thrust, max_thrust] (a fixed unit's reverse rating is 0).
+  bool fixed_axis() const { return type == ThrusterType::kTunnel || type == ThrusterType::kFixed; }
   double thrust_coefficient = 0.0;  ///< k_i in T = k n|n|, > 0
   /// Largest thrust T_max,i (force units, > 0); infinity = unlimited (key absent).
   double max_thrust = std::numeric_limits<double>::infinity();
@@ -63,7 +66,7 @@ struct Thruster {
   // their meaning.
   ThrusterType type = ThrusterType::kAzimuth;
   /// Tunnel: the largest reverse thrust (force units, > 0; the layout's default is max_thrust);
-  /// 0 for the other types.
+  /// 0 for the other types (a fixed unit's: it cannot reverse).
   double max_reverse_thrust = 0.0;
   /// Tunnel: thrust per n|n| in reverse relative to forward (> 0, default 1): reverse thrust is
   /// k e n|n| for n < 0. 1 for the other types.
@@ -230,10 +233,10 @@ struct Layout {
     }
     return false;
   }
-  /// Number of tunnel thrusters: each removes its T~y from the variables.
+  /// Number of fixed-axis thrusters (tunnels, fixed): each removes its T~y from the variables.
   int tunnels() const {
     int count = 0;
-    for (const Thruster& t : thrusters) count += t.tunnel() ? 1 : 0;
+    for (const Thruster& t : thrusters) count += t.fixed_axis() ? 1 : 0;
     return count;
   }
   /// Null-space dimension m = 2n - 3 - tunnels (docs/allocation.md#thruster-types).

@@ -15,6 +15,12 @@ namespace thrustlut {
 inline constexpr double kUnitSlipRatio = 100.0;
 /// An axis of the box whose larger |bound| exceeds the smaller by more than this factor is lopsided.
 inline constexpr double kLopsidedRatio = 10.0;
+/// An axis whose smaller |bound| is below this fraction of the larger is one-sided (the layout
+/// cannot push that way at all, e.g. forward-only units), not lopsided by a slip.
+inline constexpr double kOneSidedFraction = 1e-9;
+/// A tunnel whose max_reverse_thrust is below this fraction of its max_thrust: a unit slip, or a
+/// unit that does not reverse (type fixed).
+inline constexpr double kReverseRatingFraction = 1e-6;
 
 /// What a finding is about.
 enum class LayoutWarningKind : int {
@@ -22,8 +28,9 @@ enum class LayoutWarningKind : int {
   kThrustCoefficientRatio = 1,  ///< thrust_coefficient vs the median of the other units
   kRadians = 2,                 ///< angles that look like radians
   kLopsidedBox = 3,             ///< |min| and |max| of an axis of the box differ by more than 10x
+  kReverseRating = 4,           ///< a tunnel's max_reverse_thrust below 1e-6 of its max_thrust
 };
-/// "max_thrust", "thrust_coefficient", "radians", "lopsided box".
+/// "max_thrust", "thrust_coefficient", "radians", "lopsided box", "reverse rating".
 const char* ToString(LayoutWarningKind kind);
 
 struct LayoutWarning {

@@ -29,7 +29,7 @@ struct Piece {
 
 /// The directions thruster t may thrust along: its sector (azimuth) or the full turn (azimuth-360),
 /// minus its forbidden zones, as disjoint arcs in increasing order of start. A tunnel's are its
-/// mount and the opposite direction (two arcs of width 0).
+/// mount and the opposite direction (two arcs of width 0), a fixed unit's its mount alone.
 std::vector<Arc> AllowedArcs(const Thruster& t);
 
 /// The convex pieces of t's allowed set (empty when !t.pieced()): an arc of at most 180 deg is one
