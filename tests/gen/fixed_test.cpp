@@ -182,6 +182,45 @@ INSTANTIATE_TEST_SUITE_P(Scales, FixedCorners, ::testing::Values(1.0, 1e-3, 1e5)
                            return std::string(p.param == 1.0 ? "unit" : p.param < 1.0 ? "milli" : "e5");
                          });
 
+// Small demands, where a DP vessel lives: one-way units make the optimum a cone through tau = 0
+// with a kink in every direction, which a box table's cells around 0 blend badly (measured: mean
+// sub-optimality 0.39 at 0.1 % of the box with 0 as a node, 29 at 1 % without). The default grid of
+// a limited layout, capacity shells, is linear in the demand's size below its first shell: the
+// sub-optimality against the reference optimum stays that of the shells at every magnitude.
+TEST(FixedCorners, CapacityShellsKeepSmallDemandsNearTheReferenceOptimum) {
+  std::string yaml = kMilliAmpere;
+  yaml.erase(yaml.find("grid:"));  // no grid: capacity shells
+  const Layout layout = ParseLayout(yaml, "fixed-corners.yaml");
+  const Table t = Build(layout);
+  ASSERT_TRUE(t.is_shells());
+  TableCheck check;
+  const TableView view = TableView::Create(t.Data(), &check);
+  ASSERT_TRUE(view.valid()) << ToString(check.error);
+  Allocator alloc(view);
+  const Scales scales = ScalesOf(t);
+  std::mt19937_64 rng(kSeed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (double m : {0.3, 0.01, 1e-4}) {
+    SCOPED_TRACE(m);
+    std::vector<double> sub;
+    while (sub.size() < 2000) {
+      const Eigen::Vector3d tau = m * Eigen::Vector3d(u(rng), u(rng), u(rng)).cwiseProduct(scales.force);
+      const Reference ref = Solve(layout, tau);
+      if (!ref.feasible) continue;
+      ThrusterCommand cmd[kMaxThrusters];
+      if (alloc.Allocate(tau.data(), cmd) != AllocStatus::kOk) continue;
+      double j = 0.0;
+      for (int i = 0; i < 4; ++i) j += cmd[i].thrust * cmd[i].thrust;
+      const double j_opt = ref.thrust.squaredNorm();
+      ASSERT_GE(j, j_opt * (1.0 - 1e-9)) << "better than the optimum: the reference or the force is wrong";
+      sub.push_back((j - j_opt) / j_opt);
+    }
+    std::sort(sub.begin(), sub.end());
+    EXPECT_LE(sub[sub.size() * 99 / 100], 0.1) << "p99";  // measured 0.038 at every magnitude
+    EXPECT_LE(sub.back(), 0.15) << "max";                 // measured 0.06
+  }
+}
+
 // The runtime refuses a fixed unit with a reverse rating (a tunnel's data under a fixed code).
 TEST(FixedRuntime, ATableViewRefusesAReverseRatingOnAFixedUnit) {
   const Table t = Build(ParseLayout(kMilliAmpere, "fixed-corners.yaml"));
