@@ -3,8 +3,9 @@
 // stern azimuth with a bow tunnel (the usual small boat), three tunnels, and a 90-degree azimuth
 // with a tunnel generate, write, load and pass every check item, in three force scales, and every
 // `ok` command reproduces tau. Also: a tunnel whose reverse rating is a tiny fraction of its
-// forward one passes the check the generator's certificate passed (one thrust scale for both), and
-// a layout of rank < 3 names the degree of freedom it lacks.
+// forward one passes the check the generator's certificate passed (one thrust scale for both), a
+// layout of rank < 3 names the degree of freedom it lacks, and the exact QP's entry points answer a
+// problem without a free variable from the particular solution alone.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -15,8 +16,10 @@
 #include <string>
 
 #include "test_util.hpp"
+#include "thrustlut/allocation_model.hpp"
 #include "thrustlut/allocator.hpp"
 #include "thrustlut/layout.hpp"
+#include "thrustlut/qp.hpp"
 #include "thrustlut/scales.hpp"
 #include "thrustlut/table_builder.hpp"
 #include "thrustlut/table_check.hpp"
@@ -187,6 +190,60 @@ grid: {X: {points: 5}, Y: {points: 5}, N: {points: 5}}
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("cannot produce surge"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("rank2.yaml"), std::string::npos) << e.what();
+  }
+}
+
+// The exact QP of a null space {0}: c is the empty vector and B c - d = -d, so every entry point
+// answers from the particular solution T~ = A~^-1 tau: certified with no active row when it meets
+// every row, infeasible (or not certified) when it does not; no row is ever active, since any row is
+// dependent. (The general paths would take rows of B, which has no columns.)
+TEST(DegenerateTunnels, ExactQpWithoutAFreeVariableAnswersFromTheParticularSolution) {
+  const AllocationModel model(ParseLayout(kCases[0].yaml, "az_tunnel.yaml"));
+  ASSERT_EQ(model.null_dim(), 0);
+  // At N = 0 the tunnel (x = 20) gives half of the sway and the azimuth (x = -20) the other half:
+  // within the tunnel's 1000, on it (its row touches), beyond it.
+  const struct {
+    double sway;
+    bool feasible;
+  } kDemands[] = {{1000.0, true}, {2000.0, true}, {3000.0, false}};
+  for (const auto& demand : kDemands) {
+    SCOPED_TRACE(demand.sway);
+    const qp::Problem p(model, Eigen::Vector3d(100.0, demand.sway, 0.0));
+    ASSERT_EQ(p.vars(), 0);
+    const double violation = std::fmax(0.0, (-p.d).maxCoeff());
+    ASSERT_EQ(violation <= qp::Tolerance::kPrimal * p.scale, demand.feasible) << violation;
+    const qp::VarVector none = qp::VarVector::Zero(0);
+    const qp::RowVector ones = qp::RowVector::Ones(p.rows());
+
+    const qp::Outcome exact = demand.feasible ? qp::Outcome::kOptimal : qp::Outcome::kInfeasible;
+    const qp::Result dual = qp::SolveDual(p);
+    EXPECT_EQ(dual.outcome, exact);
+    EXPECT_EQ(dual.c.size(), 0);
+    EXPECT_TRUE(dual.active.empty());
+    EXPECT_EQ(qp::Polish(p, none, nullptr).outcome, exact);
+    EXPECT_EQ(qp::Polish(p, none, &ones).outcome, exact);
+    EXPECT_TRUE(qp::ActiveSetOf(p, none, nullptr).empty());
+    EXPECT_TRUE(qp::ActiveSetOf(p, none, &ones).empty());
+
+    // A guess of rows (a saturation LP's tight rows) leaves the empty set, the only one to certify.
+    const qp::Result guessed = qp::SolveFromActiveSet(p, qp::ActiveSet::FromMask(0x7), 4);
+    EXPECT_EQ(guessed.outcome, demand.feasible ? qp::Outcome::kOptimal : qp::Outcome::kFailed);
+    EXPECT_TRUE(guessed.active.empty());
+    EXPECT_EQ(guessed.certificate.max_violation, violation);
+    EXPECT_EQ(qp::Certify(p, none, qp::ActiveSet()).ok, demand.feasible);
+    EXPECT_FALSE(qp::Certify(p, none, qp::ActiveSet::FromMask(1)).full_rank);
+
+    qp::ActiveSet carrying = qp::ActiveSet::FromMask(1);
+    const qp::Certificate degenerate = qp::CertifyDegenerate(p, none, &carrying);
+    EXPECT_EQ(degenerate.ok, demand.feasible);
+    EXPECT_EQ(degenerate.max_violation, violation);
+    EXPECT_EQ(degenerate.stationarity, 0.0);
+    EXPECT_EQ(degenerate.min_multiplier, 0.0);
+    EXPECT_TRUE(carrying.empty());
+
+    double least = -1.0;
+    EXPECT_EQ(qp::LeastViolation(p, &least).size(), 0);
+    EXPECT_EQ(least, violation);
   }
 }
 

@@ -46,6 +46,23 @@ Outcome DualCore(const Eigen::MatrixXd& B, const Eigen::VectorXd& d, double tole
                  std::vector<int>* active_out, int* iterations) {
   const int m = static_cast<int>(B.cols());
   const int rows = static_cast<int>(B.rows());
+  if (m == 0) {
+    // No free variable (a null space of dimension 0): x is the empty vector, every slack is d_j, and
+    // B.row(j) of a matrix without columns would offset its null data pointer. The method's answer
+    // is read off d: when some row is beyond the tolerance, step 1 picks one whose direction z =
+    // -B_p^T is empty and which has no multiplier to drop, so step 2 proves infeasibility in its
+    // first iteration; otherwise step 1 finds no row and the empty x is optimal with none active.
+    *iterations = 0;
+    for (int j = 0; j < rows; ++j) {
+      if (d(j) < -tolerance) {
+        *iterations = 1;
+        return Outcome::kInfeasible;
+      }
+    }
+    x_out->resize(0);
+    active_out->clear();
+    return Outcome::kOptimal;
+  }
   Eigen::VectorXd x = Eigen::VectorXd::Zero(m);
   std::vector<int> A;
   std::vector<double> u;
@@ -247,6 +264,15 @@ Certificate CertifyDegenerate(const Problem& p, const VarVector& c, ActiveSet* c
   Certificate cert;
   if (carrying != nullptr) *carrying = ActiveSet();
   const int rows = p.rows();
+  if (p.vars() == 0) {
+    // No free variable (a null space of dimension 0): c is empty, so stationarity 2c + B^T lambda = 0
+    // holds with lambda = 0, which is Lawson–Hanson's start and, with no equation to fit, its answer
+    // (its tolerance would read the largest entry of an M without rows). No row carries a multiplier,
+    // and c is certified iff no row is violated: B c - d = -d.
+    for (int r = 0; r < rows; ++r) cert.max_violation = std::fmax(cert.max_violation, -p.d(r));
+    cert.ok = cert.max_violation <= Tolerance::kPrimal * p.scale;
+    return cert;
+  }
   RowVector residual(rows);
   residual.noalias() = (*p.B) * c;
   residual -= p.d;
@@ -276,6 +302,17 @@ Certificate CertifyDegenerate(const Problem& p, const VarVector& c, ActiveSet* c
 
 Result SolveFromActiveSet(const Problem& p, ActiveSet guess, int max_iterations) {
   Result res;
+  if (p.vars() == 0 && max_iterations > 0) {
+    // No free variable (a null space of dimension 0): c is the empty vector whatever the guess, and
+    // any row is dependent in a space of dimension 0, so the empty set is the only one to certify (a
+    // guess's rows, or the most violated row added below, would make SolveEquality refuse the set).
+    // One system: c is optimal iff every row holds within the tolerance, kFailed otherwise.
+    res.iterations = 1;
+    res.c = VarVector::Zero(0);
+    res.certificate = Certify(p, res.c, res.active);
+    if (res.certificate.ok) res.outcome = Outcome::kOptimal;
+    return res;
+  }
   ActiveSet w = guess.Below(p.rows());
   RowVector lambda;
   for (res.iterations = 1; res.iterations <= max_iterations; ++res.iterations) {
@@ -316,6 +353,9 @@ Result SolveFromActiveSet(const Problem& p, ActiveSet guess, int max_iterations)
 
 ActiveSet ActiveSetOf(const Problem& p, const VarVector& c, const RowVector* multipliers) {
   ActiveSet w;
+  // No free variable (a null space of dimension 0): every row is dependent, so no set but the empty
+  // one is independent, whatever touches.
+  if (p.vars() == 0) return w;
   const RowVector slack = p.d - (*p.B) * c;
   for (int r = 0; r < p.rows(); ++r) {
     const bool active = multipliers != nullptr ? (*multipliers)(r) > slack(r) : slack(r) <= 1e-9 * p.scale;
@@ -375,6 +415,13 @@ VarVector LeastViolation(const Problem& p, double* violation) {
   const double root = std::sqrt(kEps);
   const int m = p.vars();
   const int rows = p.rows();
+  if (m == 0) {
+    // No free variable (a null space of dimension 0): c is the empty vector, B c - d = -d, and the
+    // elastic problem would only find its slacks s = max(0, -d), which c does not depend on.
+    *violation = 0.0;
+    for (int r = 0; r < rows; ++r) *violation = std::fmax(*violation, -p.d(r));
+    return VarVector::Zero(0);
+  }
   Eigen::MatrixXd E(rows, m + rows);
   E.leftCols(m) = *p.B / root;
   E.rightCols(rows) = -Eigen::MatrixXd::Identity(rows, rows);
