@@ -156,12 +156,13 @@ TEST(CombinationFailures, FileRoundTripIsReproducibleAndOtherLoadersRefuseIt) {
   EXPECT_THROW(LoadTableSet(a), InputError);
 }
 
-// 10,000 seeded tau per configuration inside and beyond capacity, in kN and scaled by 1e-3 and
-// 1e5: failed thrusters exactly zero and held; working ones never in a zone, tunnels' T~y exactly
+// Seeded tau per configuration inside and beyond capacity (10,000 in kN, 2,000 at other force
+// scales s): failed thrusters exactly zero and held; working ones never in a zone, tunnels' T~y exactly
 // 0, limits held; the force exact where the status is ok; no heap in switching, allocating or
 // analysing.
-TEST(CombinationFailures, FailedThrustersGetZeroNoUnitEntersAZoneAndSwitchingIsHeapFree) {
-  for (double s : {1.0, 1e-3, 1e5}) {
+void ExpectFailedZeroNoZoneHeapFree(double s) {
+  SCOPED_TRACE(s);
+  {
     const FailureSet& set = RefitSet(s, false);
     const auto rt = set.Runtime();
     CombinationConfigurationCheck check;
@@ -225,6 +226,17 @@ TEST(CombinationFailures, FailedThrustersGetZeroNoUnitEntersAZoneAndSwitchingIsH
     EXPECT_FALSE(a->SetConfiguration(5));
     EXPECT_FALSE(a->SetConfiguration(-1));
   }
+}
+
+TEST(CombinationFailures, FailedThrustersGetZeroNoUnitEntersAZoneAndSwitchingIsHeapFree) {
+  ExpectFailedZeroNoZoneHeapFree(1.0);
+}
+
+// The same in kN scaled by 1e-3 and by 1e5: unit-free tolerances (two more sets to build; left out of
+// the sanitized half with GenScaledUnits, .ci/run says why).
+TEST(CombinationFailures, ScaledUnitsGiveTheSameFailedZeroNoZoneHeapFree) {
+  ExpectFailedZeroNoZoneHeapFree(1e-3);
+  ExpectFailedZeroNoZoneHeapFree(1e5);
 }
 
 // Per (configuration, table, cell): whether some corner of the cell is beyond that table's own
