@@ -518,8 +518,8 @@ void RunGenerateSet(const GenerateOptions& o, const Layout& layout, const std::v
 // combination set (the others have no authority), and with `estimate` the estimate of all their
 // tables (a combination set's: each combination's).
 struct FailurePlan {
-  std::vector<std::string> names;   // every configuration, in build order
-  std::vector<size_t> built;        // indices into names of those with a table or set
+  size_t configurations = 0;        // every configuration, intact first
+  std::vector<size_t> built;        // indices (build order) of those with a table or set
   long tables = 0;
   long nodes = 0;
   double seconds = 0.0;
@@ -531,7 +531,7 @@ FailurePlan PlanFailureSet(const Layout& layout, const BuildOptions& options, bo
   std::vector<RedundancyGroup> groups = layout.FailureGroups();
   groups.insert(groups.begin(), RedundancyGroup{"intact", {}});
   for (const RedundancyGroup& g : groups) {
-    plan.names.push_back(g.name);
+    ++plan.configurations;
     const Layout rest = RemainingLayout(layout, g.thrusters);
     if (rest.thrusters.size() < static_cast<size_t>(kMinLayoutThrusters)) continue;
     // A combination set builds one convex table per combination of pieces.
@@ -557,22 +557,10 @@ FailurePlan PlanFailureSet(const Layout& layout, const BuildOptions& options, bo
         // intact layout's own error comes from the build itself).
       }
     }
-    if (authority) plan.built.push_back(plan.names.size() - 1);
+    if (authority) plan.built.push_back(plan.configurations - 1);
   }
   return plan;
 }
-
-// Progress names the configuration whose table BuildFailureSet is building: it says which before
-// each one (BuildOptions::begin_configuration).
-class FailureProgress {
- public:
-  explicit FailureProgress(std::shared_ptr<Progress> progress) : progress_(std::move(progress)) {}
-  void Begin(const std::string& configuration) { progress_->Begin(configuration + ": "); }
-  void operator()(long done, long total) { (*progress_)(done, total); }
-
- private:
-  std::shared_ptr<Progress> progress_;
-};
 
 // A failure set: the intact table and one per redundancy group failure, in one file (format 4);
 // for a pieced layout a combination set per configuration (format 5). What plain generate writes
@@ -584,15 +572,14 @@ void RunGenerateFailures(const GenerateOptions& o, const Layout& layout, const s
   const FailurePlan plan = PlanFailureSet(layout, options, !o.quiet);
   if (!o.quiet) {
     // One estimate for the whole set, printed first: every configuration's tables.
-    std::cerr << "generate: failure set of " << plan.names.size() << " configurations (" << plan.built.size()
+    std::cerr << "generate: failure set of " << plan.configurations << " configurations (" << plan.built.size()
               << " with authority), " << plan.tables << (plan.tables == 1 ? " table, " : " tables, ") << plan.nodes
               << " nodes; estimated memory " << FormatBytes(plan.memory) << ", time about "
               << EstimateText(plan.seconds) << " s in total (infeasible nodes not included)\n";
     progress->SetEstimate(plan.seconds, FormatBytes(plan.memory));
   }
-  auto tracker = std::make_shared<FailureProgress>(progress);
-  options.progress = [tracker](long done, long total) { (*tracker)(done, total); };
-  options.begin_configuration = [tracker](const std::string& configuration) { tracker->Begin(configuration); };
+  // Progress says which configuration the reports that follow are about.
+  options.begin_configuration = [progress](const std::string& configuration) { progress->Begin(configuration + ": "); };
   FailureBuildStats st;
   // Every message of a configuration's build names it (ConfigurationLabel).
   const FailureSet set = BuildFailureSet(layout, options, &st);

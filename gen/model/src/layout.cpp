@@ -72,12 +72,7 @@ void ValidateThrusterType(const Layout& layout, int i, const Lines& lines, const
     Require(t.swing_weight == 1.0, line_of(9), source, p + ".swing_weight", shown(9, t.swing_weight),
             std::string("a ") + AxialNoun(t.type) + " has no thrust across its mount (leave swing_weight out)");
   }
-  if (t.type == ThrusterType::kFixed) {
-    Require(t.max_reverse_thrust == 0.0, line_of(11), source, p + ".max_reverse_thrust",
-            shown(11, t.max_reverse_thrust), "a fixed unit does not reverse (type tunnel does)");
-    Require(t.reverse_efficiency == 1.0, line_of(12), source, p + ".reverse_efficiency",
-            shown(12, t.reverse_efficiency), "a fixed unit does not reverse (type tunnel does)");
-  } else if (t.type == ThrusterType::kTunnel) {
+  if (t.type == ThrusterType::kTunnel) {
     Require(std::isfinite(t.max_reverse_thrust) && t.max_reverse_thrust > 0.0, line_of(11), source,
             p + ".max_reverse_thrust", shown(11, t.max_reverse_thrust),
             "must be finite and > 0 (force units; default max_thrust)");
@@ -85,14 +80,17 @@ void ValidateThrusterType(const Layout& layout, int i, const Lines& lines, const
             p + ".reverse_efficiency", shown(12, t.reverse_efficiency),
             "must be finite and > 0 (reverse thrust per n|n| relative to forward; default 1)");
   } else {
+    // Only a tunnel reverses: every other type has the neutral reverse values.
+    const std::string rule = t.type == ThrusterType::kFixed ? "a fixed unit does not reverse (type tunnel does)"
+                                                            : "applies to type tunnel only";
+    Require(t.max_reverse_thrust == 0.0, line_of(11), source, p + ".max_reverse_thrust",
+            shown(11, t.max_reverse_thrust), rule);
+    Require(t.reverse_efficiency == 1.0, line_of(12), source, p + ".reverse_efficiency",
+            shown(12, t.reverse_efficiency), rule);
+  }
+  if (t.type == ThrusterType::kAzimuth360) {
     Require(t.max_swing == kPi, line_of(4), source, p + ".max_swing_deg", FormatValue(RadToDeg(t.max_swing)),
             "an azimuth-360 turns freely (leave max_swing_deg out)");
-  }
-  if (!t.fixed_axis()) {
-    Require(t.max_reverse_thrust == 0.0, line_of(11), source, p + ".max_reverse_thrust",
-            shown(11, t.max_reverse_thrust), "applies to type tunnel only");
-    Require(t.reverse_efficiency == 1.0, line_of(12), source, p + ".reverse_efficiency",
-            shown(12, t.reverse_efficiency), "applies to type tunnel only");
   }
 }
 
