@@ -48,9 +48,9 @@ inline double Norm(double x, double y) noexcept {
 /// zero force). With `sector`, a force the clamp moves by more than kRoundOff of the largest thrust
 /// is projected onto the clamped direction (thrust cos(dtheta), 0 when negative: the nearest force
 /// of that direction), and a thrust beyond its rating by more than kLimitRoundOff is cut to it (a
-/// tunnel's T~x to [-max_reverse_thrust, max_thrust], a fixed unit's to [0, max_thrust]). Returns kProjected when it changed a force
-/// beyond kCertifiedMove (a smaller move still changes the force, so that the commands give what
-/// `produced` reports, but keeps the status).
+/// tunnel's T~x to [-max_reverse_thrust, max_thrust], a fixed unit's to [0, max_thrust]). Returns
+/// kProjected when it changed a force beyond kCertifiedMove (a smaller move still changes the
+/// force, so that the commands give what `produced` reports, but keeps the status).
 template <int N>
 int Project(const TableView& view, const double* t, bool sector, double* fx, double* fy, double* thrust,
             double* theta) noexcept {
